@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.16)
+project(opencv_dt VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BUILD_SHARED_LIBS "Build opencv_dt as a shared library" ON)
+option(OPENCV_DT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(OPENCV_DT_BUILD_SAMPLES "Build the sample programs" ON)
+option(OPENCV_DT_BUILD_PERF "Build the Google Benchmark programs" ON)
+option(OPENCV_DT_CHECK_CL "Check every .cl file with clang's OpenCL front end when clang is found" ON)
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+
+include(GNUInstallDirs)
+include(cmake/EmbedKernels.cmake)
+
+# ---- kernels: embedded into the library, checked by clang when present ----
+file(GLOB OPENCV_DT_CL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cl/*.cl)
+opencv_dt_embed_kernels(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
+                        SOURCES ${OPENCV_DT_CL_SOURCES})
+if(OPENCV_DT_CHECK_CL)
+  opencv_dt_check_kernels(TARGET opencv_dt_check_cl SOURCES ${OPENCV_DT_CL_SOURCES})
+endif()
+
+# ---- the library ----
+file(GLOB_RECURSE OPENCV_DT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(opencv_dt ${OPENCV_DT_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
+add_library(opencv_dt::opencv_dt ALIAS opencv_dt)
+target_include_directories(opencv_dt
+  PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(opencv_dt PUBLIC opencv_core opencv_calib3d
+                                PRIVATE opencv_imgproc Eigen3::Eigen nlohmann_json::nlohmann_json)
+# The C++ reference path must round exactly like the kernels (which disable contraction too).
+target_compile_options(opencv_dt PRIVATE -ffp-contract=off -Wall -Wextra)
+set_target_properties(opencv_dt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+if(TARGET opencv_dt_check_cl)
+  add_dependencies(opencv_dt opencv_dt_check_cl)
+endif()
+
+# ---- install: headers, library, CMake package, pkg-config ----
+install(TARGETS opencv_dt EXPORT opencv_dtTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/opencv_dt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT opencv_dtTargets NAMESPACE opencv_dt::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/opencv_dt)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/opencv_dtConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/opencv_dtConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/opencv_dt)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/opencv_dtConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/opencv_dtConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/opencv_dtConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/opencv_dt)
+configure_file(cmake/opencv_dt.pc.in ${CMAKE_CURRENT_BINARY_DIR}/opencv_dt.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/opencv_dt.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+if(OPENCV_DT_BUILD_SAMPLES)
+  add_subdirectory(samples)
+endif()
+if(OPENCV_DT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OPENCV_DT_BUILD_PERF)
+  add_subdirectory(perf)
+endif()

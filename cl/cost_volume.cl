@@ -1,0 +1,82 @@
+// Stage 1: grayscale, census transform and the matching-cost volume.
+//
+// Volume layout (shared by every stage): float, continuous, cell (y, x, k) at (y*w + x)*D + k,
+// k = d - MIN_DISP. Disparity is innermost so that neighbouring work-items (k, k+1) touch
+// neighbouring addresses.
+//
+// Options (-D), each with a default so the file compiles standalone:
+//   CN            channels of the input images (1 or 3, BGR)            default 3
+//   CENSUS_R      census window radius (window 2R+1, 1..3)               default 3
+#pragma OPENCL FP_CONTRACT OFF
+
+#ifndef CN
+#define CN 3
+#endif
+#ifndef CENSUS_R
+#define CENSUS_R 3
+#endif
+#define CENSUS_BITS ((2 * CENSUS_R + 1) * (2 * CENSUS_R + 1) - 1)
+
+// BGR -> gray with OpenCV's fixed-point BT.601 weights (cvtColor's integer path: 14 bits).
+__kernel void grayscale(__global const uchar* src, int src_step, int src_offset,
+                        __global uchar* gray, int rows, int cols)
+{
+    int x = get_global_id(0), y = get_global_id(1);
+    if (x >= cols || y >= rows) return;
+    __global const uchar* p = src + src_offset + y * src_step + x * CN;
+#if CN == 3
+    uint v = (p[0] * 1868u + p[1] * 9617u + p[2] * 4899u + (1u << 13)) >> 14;
+#else
+    uint v = p[0];
+#endif
+    gray[y * cols + x] = (uchar)v;
+}
+
+// Census: one bit per neighbour of the (2R+1)^2 window in row-major order, the centre skipped,
+// set when the neighbour is darker than the centre. Neighbours outside the image are read at the
+// nearest border pixel (replicate), so border pixels still get a full descriptor.
+__kernel void census(__global const uchar* gray, __global ulong* bits, int rows, int cols)
+{
+    int x = get_global_id(0), y = get_global_id(1);
+    if (x >= cols || y >= rows) return;
+    uchar c = gray[y * cols + x];
+    ulong b = 0;
+    for (int dy = -CENSUS_R; dy <= CENSUS_R; ++dy)
+    {
+        int yy = clamp(y + dy, 0, rows - 1);
+        for (int dx = -CENSUS_R; dx <= CENSUS_R; ++dx)
+        {
+            if (dx == 0 && dy == 0) continue;
+            int xx = clamp(x + dx, 0, cols - 1);
+            b = (b << 1) | (ulong)(gray[yy * cols + xx] < c);
+        }
+    }
+    bits[y * cols + x] = b;
+}
+
+// Cost of matching left (x, y) with right (x - d, y):
+//   alpha * SAD/(255*CN) + (1 - alpha) * hamming/CENSUS_BITS, both terms in [0, 1].
+// Where x - d falls outside the right image, the cell takes the cost of the nearest column whose
+// match is inside (x clamped to [d, w-1+d]): the slice is extended like a replicated border, so
+// the invalid columns neither pull the aggregated cost of their neighbours up nor down.
+// One work-item per cell; get_global_id(0) is k so that writes are coalesced.
+__kernel void cost_volume(__global const uchar* left, int left_step, int left_offset,
+                          __global const uchar* right, int right_step, int right_offset,
+                          __global const ulong* census_left, __global const ulong* census_right,
+                          __global float* volume, int rows, int cols,
+                          int min_disp, int num_disp, float alpha)
+{
+    int k = get_global_id(0), x = get_global_id(1), y = get_global_id(2);
+    if (k >= num_disp || x >= cols || y >= rows) return;
+    int d = min_disp + k;
+    int xl = clamp(x, max(d, 0), min(cols - 1, cols - 1 + d));
+    int xr = xl - d;
+    __global const uchar* pl = left + left_offset + y * left_step + xl * CN;
+    __global const uchar* pr = right + right_offset + y * right_step + xr * CN;
+    int sad = 0;
+    for (int c = 0; c < CN; ++c) sad += abs((int)pl[c] - (int)pr[c]);
+    int ham = popcount(census_left[y * cols + xl] ^ census_right[y * cols + xr]);
+    float cost = alpha * ((float)sad * (1.0f / (255.0f * CN)))
+               + (1.0f - alpha) * ((float)ham * (1.0f / CENSUS_BITS));
+    volume[((size_t)y * cols + x) * num_disp + k] = cost;
+}

@@ -1,0 +1,39 @@
+// Stage 4: winner-takes-all over the aggregated volume, with optional parabolic subpixel
+// refinement. Only disparities whose match x - d lies inside the right image compete; ties go
+// to the smallest disparity. Pixels with no such disparity get INVALID (min_disp - 1).
+//
+// Options (-D): SUBPIXEL  1 = parabolic refinement, 0 = integer disparities. Default 1.
+#pragma OPENCL FP_CONTRACT OFF
+
+#ifndef SUBPIXEL
+#define SUBPIXEL 1
+#endif
+
+__kernel void wta(__global const float* volume, __global float* disp,
+                  int rows, int cols, int min_disp, int num_disp)
+{
+    int x = get_global_id(0), y = get_global_id(1);
+    if (x >= cols || y >= rows) return;
+    // valid d: 0 <= x - d <= cols - 1
+    int k0 = max(0, x - (cols - 1) - min_disp);
+    int k1 = min(num_disp - 1, x - min_disp);
+    if (k0 > k1) { disp[y * cols + x] = (float)(min_disp - 1); return; }
+    __global const float* c = volume + ((size_t)y * cols + x) * num_disp;
+    int best = k0;
+    float best_cost = c[k0];
+    for (int k = k0 + 1; k <= k1; ++k)
+    {
+        float v = c[k];
+        if (v < best_cost) { best_cost = v; best = k; }
+    }
+    float d = (float)(min_disp + best);
+#if SUBPIXEL
+    if (best > k0 && best < k1)
+    {
+        float cm = c[best - 1], cp = c[best + 1];
+        float denom = cm + cp - 2.0f * best_cost;
+        if (denom > 0.0f) d += (cm - cp) / (2.0f * denom);
+    }
+#endif
+    disp[y * cols + x] = d;
+}

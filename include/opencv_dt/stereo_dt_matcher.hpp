@@ -1,0 +1,107 @@
+// opencv_dt: dense stereo matching by domain-transform cost aggregation (Kuzmin, Mikushin,
+// Lempitsky 2017, "End-to-end learning of cost-volume aggregation for real-time dense stereo"),
+// every stage an OpenCL kernel, with a plain C++ reference path.
+#ifndef OPENCV_DT_STEREO_DT_MATCHER_HPP
+#define OPENCV_DT_STEREO_DT_MATCHER_HPP
+
+#include <opencv2/core.hpp>
+#include <opencv2/calib3d.hpp>
+
+namespace cv {
+namespace dt {
+
+/** @brief Dense stereo matcher: census+SAD cost volume, domain-transform aggregation, WTA,
+left-right check and MC-CNN style filling.
+
+Usage:
+@code
+    cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create(128);
+    m->compute(left, right, disparity);   // Mat or UMat, 8UC1 or 8UC3 (BGR), same size and type
+@endcode
+
+Inputs: rectified left and right images, CV_8UC1 or CV_8UC3 (BGR), equal size and type; ROI views
+are accepted. The left image is the reference.
+
+Output (like StereoBM/StereoSGBM):
+- by default CV_16S holding disparity * 16 (DISP_SCALE, 4 fractional bits);
+- CV_32F disparity in pixels when the caller passes an output of fixed type CV_32F
+  (e.g. `Mat disp(size, CV_32F); m->compute(l, r, disp);` with `_OutputArray::fixedType()`, or a
+  UMat/Mat already of that type created through `cv::Mat_<float>`);
+- pixels without a disparity get `(minDisparity - 1) * 16` (CV_16S) or `minDisparity - 1`
+  (CV_32F). With the left-right check and filling on (disp12MaxDiff >= 0) every pixel gets a
+  disparity, except columns x < minDisparity, which cannot match anything.
+
+Parameters inherited from cv::StereoMatcher keep their OpenCV meaning:
+- minDisparity (may be negative) and numDisparities (any value >= 1): the search range is
+  [minDisparity, minDisparity + numDisparities - 1]; every |d| must be smaller than the width.
+- blockSize: the census window (odd, 3..7; default 7; 7x7 = 48 bits).
+- disp12MaxDiff: left-right check tolerance in pixels; < 0 disables the check and the fill.
+- speckleWindowSize / speckleRange: OpenCV's cv::filterSpeckles on the 16x output (0 = off).
+  It runs on the host, so enabling it costs one download and upload of the disparity map.
+
+Device: when OpenCV's OpenCL is active (cv::ocl::useOpenCL()), the matcher runs in OpenCV's
+context and queue, so UMat inputs and outputs stay on the device. When OpenCV has no OpenCL
+device (for instance only a CPU device such as PoCL, which OpenCV ignores unless
+OPENCV_OPENCL_DEVICE=:CPU: is set), the matcher selects a device itself, a GPU first, else a CPU
+device, without changing OpenCV's state. When the caller disabled OpenCL
+(cv::ocl::setUseOpenCL(false)) while OpenCV has a device, or when there is no OpenCL device, the
+C++ reference path computes the same result. setExecutionMode() overrides this choice;
+getDeviceInfo() says what ran.
+*/
+class CV_EXPORTS_W StereoDTMatcher : public StereoMatcher
+{
+public:
+    /** Where compute() runs. */
+    enum ExecutionMode
+    {
+        EXEC_AUTO = 0,       //!< OpenCL as described above, else the C++ reference path
+        EXEC_REFERENCE = 1,  //!< always the C++ reference path
+        EXEC_OPENCL = 2      //!< OpenCL required: compute() throws when no device is found
+    };
+
+    /** @brief Creates the matcher. Every argument has a default.
+    @param numDisparities size of the disparity search range (>= 1)
+    @param minDisparity smallest disparity searched (may be negative)
+    @param blockSize census window size (odd, 3..7)
+    */
+    CV_WRAP static Ptr<StereoDTMatcher> create(int numDisparities = 128, int minDisparity = 0,
+                                               int blockSize = 7);
+
+    /** Weight of the SAD term in `alpha*SAD + (1-alpha)*census`, in [0, 1]. Default 0.43. */
+    CV_WRAP virtual double getAlpha() const = 0;
+    CV_WRAP virtual void setAlpha(double alpha) = 0;
+
+    /** Classical edge weights W = exp(-sqrt(2)/sigmaSpatial * (1 + sigmaSpatial/sigmaColor *
+    sum_c |dI_c|)), with dI_c the difference of neighbouring pixels in 0..255 units.
+    sigmaSpatial > 0 (pixels), sigmaColor > 0 (intensity units). */
+    CV_WRAP virtual double getSigmaSpatial() const = 0;
+    CV_WRAP virtual void setSigmaSpatial(double sigmaSpatial) = 0;
+    CV_WRAP virtual double getSigmaColor() const = 0;
+    CV_WRAP virtual void setSigmaColor(double sigmaColor) = 0;
+
+    /** How many times the four domain-transform passes are applied (1..16). Default 1. */
+    CV_WRAP virtual int getDTIterations() const = 0;
+    CV_WRAP virtual void setDTIterations(int iterations) = 0;
+
+    /** Median filter applied last: 0 or 1 = off, 3 or 5. */
+    CV_WRAP virtual int getMedianSize() const = 0;
+    CV_WRAP virtual void setMedianSize(int size) = 0;
+
+    /** Parabolic subpixel refinement of the winner-takes-all disparity. Default on. */
+    CV_WRAP virtual bool getSubpixel() const = 0;
+    CV_WRAP virtual void setSubpixel(bool subpixel) = 0;
+
+    /** One of ExecutionMode. Default EXEC_AUTO. */
+    CV_WRAP virtual int getExecutionMode() const = 0;
+    CV_WRAP virtual void setExecutionMode(int mode) = 0;
+
+    /** What the last compute() ran on, e.g. "OpenCL (OpenCV context): <device>",
+    "OpenCL (own context): <device>" or "C++ reference (<reason>)". Before the first compute()
+    it says what compute() would use. */
+    CV_WRAP virtual String getDeviceInfo() const = 0;
+};
+
+}  // namespace dt
+}  // namespace cv
+
+#endif

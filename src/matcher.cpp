@@ -1,0 +1,422 @@
+// StereoDTMatcherImpl: parameters, checked setters, FileStorage, the choice of the OpenCL or the
+// C++ path and the per-size buffers. The arithmetic is in the stages (see pipeline.hpp).
+#include "opencv_dt/stereo_dt_matcher.hpp"
+
+#include "ocl/device.hpp"
+#include "pipeline.hpp"
+
+#include <cmath>
+
+namespace cv { namespace dt {
+
+namespace {
+
+const char* const kName = "StereoDTMatcher";
+
+// The 16-bit output holds disparity * 16, so every disparity must fit in [-2048, 2047].
+const int kMaxAbsDisparity = 2047;
+
+}  // namespace
+
+class StereoDTMatcherImpl CV_FINAL : public StereoDTMatcher
+{
+public:
+    StereoDTMatcherImpl(int numDisparities, int minDisparity, int blockSize)
+    {
+        setNumDisparities(numDisparities);
+        setMinDisparity(minDisparity);
+        setBlockSize(blockSize);
+    }
+
+    ~StereoDTMatcherImpl() CV_OVERRIDE
+    {
+        // Release device buffers inside the context that owns them.
+        if (oclTarget_.kind == ocl::Target::OWN_CONTEXT)
+        {
+            ocl::TargetScope scope(oclTarget_);
+            oclBuffers_ = Buffers<UMat>();
+            oclLeft_.release();
+            oclRight_.release();
+            oclOut_.release();
+        }
+    }
+
+    void compute(InputArray left, InputArray right, OutputArray disparity) CV_OVERRIDE
+    {
+        const Size size = validate(left, right);
+        const int dtype = outputType(disparity);
+        const PipelineParams p = pipelineParams();
+
+        ocl::Target target = ocl::selectTarget(executionMode_);
+        deviceInfo_ = target.info;
+        if (target.kind == ocl::Target::REFERENCE)
+        {
+            const Mat& d = frameDisparity(left.getMat(), right.getMat(), p, refBuffers_);
+            disparity.create(size, dtype);
+            Mat out = disparity.getMat();
+            finish(d, p, out);
+            return;
+        }
+        void* context = target.kind == ocl::Target::OWN_CONTEXT
+                            ? target.own.getContext().ptr()
+                            : cv::ocl::Context::getDefault().ptr();
+        if (context != bufferContext_)
+        {
+            oclBuffers_ = Buffers<UMat>();  // buffers of another context
+            oclLeft_.release();
+            oclRight_.release();
+            oclOut_.release();
+            bufferContext_ = context;
+        }
+        oclTarget_ = target;
+
+        if (target.kind == ocl::Target::OPENCV_CONTEXT)
+        {
+            checkVolumeFits(size, p.range.numDisparities);
+            const UMat l = left.getUMat(), r = right.getUMat();
+            const UMat& d = frameDisparity(l, r, p, oclBuffers_);
+            if (disparity.isUMat())
+            {
+                disparity.create(size, dtype);
+                UMat out = disparity.getUMat();
+                finish(d, p, out);
+            }
+            else
+            {
+                oclOut_.create(size, dtype);
+                finish(d, p, oclOut_);
+                oclOut_.copyTo(disparity);  // the one download
+            }
+            return;
+        }
+
+        // Our own context: OpenCV has no device, so the caller's arrays live in host memory.
+        const Mat lm = left.getMat(), rm = right.getMat();
+        Mat result;
+        {
+            ocl::TargetScope scope(target);
+            checkVolumeFits(size, p.range.numDisparities);
+            lm.copyTo(oclLeft_);  // the one upload
+            rm.copyTo(oclRight_);
+            const UMat& d = frameDisparity(oclLeft_, oclRight_, p, oclBuffers_);
+            oclOut_.create(size, dtype);
+            finish(d, p, oclOut_);
+            oclOut_.copyTo(result);
+        }
+        result.copyTo(disparity);
+    }
+
+    // ---- cv::StereoMatcher ----
+    int getMinDisparity() const CV_OVERRIDE { return minDisparity_; }
+    void setMinDisparity(int v) CV_OVERRIDE
+    {
+        if (v < -kMaxAbsDisparity || v > kMaxAbsDisparity)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher: minDisparity = %d is out of range; expected "
+                                "[-%d, %d]", v, kMaxAbsDisparity, kMaxAbsDisparity));
+        minDisparity_ = v;
+    }
+    int getNumDisparities() const CV_OVERRIDE { return numDisparities_; }
+    void setNumDisparities(int v) CV_OVERRIDE
+    {
+        if (v < 1 || v > 2 * kMaxAbsDisparity)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher: numDisparities = %d is out of range; expected "
+                                "1..%d (any value, not only multiples of 16)", v,
+                                2 * kMaxAbsDisparity));
+        numDisparities_ = v;
+    }
+    int getBlockSize() const CV_OVERRIDE { return blockSize_; }
+    void setBlockSize(int v) CV_OVERRIDE
+    {
+        if (v < 3 || v > 7 || v % 2 == 0)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher: blockSize (census window) = %d; expected an odd "
+                                "size 3, 5 or 7 (a 7x7 census has 48 bits)", v));
+        blockSize_ = v;
+    }
+    int getSpeckleWindowSize() const CV_OVERRIDE { return speckleWindowSize_; }
+    void setSpeckleWindowSize(int v) CV_OVERRIDE
+    {
+        if (v < 0)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher: speckleWindowSize = %d; expected >= 0 (0 = off)", v));
+        speckleWindowSize_ = v;
+    }
+    int getSpeckleRange() const CV_OVERRIDE { return speckleRange_; }
+    void setSpeckleRange(int v) CV_OVERRIDE
+    {
+        if (v < 0)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher: speckleRange = %d; expected >= 0", v));
+        speckleRange_ = v;
+    }
+    int getDisp12MaxDiff() const CV_OVERRIDE { return disp12MaxDiff_; }
+    void setDisp12MaxDiff(int v) CV_OVERRIDE { disp12MaxDiff_ = v; }  // < 0: check and fill off
+
+    // ---- own parameters ----
+    double getAlpha() const CV_OVERRIDE { return alpha_; }
+    void setAlpha(double v) CV_OVERRIDE
+    {
+        if (!(v >= 0.0 && v <= 1.0))
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher: alpha = %g; expected a value in [0, 1]", v));
+        alpha_ = v;
+    }
+    double getSigmaSpatial() const CV_OVERRIDE { return sigmaSpatial_; }
+    void setSigmaSpatial(double v) CV_OVERRIDE
+    {
+        checkPositive(v, "sigmaSpatial");
+        sigmaSpatial_ = v;
+    }
+    double getSigmaColor() const CV_OVERRIDE { return sigmaColor_; }
+    void setSigmaColor(double v) CV_OVERRIDE
+    {
+        checkPositive(v, "sigmaColor");
+        sigmaColor_ = v;
+    }
+    int getDTIterations() const CV_OVERRIDE { return dtIterations_; }
+    void setDTIterations(int v) CV_OVERRIDE
+    {
+        if (v < 1 || v > 16)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher: DT iterations = %d; expected 1..16", v));
+        dtIterations_ = v;
+    }
+    int getMedianSize() const CV_OVERRIDE { return medianSize_; }
+    void setMedianSize(int v) CV_OVERRIDE
+    {
+        if (v != 0 && v != 1 && v != 3 && v != 5)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher: median size = %d; expected 0 or 1 (off), 3 or 5", v));
+        medianSize_ = v;
+    }
+    bool getSubpixel() const CV_OVERRIDE { return subpixel_; }
+    void setSubpixel(bool v) CV_OVERRIDE { subpixel_ = v; }
+    int getExecutionMode() const CV_OVERRIDE { return executionMode_; }
+    void setExecutionMode(int v) CV_OVERRIDE
+    {
+        if (v != EXEC_AUTO && v != EXEC_REFERENCE && v != EXEC_OPENCL)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher: execution mode = %d; expected EXEC_AUTO (0), "
+                                "EXEC_REFERENCE (1) or EXEC_OPENCL (2)", v));
+        executionMode_ = v;
+    }
+    String getDeviceInfo() const CV_OVERRIDE
+    {
+        return deviceInfo_.empty() ? ocl::selectTarget(executionMode_).info : deviceInfo_;
+    }
+
+    // ---- cv::Algorithm ----
+    String getDefaultName() const CV_OVERRIDE { return kName; }
+
+    void write(FileStorage& fs) const CV_OVERRIDE
+    {
+        writeFormat(fs);
+        fs << "name" << kName << "minDisparity" << minDisparity_ << "numDisparities"
+           << numDisparities_ << "blockSize" << blockSize_ << "speckleWindowSize"
+           << speckleWindowSize_ << "speckleRange" << speckleRange_ << "disp12MaxDiff"
+           << disp12MaxDiff_ << "alpha" << alpha_ << "sigmaSpatial" << sigmaSpatial_
+           << "sigmaColor" << sigmaColor_ << "dtIterations" << dtIterations_ << "medianSize"
+           << medianSize_ << "subpixel" << int(subpixel_) << "executionMode" << executionMode_;
+    }
+
+    void read(const FileNode& fn) CV_OVERRIDE
+    {
+        const FileNode nameNode = fn["name"];
+        if (!nameNode.empty() && String(nameNode) != kName)
+            CV_Error(Error::StsBadArg,
+                     cv::format("StereoDTMatcher::read: the node holds '%s', expected '%s'",
+                                String(nameNode).c_str(), kName));
+        // Read into a copy through the checked setters: a bad value leaves *this unchanged.
+        StereoDTMatcherImpl t(*this);
+        readInt(fn, "minDisparity", [&](int v) { t.setMinDisparity(v); });
+        readInt(fn, "numDisparities", [&](int v) { t.setNumDisparities(v); });
+        readInt(fn, "blockSize", [&](int v) { t.setBlockSize(v); });
+        readInt(fn, "speckleWindowSize", [&](int v) { t.setSpeckleWindowSize(v); });
+        readInt(fn, "speckleRange", [&](int v) { t.setSpeckleRange(v); });
+        readInt(fn, "disp12MaxDiff", [&](int v) { t.setDisp12MaxDiff(v); });
+        readReal(fn, "alpha", [&](double v) { t.setAlpha(v); });
+        readReal(fn, "sigmaSpatial", [&](double v) { t.setSigmaSpatial(v); });
+        readReal(fn, "sigmaColor", [&](double v) { t.setSigmaColor(v); });
+        readInt(fn, "dtIterations", [&](int v) { t.setDTIterations(v); });
+        readInt(fn, "medianSize", [&](int v) { t.setMedianSize(v); });
+        readInt(fn, "subpixel", [&](int v) { t.setSubpixel(v != 0); });
+        readInt(fn, "executionMode", [&](int v) { t.setExecutionMode(v); });
+        copyParams(t);
+    }
+
+private:
+    StereoDTMatcherImpl(const StereoDTMatcherImpl& o) : StereoDTMatcher() { copyParams(o); }
+
+    void copyParams(const StereoDTMatcherImpl& o)
+    {
+        minDisparity_ = o.minDisparity_;
+        numDisparities_ = o.numDisparities_;
+        blockSize_ = o.blockSize_;
+        speckleWindowSize_ = o.speckleWindowSize_;
+        speckleRange_ = o.speckleRange_;
+        disp12MaxDiff_ = o.disp12MaxDiff_;
+        alpha_ = o.alpha_;
+        sigmaSpatial_ = o.sigmaSpatial_;
+        sigmaColor_ = o.sigmaColor_;
+        dtIterations_ = o.dtIterations_;
+        medianSize_ = o.medianSize_;
+        subpixel_ = o.subpixel_;
+        executionMode_ = o.executionMode_;
+    }
+
+    template <class F>
+    static void readInt(const FileNode& fn, const char* key, F set)
+    {
+        const FileNode n = fn[key];
+        if (n.empty()) return;
+        if (!n.isInt())
+            CV_Error(Error::StsParseError,
+                     cv::format("StereoDTMatcher::read: '%s' must be an integer", key));
+        set(int(n));
+    }
+    template <class F>
+    static void readReal(const FileNode& fn, const char* key, F set)
+    {
+        const FileNode n = fn[key];
+        if (n.empty()) return;
+        if (!n.isReal() && !n.isInt())
+            CV_Error(Error::StsParseError,
+                     cv::format("StereoDTMatcher::read: '%s' must be a number", key));
+        set(double(n));
+    }
+
+    static void checkPositive(double v, const char* what)
+    {
+        if (!(v > 0.0) || !std::isfinite(v))
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher: %s = %g; expected a finite value > 0", what, v));
+    }
+
+    Size validate(InputArray left, InputArray right) const
+    {
+        if (left.empty() || right.empty())
+            CV_Error(Error::StsBadArg,
+                     cv::format("StereoDTMatcher::compute: the %s image is empty",
+                                left.empty() ? "left" : "right"));
+        const Size ls = left.size(), rs = right.size();
+        if (ls != rs)
+            CV_Error(Error::StsUnmatchedSizes,
+                     cv::format("StereoDTMatcher::compute: the left image is %dx%d and the right "
+                                "%dx%d; both must have the same size", ls.width, ls.height,
+                                rs.width, rs.height));
+        if (left.type() != right.type())
+            CV_Error(Error::StsUnmatchedFormats,
+                     cv::format("StereoDTMatcher::compute: the left image is %s and the right %s; "
+                                "both must have the same type (CV_8UC1 or CV_8UC3)",
+                                typeToString(left.type()).c_str(),
+                                typeToString(right.type()).c_str()));
+        if (left.depth() != CV_8U || (left.channels() != 1 && left.channels() != 3))
+            CV_Error(Error::StsUnsupportedFormat,
+                     cv::format("StereoDTMatcher::compute: the images are %s; expected CV_8UC1 or "
+                                "CV_8UC3 (BGR)", typeToString(left.type()).c_str()));
+        if (left.dims() > 2)
+            CV_Error(Error::StsBadArg, "StereoDTMatcher::compute: expected 2-D images");
+        if (numDisparities_ >= ls.width)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher::compute: numDisparities = %d must be smaller than "
+                                "the image width %d", numDisparities_, ls.width));
+        const int dmin = minDisparity_, dmax = minDisparity_ + numDisparities_ - 1;
+        if (dmin <= -ls.width || dmax >= ls.width || dmax > kMaxAbsDisparity)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("StereoDTMatcher::compute: the disparity range [%d, %d] "
+                                "(minDisparity, minDisparity + numDisparities - 1) must lie within "
+                                "(-%d, %d) for images %d pixels wide, and within [-%d, %d]", dmin,
+                                dmax, ls.width, ls.width, ls.width, kMaxAbsDisparity,
+                                kMaxAbsDisparity));
+        return ls;
+    }
+
+    static int outputType(OutputArray disparity)
+    {
+        if (!disparity.fixedType()) return CV_16S;
+        const int t = disparity.type();
+        if (t != CV_16SC1 && t != CV_32FC1)
+            CV_Error(Error::StsUnsupportedFormat,
+                     cv::format("StereoDTMatcher::compute: the output has fixed type %s; expected "
+                                "CV_16SC1 (disparity*16) or CV_32FC1 (pixels)",
+                                typeToString(t).c_str()));
+        return t;
+    }
+
+    // The volume is the largest buffer: refuse sizes the device cannot hold, with numbers.
+    static void checkVolumeFits(Size size, int numDisparities)
+    {
+        const cv::ocl::Device& dev = cv::ocl::Device::getDefault();
+        const double bytes = double(size.width) * size.height * numDisparities * sizeof(float);
+        const double limit = double(dev.maxMemAllocSize());
+        if (bytes > limit || bytes > 0.9 * double(dev.globalMemSize()))
+            CV_Error(Error::StsNoMem,
+                     cv::format("StereoDTMatcher::compute: the cost volume (%dx%d pixels x %d "
+                                "disparities x 4 bytes = %.0f bytes) exceeds what device '%s' can "
+                                "allocate (one buffer at most %.0f bytes, %.0f bytes in all); "
+                                "reduce numDisparities or the image size", size.width,
+                                size.height, numDisparities, bytes, dev.name().c_str(), limit,
+                                double(dev.globalMemSize())));
+    }
+
+    PipelineParams pipelineParams() const
+    {
+        PipelineParams p;
+        p.range.minDisparity = minDisparity_;
+        p.range.numDisparities = numDisparities_;
+        p.censusWindow = blockSize_;
+        p.alpha = float(alpha_);
+        p.sigmaSpatial = float(sigmaSpatial_);
+        p.sigmaColor = float(sigmaColor_);
+        p.dtIterations = dtIterations_;
+        p.subpixel = subpixel_;
+        p.lrCheck = disp12MaxDiff_ >= 0;
+        p.maxDiff = float(std::max(disp12MaxDiff_, 0));
+        p.medianSize = medianSize_ >= 3 ? medianSize_ : 0;
+        return p;
+    }
+
+    // Speckle filter (host, OpenCV's), then the conversion into `out`.
+    template <class M>
+    void finish(const M& disp, const PipelineParams& p, M& out)
+    {
+        if (speckleWindowSize_ > 0)
+        {
+            // filterSpeckles works on the 16x map; remove what it marks from the float map.
+            Mat f = _InputArray(disp).getMat().clone(), d16(f.size(), CV_16S);
+            stages::toOutput(f, p.range, d16);
+            const short inv = short((p.range.minDisparity - 1) * 16);
+            cv::filterSpeckles(d16, inv, speckleWindowSize_, 16 * speckleRange_, speckleBuf_);
+            f.setTo(p.range.invalid(), d16 == inv);
+            M fm;
+            f.copyTo(fm);
+            stages::toOutput(fm, p.range, out);
+            return;
+        }
+        stages::toOutput(disp, p.range, out);
+    }
+
+    int minDisparity_ = 0, numDisparities_ = 128, blockSize_ = 7;
+    int speckleWindowSize_ = 0, speckleRange_ = 0, disp12MaxDiff_ = 1;
+    double alpha_ = 0.43, sigmaSpatial_ = 20.0, sigmaColor_ = 30.0;
+    int dtIterations_ = 1, medianSize_ = 3;
+    bool subpixel_ = true;
+    int executionMode_ = EXEC_AUTO;
+
+    String deviceInfo_;
+    Buffers<Mat> refBuffers_;
+    Buffers<UMat> oclBuffers_;
+    ocl::Target oclTarget_;
+    void* bufferContext_ = nullptr;
+    UMat oclLeft_, oclRight_, oclOut_;
+    Mat speckleBuf_;
+};
+
+Ptr<StereoDTMatcher> StereoDTMatcher::create(int numDisparities, int minDisparity, int blockSize)
+{
+    return makePtr<StereoDTMatcherImpl>(numDisparities, minDisparity, blockSize);
+}
+
+}}  // namespace cv::dt

@@ -1,0 +1,61 @@
+#include "ocl/program.hpp"
+
+#include "ocl/embedded_kernels.hpp"
+
+#include <map>
+#include <mutex>
+
+namespace cv { namespace dt { namespace ocl {
+
+namespace {
+
+const cv::ocl::ProgramSource& programSource(const char* file)
+{
+    static std::mutex mutex;
+    static std::map<std::string, cv::ocl::ProgramSource> sources;
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = sources.find(file);
+    if (it != sources.end()) return it->second;
+    for (const EmbeddedKernel& k : embeddedKernels())
+        if (std::string(k.file) == file)
+            return sources.emplace(file, cv::ocl::ProgramSource("opencv_dt", file, k.source, ""))
+                .first->second;
+    CV_Error(Error::StsInternal, cv::format("opencv_dt: no embedded OpenCL source cl/%s.cl", file));
+}
+
+}  // namespace
+
+cv::ocl::Kernel getKernel(const char* file, const char* name, const std::string& options)
+{
+    cv::ocl::Kernel k(name, programSource(file), options);
+    if (k.empty())
+        CV_Error(Error::OpenCLApiCallError,
+                 cv::format("opencv_dt: cannot build kernel '%s' of cl/%s.cl with options '%s' for "
+                            "device '%s' (the OpenCL build log is printed above)",
+                            name, file, options.c_str(),
+                            cv::ocl::Device::getDefault().name().c_str()));
+    return k;
+}
+
+void launch(cv::ocl::Kernel& k, const char* name, int dims, const size_t* global,
+            const size_t* local)
+{
+    size_t g[3] = { 1, 1, 1 }, l[3] = { 1, 1, 1 };
+    for (int i = 0; i < dims; ++i)
+    {
+        g[i] = global[i];
+        if (local) l[i] = local[i];
+    }
+    if (g[0] * g[1] * g[2] == 0) return;  // nothing to do (cannot happen for validated sizes)
+    if (!k.run(dims, g, local ? l : nullptr, false))
+        CV_Error(Error::OpenCLApiCallError,
+                 cv::format("opencv_dt: launching kernel '%s' over %zux%zux%zu work-items failed",
+                            name, g[0], g[1], g[2]));
+}
+
+std::string define(const char* name, int value)
+{
+    return cv::format(" -D %s=%d", name, value);
+}
+
+}}}  // namespace cv::dt::ocl

@@ -1,0 +1,26 @@
+// Building kernels from the embedded sources and launching them with every call checked.
+// Programs are cached by OpenCV per context, source and option string, so a kernel is
+// compiled once per device and option set however often it is requested.
+#ifndef OPENCV_DT_OCL_PROGRAM_HPP
+#define OPENCV_DT_OCL_PROGRAM_HPP
+
+#include <opencv2/core/ocl.hpp>
+#include <string>
+
+namespace cv { namespace dt { namespace ocl {
+
+/** The kernel `name` of cl/<file>.cl built with `options` for the current OpenCL context.
+Throws cv::Exception naming the kernel and the options when it cannot be built. */
+cv::ocl::Kernel getKernel(const char* file, const char* name, const std::string& options = "");
+
+/** Enqueues `k` (no wait) over `global` work-items (dims 1..3, each rounded up to the
+work-group size); throws cv::Exception naming the kernel when the launch fails. */
+void launch(cv::ocl::Kernel& k, const char* name, int dims, const size_t* global,
+            const size_t* local = nullptr);
+
+/** `-D NAME=VALUE` for building. */
+std::string define(const char* name, int value);
+
+}}}  // namespace cv::dt::ocl
+
+#endif

@@ -1,0 +1,77 @@
+// One frame through the stages, written once for both paths: with Mat buffers it is the C++
+// reference, with UMat buffers every stage is an OpenCL kernel on the current context's queue
+// (the stages are overloaded on Mat/UMat, see stages/stages.hpp). No host synchronisation and,
+// when the size does not change, no allocation: every intermediate lives in `Buffers`.
+#ifndef OPENCV_DT_PIPELINE_HPP
+#define OPENCV_DT_PIPELINE_HPP
+
+#include "stages/stages.hpp"
+
+namespace cv { namespace dt {
+
+struct PipelineParams
+{
+    stages::DisparityRange range;
+    int censusWindow = 7;
+    float alpha = 0.43f;
+    float sigmaSpatial = 20.0f;
+    float sigmaColor = 30.0f;
+    int dtIterations = 1;
+    bool subpixel = true;
+    bool lrCheck = true;       // check + fill
+    float maxDiff = 1.0f;
+    int medianSize = 0;        // 0 = off, 3 or 5
+};
+
+template <class M>
+struct Buffers
+{
+    M grayA, grayB, censusA, censusB, volume, wHor, wVert;  // per view, reused by both views
+    M flipA, flipB, dispView, dispLeft, dispRight, labels, filled, median;
+};
+
+/** Disparity of reference image `a` against `b` (stages 1-4). */
+template <class M>
+void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& buf, M& disp)
+{
+    stages::grayscale(a, buf.grayA);
+    stages::grayscale(b, buf.grayB);
+    stages::census(buf.grayA, p.censusWindow, buf.censusA);
+    stages::census(buf.grayB, p.censusWindow, buf.censusB);
+    stages::costVolume(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range, p.alpha,
+                       buf.volume);
+    stages::edgeWeights(a, p.sigmaSpatial, p.sigmaColor, buf.wHor, buf.wVert);
+    stages::domainTransform(buf.volume, buf.wHor, buf.wVert, p.range.numDisparities,
+                            p.dtIterations);
+    stages::wta(buf.volume, a.size(), p.range, p.subpixel, disp);
+}
+
+/** The whole frame: float disparity of the left view (CV_32F, pixels), after the left-right
+check, the fill and the median. Returns a reference to the buffer holding it. */
+template <class M>
+const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, Buffers<M>& buf)
+{
+    viewDisparity(left, right, p, buf, buf.dispLeft);
+    const M* result = &buf.dispLeft;
+    if (p.lrCheck)
+    {
+        // The right view is the left-view pipeline on the mirrored pair: flip(R) against flip(L).
+        cv::flip(right, buf.flipA, 1);
+        cv::flip(left, buf.flipB, 1);
+        viewDisparity(buf.flipA, buf.flipB, p, buf, buf.dispView);
+        cv::flip(buf.dispView, buf.dispRight, 1);
+        stages::lrCheck(buf.dispLeft, buf.dispRight, p.range, p.maxDiff, buf.labels);
+        stages::fillInvalid(buf.dispLeft, buf.labels, p.range, buf.filled);
+        result = &buf.filled;
+    }
+    if (p.medianSize >= 3)
+    {
+        stages::medianFilter(*result, p.medianSize, p.range, buf.median);
+        result = &buf.median;
+    }
+    return *result;
+}
+
+}}  // namespace cv::dt
+
+#endif

@@ -1,0 +1,134 @@
+// Stage 1: grayscale, census and the cost volume. C++ reference and OpenCL launchers of
+// cl/cost_volume.cl; both compute every value with the same integer and float operations.
+#include "stages/stages.hpp"
+
+#include "ocl/program.hpp"
+
+#include <opencv2/core/utility.hpp>
+
+namespace cv { namespace dt { namespace stages {
+
+namespace {
+
+std::string costOptions(int channels, int window)
+{
+    return ocl::define("CN", channels) + ocl::define("CENSUS_R", window / 2);
+}
+
+}  // namespace
+
+void grayscale(const Mat& src, Mat& gray)
+{
+    CV_Assert(src.depth() == CV_8U && (src.channels() == 1 || src.channels() == 3));
+    gray.create(src.size(), CV_8UC1);
+    if (src.channels() == 1) { src.copyTo(gray); return; }
+    for (int y = 0; y < src.rows; ++y)
+    {
+        const uchar* p = src.ptr<uchar>(y);
+        uchar* g = gray.ptr<uchar>(y);
+        for (int x = 0; x < src.cols; ++x, p += 3)
+            g[x] = uchar((p[0] * 1868u + p[1] * 9617u + p[2] * 4899u + (1u << 13)) >> 14);
+    }
+}
+
+void grayscale(const UMat& src, UMat& gray)
+{
+    CV_Assert(src.depth() == CV_8U && (src.channels() == 1 || src.channels() == 3));
+    gray.create(src.size(), CV_8UC1);
+    cv::ocl::Kernel k = ocl::getKernel("cost_volume", "grayscale", costOptions(src.channels(), 7));
+    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(src), cv::ocl::KernelArg::PtrWriteOnly(gray),
+           src.rows, src.cols);
+    size_t global[2] = { size_t(src.cols), size_t(src.rows) };
+    ocl::launch(k, "grayscale", 2, global);
+}
+
+void census(const Mat& gray, int window, Mat& bits)
+{
+    CV_Assert(gray.type() == CV_8UC1 && window % 2 == 1 && window >= 3 && window <= 7);
+    const int r = window / 2, rows = gray.rows, cols = gray.cols;
+    bits.create(gray.size(), CV_32SC2);
+    parallel_for_(Range(0, rows), [&](const Range& range) {
+        for (int y = range.start; y < range.end; ++y)
+        {
+            uint64* out = bits.ptr<uint64>(y);
+            for (int x = 0; x < cols; ++x)
+            {
+                const uchar c = gray.at<uchar>(y, x);
+                uint64 b = 0;
+                for (int dy = -r; dy <= r; ++dy)
+                {
+                    const uchar* row = gray.ptr<uchar>(std::min(std::max(y + dy, 0), rows - 1));
+                    for (int dx = -r; dx <= r; ++dx)
+                    {
+                        if (dx == 0 && dy == 0) continue;
+                        b = (b << 1) | uint64(row[std::min(std::max(x + dx, 0), cols - 1)] < c);
+                    }
+                }
+                out[x] = b;
+            }
+        }
+    });
+}
+
+void census(const UMat& gray, int window, UMat& bits)
+{
+    CV_Assert(gray.type() == CV_8UC1 && gray.isContinuous() && window % 2 == 1 && window >= 3 &&
+              window <= 7);
+    bits.create(gray.size(), CV_32SC2);
+    cv::ocl::Kernel k = ocl::getKernel("cost_volume", "census", costOptions(1, window));
+    k.args(cv::ocl::KernelArg::PtrReadOnly(gray), cv::ocl::KernelArg::PtrWriteOnly(bits),
+           gray.rows, gray.cols);
+    size_t global[2] = { size_t(gray.cols), size_t(gray.rows) };
+    ocl::launch(k, "census", 2, global);
+}
+
+void costVolume(const Mat& left, const Mat& right, const Mat& censusLeft, const Mat& censusRight,
+                int window, const DisparityRange& range, float alpha, Mat& volume)
+{
+    const int rows = left.rows, cols = left.cols, cn = left.channels(), D = range.numDisparities;
+    CV_Assert(left.type() == right.type() && left.size() == right.size());
+    CV_Assert(censusLeft.size() == left.size() && censusRight.size() == left.size());
+    const int bitsCount = window * window - 1;
+    const float sadScale = 1.0f / (255.0f * float(cn)), hamScale = 1.0f / float(bitsCount);
+    const float beta = 1.0f - alpha;
+    volume.create(rows, cols * D, CV_32F);
+    parallel_for_(Range(0, rows), [&](const Range& r) {
+        for (int y = r.start; y < r.end; ++y)
+        {
+            const uchar* pl = left.ptr<uchar>(y);
+            const uchar* pr = right.ptr<uchar>(y);
+            const uint64* cl = censusLeft.ptr<uint64>(y);
+            const uint64* cr = censusRight.ptr<uint64>(y);
+            float* v = volume.ptr<float>(y);
+            for (int x = 0; x < cols; ++x)
+                for (int k = 0; k < D; ++k)
+                {
+                    const int d = range.minDisparity + k;
+                    const int xl = std::min(std::max(x, std::max(d, 0)), std::min(cols - 1, cols - 1 + d));
+                    const int xr = xl - d;
+                    int sad = 0;
+                    for (int c = 0; c < cn; ++c) sad += std::abs(int(pl[xl * cn + c]) - int(pr[xr * cn + c]));
+                    const int ham = __builtin_popcountll(cl[xl] ^ cr[xr]);
+                    v[x * D + k] = alpha * (float(sad) * sadScale) + beta * (float(ham) * hamScale);
+                }
+        }
+    });
+}
+
+void costVolume(const UMat& left, const UMat& right, const UMat& censusLeft,
+                   const UMat& censusRight, int window, const DisparityRange& range, float alpha,
+                   UMat& volume)
+{
+    const int rows = left.rows, cols = left.cols, D = range.numDisparities;
+    CV_Assert(left.type() == right.type() && left.size() == right.size());
+    volume.create(rows, cols * D, CV_32F);
+    cv::ocl::Kernel k = ocl::getKernel("cost_volume", "cost_volume",
+                                       costOptions(left.channels(), window));
+    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(left), cv::ocl::KernelArg::ReadOnlyNoSize(right),
+           cv::ocl::KernelArg::PtrReadOnly(censusLeft), cv::ocl::KernelArg::PtrReadOnly(censusRight),
+           cv::ocl::KernelArg::PtrWriteOnly(volume), rows, cols, range.minDisparity, D, alpha);
+    size_t global[3] = { size_t(D), size_t(cols), size_t(rows) };
+    ocl::launch(k, "cost_volume", 3, global);
+}
+
+}}}  // namespace cv::dt::stages

@@ -1,0 +1,221 @@
+// Stage 5: left-right check, MC-CNN interpolation, median post-filter and output conversion
+// (cl/lr_check.cl).
+#include "stages/stages.hpp"
+
+#include "ocl/program.hpp"
+
+#include <opencv2/core/utility.hpp>
+
+#include <cmath>
+
+namespace cv { namespace dt { namespace stages {
+
+namespace {
+
+// The 16 search directions of the mismatch fill; the same float literals as the kernel.
+const float kDirX[16] = { 1.0f, 0.9238795f, 0.7071068f, 0.3826834f, 0.0f, -0.3826834f,
+                          -0.7071068f, -0.9238795f, -1.0f, -0.9238795f, -0.7071068f,
+                          -0.3826834f, 0.0f, 0.3826834f, 0.7071068f, 0.9238795f };
+const float kDirY[16] = { 0.0f, 0.3826834f, 0.7071068f, 0.9238795f, 1.0f, 0.9238795f,
+                          0.7071068f, 0.3826834f, 0.0f, -0.3826834f, -0.7071068f,
+                          -0.9238795f, -1.0f, -0.9238795f, -0.7071068f, -0.3826834f };
+
+inline float invalidBelow(const DisparityRange& range) { return float(range.minDisparity) - 0.5f; }
+
+inline void insertSorted(float* v, int& n, float val)
+{
+    int j = n++;
+    while (j > 0 && v[j - 1] > val) { v[j] = v[j - 1]; --j; }
+    v[j] = val;
+}
+
+size_t* globalSize2D(Size s, size_t (&g)[2])
+{
+    g[0] = size_t(s.width);
+    g[1] = size_t(s.height);
+    return g;
+}
+
+}  // namespace
+
+void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& range,
+             float maxDiff, Mat& labels)
+{
+    CV_Assert(dispLeft.type() == CV_32F && dispRight.type() == CV_32F &&
+              dispLeft.size() == dispRight.size());
+    const int rows = dispLeft.rows, cols = dispLeft.cols;
+    const float lo = invalidBelow(range);
+    labels.create(dispLeft.size(), CV_8UC1);
+    parallel_for_(Range(0, rows), [&](const Range& r) {
+        for (int y = r.start; y < r.end; ++y)
+        {
+            const float* dl = dispLeft.ptr<float>(y);
+            const float* dr = dispRight.ptr<float>(y);
+            uchar* lab = labels.ptr<uchar>(y);
+            for (int x = 0; x < cols; ++x)
+            {
+                uchar l = LABEL_OCCLUSION;
+                if (dl[x] >= lo)
+                {
+                    const int xr = int(std::rint(float(x) - dl[x]));
+                    if (xr >= 0 && xr < cols && dr[xr] >= lo && std::fabs(dl[x] - dr[xr]) <= maxDiff)
+                        l = LABEL_CORRECT;
+                    else
+                        for (int k = 0; k < range.numDisparities; ++k)
+                        {
+                            const int d = range.minDisparity + k, xx = x - d;
+                            if (xx < 0 || xx >= cols) continue;
+                            if (dr[xx] >= lo && std::fabs(float(d) - dr[xx]) <= maxDiff)
+                            {
+                                l = LABEL_MISMATCH;
+                                break;
+                            }
+                        }
+                }
+                lab[x] = l;
+            }
+        }
+    });
+}
+
+void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& range,
+                float maxDiff, UMat& labels)
+{
+    CV_Assert(dispLeft.type() == CV_32F && dispRight.type() == CV_32F &&
+              dispLeft.size() == dispRight.size());
+    labels.create(dispLeft.size(), CV_8UC1);
+    cv::ocl::Kernel k = ocl::getKernel("lr_check", "lr_check");
+    k.args(cv::ocl::KernelArg::PtrReadOnly(dispLeft), cv::ocl::KernelArg::PtrReadOnly(dispRight),
+           cv::ocl::KernelArg::PtrWriteOnly(labels), dispLeft.rows, dispLeft.cols,
+           range.minDisparity, range.numDisparities, maxDiff);
+    size_t g[2];
+    ocl::launch(k, "lr_check", 2, globalSize2D(dispLeft.size(), g));
+}
+
+void fillInvalid(const Mat& disp, const Mat& labels, const DisparityRange& range, Mat& out)
+{
+    CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
+    CV_Assert(out.data != disp.data);
+    const int rows = disp.rows, cols = disp.cols;
+    out.create(disp.size(), CV_32F);
+    parallel_for_(Range(0, rows), [&](const Range& r) {
+        for (int y = r.start; y < r.end; ++y)
+            for (int x = 0; x < cols; ++x)
+            {
+                const uchar l = labels.at<uchar>(y, x);
+                if (l == LABEL_CORRECT) { out.at<float>(y, x) = disp.at<float>(y, x); continue; }
+                float result = range.invalid();
+                bool found = false;
+                if (l == LABEL_MISMATCH)
+                {
+                    float v[16];
+                    int n = 0;
+                    for (int i = 0; i < 16; ++i)
+                        for (int s = 1;; ++s)
+                        {
+                            const int xx = x + int(std::rint(kDirX[i] * float(s)));
+                            const int yy = y + int(std::rint(kDirY[i] * float(s)));
+                            if (xx < 0 || yy < 0 || xx >= cols || yy >= rows) break;
+                            if (labels.at<uchar>(yy, xx) == LABEL_CORRECT)
+                            {
+                                insertSorted(v, n, disp.at<float>(yy, xx));
+                                break;
+                            }
+                        }
+                    if (n > 0) { result = v[(n - 1) / 2]; found = true; }
+                }
+                const uchar* lab = labels.ptr<uchar>(y);
+                for (int xx = x - 1; xx >= 0 && !found; --xx)
+                    if (lab[xx] == LABEL_CORRECT) { result = disp.at<float>(y, xx); found = true; }
+                for (int xx = x + 1; xx < cols && !found; ++xx)
+                    if (lab[xx] == LABEL_CORRECT) { result = disp.at<float>(y, xx); found = true; }
+                out.at<float>(y, x) = result;
+            }
+    });
+}
+
+void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& range,
+                    UMat& out)
+{
+    CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
+    out.create(disp.size(), CV_32F);
+    cv::ocl::Kernel k = ocl::getKernel("lr_check", "fill");
+    k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrReadOnly(labels),
+           cv::ocl::KernelArg::PtrWriteOnly(out), disp.rows, disp.cols, range.minDisparity);
+    size_t g[2];
+    ocl::launch(k, "fill", 2, globalSize2D(disp.size(), g));
+}
+
+void medianFilter(const Mat& disp, int ksize, const DisparityRange& range, Mat& out)
+{
+    CV_Assert(disp.type() == CV_32F && (ksize == 3 || ksize == 5));
+    CV_Assert(out.data != disp.data);
+    const int R = ksize / 2, rows = disp.rows, cols = disp.cols;
+    const float lo = invalidBelow(range);
+    out.create(disp.size(), CV_32F);
+    parallel_for_(Range(0, rows), [&](const Range& r) {
+        for (int y = r.start; y < r.end; ++y)
+            for (int x = 0; x < cols; ++x)
+            {
+                const float c = disp.at<float>(y, x);
+                if (c < lo) { out.at<float>(y, x) = c; continue; }
+                float v[25];
+                int n = 0;
+                for (int yy = std::max(0, y - R); yy <= std::min(rows - 1, y + R); ++yy)
+                    for (int xx = std::max(0, x - R); xx <= std::min(cols - 1, x + R); ++xx)
+                    {
+                        const float val = disp.at<float>(yy, xx);
+                        if (val >= lo) insertSorted(v, n, val);
+                    }
+                out.at<float>(y, x) = v[(n - 1) / 2];
+            }
+    });
+}
+
+void medianFilter(const UMat& disp, int ksize, const DisparityRange& range, UMat& out)
+{
+    CV_Assert(disp.type() == CV_32F && (ksize == 3 || ksize == 5));
+    out.create(disp.size(), CV_32F);
+    cv::ocl::Kernel k = ocl::getKernel("lr_check", "median", ocl::define("MEDIAN_R", ksize / 2));
+    k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrWriteOnly(out),
+           disp.rows, disp.cols, range.minDisparity);
+    size_t g[2];
+    ocl::launch(k, "median", 2, globalSize2D(disp.size(), g));
+}
+
+void toOutput(const Mat& disp, const DisparityRange& range, Mat& out)
+{
+    CV_Assert(disp.type() == CV_32F && out.size() == disp.size() &&
+              (out.type() == CV_16S || out.type() == CV_32F));
+    const float lo = invalidBelow(range);
+    for (int y = 0; y < disp.rows; ++y)
+    {
+        const float* d = disp.ptr<float>(y);
+        if (out.type() == CV_16S)
+        {
+            short* o = out.ptr<short>(y);
+            for (int x = 0; x < disp.cols; ++x)
+                o[x] = d[x] < lo ? short((range.minDisparity - 1) * 16)
+                                 : saturate_cast<short>(std::nearbyint(d[x] * 16.0f));
+        }
+        else
+        {
+            float* o = out.ptr<float>(y);
+            for (int x = 0; x < disp.cols; ++x) o[x] = d[x] < lo ? range.invalid() : d[x];
+        }
+    }
+}
+
+void toOutput(const UMat& disp, const DisparityRange& range, UMat& out)
+{
+    CV_Assert(disp.type() == CV_32F && out.size() == disp.size() &&
+              (out.type() == CV_16S || out.type() == CV_32F));
+    const char* name = out.type() == CV_16S ? "to_disp16s" : "to_disp32f";
+    cv::ocl::Kernel k = ocl::getKernel("lr_check", name);
+    k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::WriteOnlyNoSize(out),
+           disp.rows, disp.cols, range.minDisparity);
+    size_t g[2];
+    ocl::launch(k, name, 2, globalSize2D(disp.size(), g));
+}
+
+}}}  // namespace cv::dt::stages

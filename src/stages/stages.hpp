@@ -1,0 +1,91 @@
+// The stages of the pipeline. Each has two overloads with one contract: on Mats the plain
+// C++ reference, on UMats the OpenCL kernel (enqueued on the current OpenCL
+// context's queue, no host synchronisation). Tests run any stage alone and compare the two.
+//
+// Cost volume layout, everywhere: CV_32F, continuous, `rows = h`, `cols = w * D`; the cell of
+// pixel (x, y) and disparity d = minDisparity + k is element (y, x * D + k). Disparity innermost.
+// Disparity maps are CV_32F in pixels; a value below minDisparity - 0.5 means "no disparity"
+// (the stages write exactly minDisparity - 1).
+#ifndef OPENCV_DT_STAGES_HPP
+#define OPENCV_DT_STAGES_HPP
+
+#include <opencv2/core.hpp>
+
+namespace cv { namespace dt { namespace stages {
+
+struct DisparityRange
+{
+    int minDisparity = 0;
+    int numDisparities = 1;
+    float invalid() const { return float(minDisparity - 1); }
+};
+
+// ---- stage 1: grayscale, census, cost volume (cl/cost_volume.cl) --------------------------
+/** 8UC3 (BGR) -> 8UC1 with OpenCV's fixed-point BT.601 weights; 8UC1 is copied. */
+void grayscale(const Mat& src, Mat& gray);
+void grayscale(const UMat& src, UMat& gray);
+
+/** Census transform of an 8UC1 image over a `window` x `window` square (odd, 3..7):
+CV_64FC1-sized cells holding a 64-bit descriptor (stored as CV_32SC2). Bits in row-major window
+order, centre skipped, set when the neighbour is darker; the window is clamped at the border. */
+void census(const Mat& gray, int window, Mat& bits);
+void census(const UMat& gray, int window, UMat& bits);
+
+/** alpha * SAD/(255*channels) + (1 - alpha) * hamming/(window^2 - 1) for every pixel of `left`
+and every d of the range. Cells whose match x - d is outside the right image take the cost of
+the nearest column whose match is inside (x clamped to [d, w-1+d]). */
+void costVolume(const Mat& left, const Mat& right, const Mat& censusLeft, const Mat& censusRight,
+                int window, const DisparityRange& range, float alpha, Mat& volume);
+void costVolume(const UMat& left, const UMat& right, const UMat& censusLeft,
+                   const UMat& censusRight, int window, const DisparityRange& range, float alpha,
+                   UMat& volume);
+
+// ---- stage 2: edge weights (cl/edge_weights.cl) --------------------------------------------
+/** Classical weights in [0,1], CV_32F, the size of `img` (8UC1/8UC3). W_hor(x,y) links (x-1,y)
+and (x,y); W_vert(x,y) links (x,y-1) and (x,y); 0 where that neighbour does not exist. */
+void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert);
+void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wHor,
+                    UMat& wVert);
+
+// ---- stage 3: domain transform (cl/domain_transform.cl) ------------------------------------
+/** In place: `iterations` times left-right, right-left, top-bottom, bottom-top. */
+void domainTransform(Mat& volume, const Mat& wHor, const Mat& wVert, int numDisparities,
+                     int iterations);
+void domainTransform(UMat& volume, const UMat& wHor, const UMat& wVert, int numDisparities,
+                        int iterations);
+
+// ---- stage 4: winner-takes-all (cl/wta.cl) -------------------------------------------------
+/** Disparity (CV_32F, h x w) of minimum cost among d with 0 <= x - d <= w - 1 (ties: smallest
+d), refined by a parabola through the neighbouring costs when `subpixel`. */
+void wta(const Mat& volume, Size size, const DisparityRange& range, bool subpixel, Mat& disp);
+void wta(const UMat& volume, Size size, const DisparityRange& range, bool subpixel,
+            UMat& disp);
+
+// ---- stage 5: left-right check, fill, median, output (cl/lr_check.cl) ----------------------
+enum Label { LABEL_CORRECT = 0, LABEL_MISMATCH = 1, LABEL_OCCLUSION = 2 };
+
+/** Labels (8UC1) per MC-CNN: correct when |dL(x) - dR(x - dL(x))| <= maxDiff; mismatch when
+another disparity of the range would be consistent; occlusion otherwise (or no disparity). */
+void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& range,
+             float maxDiff, Mat& labels);
+void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& range,
+                float maxDiff, UMat& labels);
+
+/** MC-CNN interpolation of the pixels not labelled correct (see cl/lr_check.cl). */
+void fillInvalid(const Mat& disp, const Mat& labels, const DisparityRange& range, Mat& out);
+void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& range,
+                    UMat& out);
+
+/** Median of the valid values in a ksize x ksize window (ksize 3 or 5). */
+void medianFilter(const Mat& disp, int ksize, const DisparityRange& range, Mat& out);
+void medianFilter(const UMat& disp, int ksize, const DisparityRange& range, UMat& out);
+
+/** Float disparities -> CV_16S (x16, round half to even) or CV_32F, invalid as
+(minDisparity - 1) * 16 or minDisparity - 1. `out` must already have the size and type (it may
+be a ROI). */
+void toOutput(const Mat& disp, const DisparityRange& range, Mat& out);
+void toOutput(const UMat& disp, const DisparityRange& range, UMat& out);
+
+}}}  // namespace cv::dt::stages
+
+#endif

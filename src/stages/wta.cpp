@@ -1,0 +1,57 @@
+// Stage 4: winner-takes-all with parabolic subpixel refinement (cl/wta.cl).
+#include "stages/stages.hpp"
+
+#include "ocl/program.hpp"
+
+#include <opencv2/core/utility.hpp>
+
+namespace cv { namespace dt { namespace stages {
+
+void wta(const Mat& volume, Size size, const DisparityRange& range, bool subpixel, Mat& disp)
+{
+    const int rows = size.height, cols = size.width, D = range.numDisparities;
+    const int minD = range.minDisparity;
+    CV_Assert(volume.type() == CV_32F && volume.rows == rows && volume.cols == cols * D);
+    disp.create(size, CV_32F);
+    parallel_for_(Range(0, rows), [&](const Range& r) {
+        for (int y = r.start; y < r.end; ++y)
+        {
+            float* out = disp.ptr<float>(y);
+            for (int x = 0; x < cols; ++x)
+            {
+                const int k0 = std::max(0, x - (cols - 1) - minD);
+                const int k1 = std::min(D - 1, x - minD);
+                if (k0 > k1) { out[x] = range.invalid(); continue; }
+                const float* c = volume.ptr<float>(y) + size_t(x) * D;
+                int best = k0;
+                float bestCost = c[k0];
+                for (int k = k0 + 1; k <= k1; ++k)
+                    if (c[k] < bestCost) { bestCost = c[k]; best = k; }
+                float d = float(minD + best);
+                if (subpixel && best > k0 && best < k1)
+                {
+                    const float cm = c[best - 1], cp = c[best + 1];
+                    const float denom = cm + cp - 2.0f * bestCost;
+                    if (denom > 0.0f) d += (cm - cp) / (2.0f * denom);
+                }
+                out[x] = d;
+            }
+        }
+    });
+}
+
+void wta(const UMat& volume, Size size, const DisparityRange& range, bool subpixel,
+            UMat& disp)
+{
+    const int D = range.numDisparities;
+    CV_Assert(volume.type() == CV_32F && volume.rows == size.height &&
+              volume.cols == size.width * D);
+    disp.create(size, CV_32F);
+    cv::ocl::Kernel k = ocl::getKernel("wta", "wta", ocl::define("SUBPIXEL", subpixel ? 1 : 0));
+    k.args(cv::ocl::KernelArg::PtrReadOnly(volume), cv::ocl::KernelArg::PtrWriteOnly(disp),
+           size.height, size.width, range.minDisparity, D);
+    size_t global[2] = { size_t(size.width), size_t(size.height) };
+    ocl::launch(k, "wta", 2, global);
+}
+
+}}}  // namespace cv::dt::stages

@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB OPENCV_DT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(opencv_dt_tests ${OPENCV_DT_TEST_SOURCES})
+target_include_directories(opencv_dt_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(opencv_dt_tests PRIVATE opencv_dt opencv_imgcodecs opencv_imgproc opencv_calib3d
+                                              nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(opencv_dt_tests PRIVATE
+  OPENCV_DT_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  OPENCV_DT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_compile_options(opencv_dt_tests PRIVATE -ffp-contract=off)
+
+# The suite runs on OpenCL (PoCL in CI): the library picks the device itself, and the matcher's
+# tests demand OpenCL, so a machine without a device fails instead of skipping.
+gtest_discover_tests(opencv_dt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+
+# The same API and end-to-end tests once more with OpenCV itself using the CPU device, to cover
+# the "OpenCV's own context and queue" path (PoCL is invisible to OpenCV without this variable).
+add_test(NAME opencv_context.api_and_end_to_end
+         COMMAND opencv_dt_tests --gtest_filter=Api*:OpenCVContext*)
+set_tests_properties(opencv_context.api_and_end_to_end PROPERTIES
+  ENVIRONMENT "OPENCV_OPENCL_DEVICE=:CPU:" TIMEOUT 900)

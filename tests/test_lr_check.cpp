@@ -1,0 +1,124 @@
+// Stage 5 (left-right check, fill, median, output): OpenCL against the C++ reference, and rules.
+#include "stage_cases.hpp"
+#include "stages/stages.hpp"
+#include "test_common.hpp"
+
+using namespace cv;
+using namespace cv::dt;
+using dttest::StageCase;
+
+namespace {
+
+// Random integer-ish disparity maps within the range, a few invalid pixels, some subpixel.
+Mat randomDisparity(Size size, const stages::DisparityRange& r, uint64_t seed)
+{
+    RNG rng(seed);
+    Mat d(size, CV_32F);
+    for (int y = 0; y < size.height; ++y)
+        for (int x = 0; x < size.width; ++x)
+        {
+            // piecewise constant rows so that the check finds consistent pixels
+            int base = r.minDisparity + int((x / 7 + y / 5) % r.numDisparities);
+            float v = float(base) + (rng.uniform(0, 4) == 0 ? rng.uniform(-0.5f, 0.5f) : 0.0f);
+            if (rng.uniform(0, 50) == 0) v = r.invalid();
+            d.at<float>(y, x) = v;
+        }
+    return d;
+}
+
+}  // namespace
+
+class LrCheckStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase> {};
+
+TEST_P(LrCheckStage, OpenCLMatchesReferenceExactly)
+{
+    const StageCase c = GetParam();
+    stages::DisparityRange range{ c.minDisparity, c.numDisparities };
+    Mat dl = randomDisparity(c.size, range, 41), dr = randomDisparity(c.size, range, 42);
+    // make a part of the right map consistent with the left one
+    for (int y = 0; y < c.size.height; ++y)
+        for (int x = 0; x < c.size.width; ++x)
+        {
+            float d = dl.at<float>(y, x);
+            int xr = x - int(std::lround(d));
+            if (d >= range.minDisparity && xr >= 0 && xr < c.size.width && (x + y) % 3) dr.at<float>(y, xr) = d;
+        }
+    for (float maxDiff : { 0.0f, 1.0f })
+    {
+        Mat lab, filled, med3, med5;
+        stages::lrCheck(dl, dr, range, maxDiff, lab);
+        stages::fillInvalid(dl, lab, range, filled);
+        stages::medianFilter(filled, 3, range, med3);
+        stages::medianFilter(dl, 5, range, med5);  // with invalid pixels inside windows
+        UMat udl = dl.getUMat(ACCESS_READ), udr = dr.getUMat(ACCESS_READ), ulab, ufilled, umed3, umed5;
+        stages::lrCheck(udl, udr, range, maxDiff, ulab);
+        stages::fillInvalid(udl, ulab, range, ufilled);
+        stages::medianFilter(ufilled, 3, range, umed3);
+        stages::medianFilter(udl, 5, range, umed5);
+        EXPECT_EQ(dttest::maxAbsDiff(lab, ulab.getMat(ACCESS_READ)), 0) << c;
+        EXPECT_EQ(dttest::maxAbsDiff(filled, ufilled.getMat(ACCESS_READ)), 0) << c;
+        EXPECT_EQ(dttest::maxAbsDiff(med3, umed3.getMat(ACCESS_READ)), 0) << c;
+        EXPECT_EQ(dttest::maxAbsDiff(med5, umed5.getMat(ACCESS_READ)), 0) << c;
+        EXPECT_GT(countNonZero(lab == stages::LABEL_CORRECT), 0) << c;
+
+        for (int type : { CV_16S, CV_32F })
+        {
+            Mat out(c.size, type), big(c.size.height + 4, c.size.width + 6, type, Scalar(77));
+            stages::toOutput(med3, range, out);
+            UMat ubig = big.getUMat(ACCESS_RW).clone();
+            UMat uout = ubig(Rect(3, 2, c.size.width, c.size.height));  // ROI output
+            stages::toOutput(umed3, range, uout);
+            Mat back = ubig.getMat(ACCESS_READ);
+            EXPECT_EQ(dttest::maxAbsDiff(out, back(Rect(3, 2, c.size.width, c.size.height))), 0) << c;
+            EXPECT_EQ(back.at<short>(0, 0) * 0 + (type == CV_16S ? back.at<short>(0, 0) : int(back.at<float>(0, 0))), 77);
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(AwkwardSizes, LrCheckStage, ::testing::ValuesIn(dttest::stageCases()));
+
+TEST(LrCheckReference, LabelsAndFillRules)
+{
+    // One row, range 0..3. Left map: x=4 has d=2 and the right map agrees at x-2=2 -> correct.
+    stages::DisparityRange range{ 0, 4 };
+    Mat dl(1, 8, CV_32F, Scalar(0.0f)), dr(1, 8, CV_32F, Scalar(3.0f));
+    dl.at<float>(0, 4) = 2.0f;
+    dr.at<float>(0, 2) = 2.0f;
+    dl.at<float>(0, 5) = 1.0f;  // right at 4 says 3 -> not consistent; d=3 consistent (dr(2)=2? no)
+    Mat lab;
+    stages::lrCheck(dl, dr, range, 0.0f, lab);
+    EXPECT_EQ(lab.at<uchar>(0, 4), stages::LABEL_CORRECT);
+    // x=5: d=1 -> dr(4)=3 mismatch; other d: d=3 -> dr(2)=2 no; d=2 -> dr(3)=3 no; d=0 -> dr(5)=3 no
+    EXPECT_EQ(lab.at<uchar>(0, 5), stages::LABEL_OCCLUSION);
+    // x=6, dl=0: dr(6)=3 no; d=3 -> dr(3)=3 yes -> mismatch
+    EXPECT_EQ(lab.at<uchar>(0, 6), stages::LABEL_MISMATCH);
+
+    // Fill: an occluded pixel takes the nearest correct pixel on its left.
+    Mat d(1, 6, CV_32F, Scalar(9.0f)), labels(1, 6, CV_8UC1, Scalar(stages::LABEL_CORRECT)), out;
+    d.at<float>(0, 1) = 1.0f;
+    d.at<float>(0, 4) = 4.0f;
+    labels.at<uchar>(0, 2) = stages::LABEL_OCCLUSION;
+    labels.at<uchar>(0, 3) = stages::LABEL_OCCLUSION;
+    labels.at<uchar>(0, 0) = stages::LABEL_OCCLUSION;  // nothing on the left: nearest on the right
+    stages::fillInvalid(d, labels, stages::DisparityRange{ 0, 10 }, out);
+    EXPECT_EQ(out.at<float>(0, 2), 1.0f);
+    EXPECT_EQ(out.at<float>(0, 3), 1.0f);
+    EXPECT_EQ(out.at<float>(0, 0), 1.0f);
+
+    // A mismatched pixel takes the lower median of the nearest correct pixels in 16 directions.
+    Mat d2(5, 5, CV_32F), l2(5, 5, CV_8UC1, Scalar(stages::LABEL_CORRECT)), out2;
+    for (int i = 0; i < 25; ++i) d2.at<float>(i / 5, i % 5) = float(i);
+    l2.at<uchar>(2, 2) = stages::LABEL_MISMATCH;
+    stages::fillInvalid(d2, l2, stages::DisparityRange{ 0, 30 }, out2);
+    // Neighbours found at distance 1 in 16 directions (rounded): values 11..13, 7, 17, 6, 8, 16, 18
+    // with repeats; the lower median of {13,13,12? ...} is computed here independently:
+    std::vector<float> found;
+    const double pi = 3.14159265358979;
+    for (int i = 0; i < 16; ++i)
+    {
+        int xx = 2 + int(std::rint(float(std::cos(i * pi / 8)))), yy = 2 + int(std::rint(float(std::sin(i * pi / 8))));
+        found.push_back(d2.at<float>(yy, xx));
+    }
+    std::sort(found.begin(), found.end());
+    EXPECT_EQ(out2.at<float>(2, 2), found[7]);
+}
