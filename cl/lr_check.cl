@@ -13,8 +13,9 @@
 #define LABEL_MISMATCH 1
 #define LABEL_OCCLUSION 2
 
-// Correct when |dL(x) - dR(x - dL(x))| <= max_diff. Otherwise a mismatch when some other integer
-// disparity d of the range is consistent (|d - dR(x - d)| <= max_diff), else an occlusion.
+// Correct when |dL(x) - dR(x - dL(x))| <= max_diff (subpixel values as they are). Otherwise a
+// mismatch when some other integer disparity d of the range is consistent
+// (|d - dR(x - d)| <= max_diff), else an occlusion.
 __kernel void lr_check(__global const float* disp_left, __global const float* disp_right,
                        __global uchar* label, int rows, int cols, int min_disp, int num_disp,
                        float max_diff)
@@ -28,7 +29,8 @@ __kernel void lr_check(__global const float* disp_left, __global const float* di
     if (dl >= invalid_below)
     {
         int xr = (int)rint((float)x - dl);
-        if (xr >= 0 && xr < cols && dr[xr] >= invalid_below && fabs(dl - dr[xr]) <= max_diff)
+        if (xr >= 0 && xr < cols && dr[xr] >= invalid_below &&
+            fabs(dl - dr[xr]) <= max_diff)
             l = LABEL_CORRECT;
         else
         {
@@ -50,7 +52,8 @@ __kernel void lr_check(__global const float* disp_left, __global const float* di
 // Interpolation (MC-CNN): an occluded pixel takes the nearest correct pixel to its left (the
 // background), or to its right when there is none on the left; a mismatched pixel takes the
 // median (lower median) of the nearest correct pixels along 16 directions, or the occlusion rule
-// when no direction finds one. Reads only pixels labelled correct, so every pixel is independent.
+// when no direction finds one; a pixel whose row has no correct pixel at all keeps its own value.
+// Reads only pixels labelled correct (and the pixel itself), so every pixel is independent.
 __constant float dir_x[16] = { 1.0f, 0.9238795f, 0.7071068f, 0.3826834f, 0.0f, -0.3826834f,
                                -0.7071068f, -0.9238795f, -1.0f, -0.9238795f, -0.7071068f,
                                -0.3826834f, 0.0f, 0.3826834f, 0.7071068f, 0.9238795f };
@@ -66,7 +69,7 @@ __kernel void fill(__global const float* disp, __global const uchar* label, __gl
     int idx = y * cols + x;
     uchar l = label[idx];
     if (l == LABEL_CORRECT) { out[idx] = disp[idx]; return; }
-    float result = (float)(min_disp - 1);
+    float result = disp[idx];
     bool found = false;
     if (l == LABEL_MISMATCH)
     {

@@ -400,8 +400,8 @@ private:
 
     int minDisparity_ = 0, numDisparities_ = 128, blockSize_ = 7;
     int speckleWindowSize_ = 0, speckleRange_ = 0, disp12MaxDiff_ = 1;
-    double alpha_ = 0.43, sigmaSpatial_ = 20.0, sigmaColor_ = 30.0;
-    int dtIterations_ = 1, medianSize_ = 3;
+    double alpha_ = 0.43, sigmaSpatial_ = 60.0, sigmaColor_ = 60.0;
+    int dtIterations_ = 1, medianSize_ = 5;
     bool subpixel_ = true;
     int executionMode_ = EXEC_AUTO;
 

@@ -9,18 +9,18 @@
 
 namespace cv { namespace dt {
 
+// Filled from the matcher's parameters (StereoDTMatcherImpl::pipelineParams()).
 struct PipelineParams
 {
     stages::DisparityRange range;
-    int censusWindow = 7;
-    float alpha = 0.43f;
-    float sigmaSpatial = 20.0f;
-    float sigmaColor = 30.0f;
-    int dtIterations = 1;
-    bool subpixel = true;
-    bool lrCheck = true;       // check + fill
-    float maxDiff = 1.0f;
-    int medianSize = 0;        // 0 = off, 3 or 5
+    int censusWindow;
+    float alpha;
+    float sigmaSpatial, sigmaColor;
+    int dtIterations;
+    bool subpixel;
+    bool lrCheck;   // check + fill
+    float maxDiff;
+    int medianSize; // 0 = off, 3 or 5
 };
 
 template <class M>

@@ -15,9 +15,10 @@ target_compile_options(opencv_dt_tests PRIVATE -ffp-contract=off)
 # tests demand OpenCL, so a machine without a device fails instead of skipping.
 gtest_discover_tests(opencv_dt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 
-# The same API and end-to-end tests once more with OpenCV itself using the CPU device, to cover
-# the "OpenCV's own context and queue" path (PoCL is invisible to OpenCV without this variable).
-add_test(NAME opencv_context.api_and_end_to_end
-         COMMAND opencv_dt_tests --gtest_filter=Api*:OpenCVContext*)
-set_tests_properties(opencv_context.api_and_end_to_end PROPERTIES
-  ENVIRONMENT "OPENCV_OPENCL_DEVICE=:CPU:" TIMEOUT 900)
+# OpenCV's own context: a separate binary run with OpenCV using the CPU device (PoCL is
+# invisible to OpenCV without this variable), covering the "OpenCV's context and queue" path and
+# cv::ocl::setUseOpenCL(false).
+add_executable(opencv_dt_tests_opencv_context opencv_context/test_opencv_context.cpp)
+target_link_libraries(opencv_dt_tests_opencv_context PRIVATE opencv_dt GTest::gtest GTest::gtest_main)
+add_test(NAME opencv_context COMMAND opencv_dt_tests_opencv_context)
+set_tests_properties(opencv_context PROPERTIES ENVIRONMENT "OPENCV_OPENCL_DEVICE=:CPU:" TIMEOUT 300)

@@ -73,7 +73,8 @@ public:
 
     /** Classical edge weights W = exp(-sqrt(2)/sigmaSpatial * (1 + sigmaSpatial/sigmaColor *
     sum_c |dI_c|)), with dI_c the difference of neighbouring pixels in 0..255 units.
-    sigmaSpatial > 0 (pixels), sigmaColor > 0 (intensity units). */
+    sigmaSpatial > 0 (pixels), sigmaColor > 0 (intensity units). Defaults 60 and 60, chosen by
+    measurement on the bundled Middlebury and KITTI pairs (docs/results.md). */
     CV_WRAP virtual double getSigmaSpatial() const = 0;
     CV_WRAP virtual void setSigmaSpatial(double sigmaSpatial) = 0;
     CV_WRAP virtual double getSigmaColor() const = 0;
@@ -83,7 +84,7 @@ public:
     CV_WRAP virtual int getDTIterations() const = 0;
     CV_WRAP virtual void setDTIterations(int iterations) = 0;
 
-    /** Median filter applied last: 0 or 1 = off, 3 or 5. */
+    /** Median filter applied last (over valid disparities): 0 or 1 = off, 3 or 5. Default 5. */
     CV_WRAP virtual int getMedianSize() const = 0;
     CV_WRAP virtual void setMedianSize(int size) = 0;
 

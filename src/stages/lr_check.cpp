@@ -58,7 +58,8 @@ void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& ra
                 if (dl[x] >= lo)
                 {
                     const int xr = int(std::rint(float(x) - dl[x]));
-                    if (xr >= 0 && xr < cols && dr[xr] >= lo && std::fabs(dl[x] - dr[xr]) <= maxDiff)
+                    if (xr >= 0 && xr < cols && dr[xr] >= lo &&
+                        std::fabs(dl[x] - dr[xr]) <= maxDiff)
                         l = LABEL_CORRECT;
                     else
                         for (int k = 0; k < range.numDisparities; ++k)
@@ -104,7 +105,7 @@ void fillInvalid(const Mat& disp, const Mat& labels, const DisparityRange& range
             {
                 const uchar l = labels.at<uchar>(y, x);
                 if (l == LABEL_CORRECT) { out.at<float>(y, x) = disp.at<float>(y, x); continue; }
-                float result = range.invalid();
+                float result = disp.at<float>(y, x);  // kept when nothing correct is found
                 bool found = false;
                 if (l == LABEL_MISMATCH)
                 {

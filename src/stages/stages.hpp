@@ -64,14 +64,16 @@ void wta(const UMat& volume, Size size, const DisparityRange& range, bool subpix
 // ---- stage 5: left-right check, fill, median, output (cl/lr_check.cl) ----------------------
 enum Label { LABEL_CORRECT = 0, LABEL_MISMATCH = 1, LABEL_OCCLUSION = 2 };
 
-/** Labels (8UC1) per MC-CNN: correct when |dL(x) - dR(x - dL(x))| <= maxDiff; mismatch when
-another disparity of the range would be consistent; occlusion otherwise (or no disparity). */
+/** Labels (8UC1) per MC-CNN: correct when |dL(x) - dR(x - dL(x))| <= maxDiff (subpixel values
+as they are); mismatch when another disparity of the range would be
+consistent; occlusion otherwise (or no disparity). */
 void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& range,
              float maxDiff, Mat& labels);
 void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& range,
                 float maxDiff, UMat& labels);
 
-/** MC-CNN interpolation of the pixels not labelled correct (see cl/lr_check.cl). */
+/** MC-CNN interpolation of the pixels not labelled correct (see cl/lr_check.cl); a pixel for
+which no correct pixel is found keeps its own value. */
 void fillInvalid(const Mat& disp, const Mat& labels, const DisparityRange& range, Mat& out);
 void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& range,
                     UMat& out);

@@ -1,0 +1,143 @@
+// stereo_dt_match: disparity of a rectified pair with cv::dt::StereoDTMatcher, in the style of
+// OpenCV's samples/cpp/stereo_match.cpp.
+//
+//   stereo_dt_match LEFT RIGHT [--max-disparity=N] [--min-disparity=N]
+//                   [--disparity=OUT.pfm|OUT.png] [--color=OUT.png] [--gt=GT --gt-scale=S]
+//                   [--no-lr] [--cpu]
+#include <opencv_dt/opencv_dt.hpp>
+
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+using namespace cv;
+
+namespace {
+
+const char* const kKeys =
+    "{@left         |       | left image (reference)}"
+    "{@right        |       | right image}"
+    "{max-disparity | 128   | number of disparities searched (numDisparities, as in OpenCV's stereo_match)}"
+    "{min-disparity | 0     | smallest disparity searched}"
+    "{disparity     |       | write the disparity: .pfm (float pixels) or .png (16-bit, disparity*256, 0 = invalid)}"
+    "{color         |       | write a colourized disparity map (.png)}"
+    "{gt            |       | ground-truth disparity (PNG/PGM/PFM) to evaluate against}"
+    "{gt-scale      | 1     | divide the ground truth's stored values by this (e.g. 256 for KITTI, 4 for teddy)}"
+    "{no-lr         |       | no left-right check and fill}"
+    "{cpu           |       | run the C++ reference path instead of OpenCL}"
+    "{help h        |       | print this help}";
+
+bool endsWith(const std::string& s, const std::string& suffix)
+{
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+void writeDisparity(const std::string& path, const Mat& disp, int minDisparity)
+{
+    const Mat valid = disp > float(minDisparity) - 0.5f;
+    if (endsWith(path, ".pfm"))
+    {
+        Mat out = disp.clone();
+        out.setTo(std::numeric_limits<float>::infinity(), ~valid);  // PFM: inf = invalid
+        CV_Assert(imwrite(path, out));
+        return;
+    }
+    // KITTI convention: uint16 = disparity * 256, 0 = invalid (negative disparities clipped).
+    Mat out;
+    disp.convertTo(out, CV_16U, 256.0);
+    out.setTo(0, ~valid);
+    CV_Assert(imwrite(path, out));
+}
+
+void writeColor(const std::string& path, const Mat& disp, int minDisparity, int numDisparities)
+{
+    Mat n, color;
+    disp.convertTo(n, CV_8U, 255.0 / numDisparities, -255.0 * minDisparity / numDisparities);
+    applyColorMap(n, color, COLORMAP_JET);
+    color.setTo(Scalar::all(0), disp < float(minDisparity) - 0.5f);
+    CV_Assert(imwrite(path, color));
+}
+
+void evaluate(const Mat& disp, const std::string& gtPath, double gtScale)
+{
+    Mat stored = imread(gtPath, IMREAD_UNCHANGED), gt;
+    if (stored.empty()) CV_Error(Error::StsError, "cannot read the ground truth " + gtPath);
+    if (stored.channels() > 1) extractChannel(stored, stored, 0);
+    stored.convertTo(gt, CV_32F, stored.depth() == CV_32F ? 1.0 : 1.0 / gtScale);
+    if (gt.size() != disp.size())
+        CV_Error(Error::StsUnmatchedSizes, "the ground truth and the images differ in size");
+    double n = 0, b1 = 0, b2 = 0, b3 = 0, d1 = 0, epe = 0;
+    for (int y = 0; y < gt.rows; ++y)
+        for (int x = 0; x < gt.cols; ++x)
+        {
+            const float g = gt.at<float>(y, x);
+            if (!(g > 0) || !std::isfinite(g)) continue;  // 0 / inf = no ground truth
+            const double e = std::abs(double(disp.at<float>(y, x)) - g);
+            n += 1;
+            b1 += e > 1;
+            b2 += e > 2;
+            b3 += e > 3;
+            d1 += e > 3 && e > 0.05 * g;
+            epe += e;
+        }
+    std::printf("ground truth: %.0f pixels  bad-1 %.2f%%  bad-2 %.2f%%  bad-3 %.2f%%  D1 %.2f%%  EPE %.3f px\n",
+                n, 100 * b1 / n, 100 * b2 / n, 100 * b3 / n, 100 * d1 / n, epe / n);
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    CommandLineParser parser(argc, argv, kKeys);
+    parser.about("Dense stereo with cv::dt::StereoDTMatcher (domain-transform cost aggregation)");
+    if (parser.has("help") || argc < 3)
+    {
+        parser.printMessage();
+        return argc < 3 && !parser.has("help") ? 1 : 0;
+    }
+    const std::string leftPath = parser.get<std::string>("@left"), rightPath = parser.get<std::string>("@right");
+    const int numDisparities = parser.get<int>("max-disparity"), minDisparity = parser.get<int>("min-disparity");
+    const std::string dispPath = parser.get<std::string>("disparity"), colorPath = parser.get<std::string>("color");
+    const std::string gtPath = parser.get<std::string>("gt");
+    const double gtScale = parser.get<double>("gt-scale");
+    if (!parser.check())
+    {
+        parser.printErrors();
+        return 1;
+    }
+    try
+    {
+        Mat left = imread(leftPath, IMREAD_COLOR), right = imread(rightPath, IMREAD_COLOR);
+        if (left.empty() || right.empty())
+        {
+            std::cerr << "cannot read " << (left.empty() ? leftPath : rightPath) << "\n";
+            return 1;
+        }
+        Ptr<dt::StereoDTMatcher> matcher = dt::StereoDTMatcher::create(numDisparities, minDisparity);
+        if (parser.has("no-lr")) matcher->setDisp12MaxDiff(-1);
+        if (parser.has("cpu")) matcher->setExecutionMode(dt::StereoDTMatcher::EXEC_REFERENCE);
+
+        Mat_<float> disp;
+        matcher->compute(left, right, disp);  // warm-up: builds the OpenCL programs
+        TickMeter tm;
+        tm.start();
+        matcher->compute(left, right, disp);
+        tm.stop();
+        std::printf("device: %s\n", matcher->getDeviceInfo().c_str());
+        std::printf("compute(): %.1f ms for %dx%d, %d disparities from %d\n", tm.getTimeMilli(),
+                    left.cols, left.rows, numDisparities, minDisparity);
+
+        if (!dispPath.empty()) writeDisparity(dispPath, disp, minDisparity);
+        if (!colorPath.empty()) writeColor(colorPath, disp, minDisparity, numDisparities);
+        if (!gtPath.empty()) evaluate(disp, gtPath, gtScale);
+    }
+    catch (const cv::Exception& e)
+    {
+        std::cerr << "error: " << e.msg << "\n";
+        return 1;
+    }
+    return 0;
+}

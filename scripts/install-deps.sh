@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages opencv_dt needs to build, test and run on the CPU (PoCL).
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends \
+  build-essential cmake pkg-config clang \
+  libopencv-dev \
+  opencl-headers ocl-icd-opencl-dev pocl-opencl-icd clinfo \
+  libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev \
+  > /dev/null

@@ -1,0 +1,134 @@
+// StereoDTMatcher end to end: OpenCL against the C++ path on real pairs, Mat/UMat/ROI/repeat,
+// output conventions, and the properties of the range parameters.
+#include "scenes.hpp"
+#include "test_common.hpp"
+
+#include <opencv2/core/ocl.hpp>
+
+using namespace cv;
+using namespace cv::dt;
+
+namespace {
+
+Ptr<StereoDTMatcher> matcher(int ndisp, int mode, int minDisparity = 0)
+{
+    Ptr<StereoDTMatcher> m = StereoDTMatcher::create(ndisp, minDisparity);
+    m->setExecutionMode(mode);
+    return m;
+}
+
+double identicalFraction(const Mat& a, const Mat& b)
+{
+    CV_Assert(a.size() == b.size() && a.type() == b.type());
+    return double(countNonZero(a == b)) / double(a.total());
+}
+
+}  // namespace
+
+TEST(EndToEnd, OpenCLAndReferenceAgreeOnRealPairs)
+{
+    for (const auto& id : { std::make_pair("middlebury2001", "tsukuba"), std::make_pair("middlebury2003", "teddy") })
+    {
+        dttest::Scene s = dttest::loadScene(id.first, id.second);
+        Mat dOcl, dRef;
+        matcher(s.ndisp, StereoDTMatcher::EXEC_OPENCL)->compute(s.left, s.right, dOcl);
+        matcher(s.ndisp, StereoDTMatcher::EXEC_REFERENCE)->compute(s.left, s.right, dRef);
+        ASSERT_EQ(dOcl.type(), CV_16S);
+        const double same = identicalFraction(dOcl, dRef);
+        EXPECT_GE(same, 0.995) << id.second;
+        std::cout << "[          ] " << id.second << ": " << 100 * same << "% identical disparities\n";
+    }
+}
+
+TEST(EndToEnd, MatUMatRoiAndRepeatedCallsAgree)
+{
+    dttest::Scene s = dttest::loadScene("middlebury2001", "venus");
+    Ptr<StereoDTMatcher> m = matcher(s.ndisp, StereoDTMatcher::EXEC_OPENCL);
+    Mat d1, d2;
+    m->compute(s.left, s.right, d1);
+    m->compute(s.left, s.right, d2);
+    EXPECT_EQ(dttest::maxAbsDiff(d1, d2), 0);
+
+    UMat ul = s.left.getUMat(ACCESS_READ), ur = s.right.getUMat(ACCESS_READ), ud;
+    m->compute(ul, ur, ud);
+    EXPECT_EQ(dttest::maxAbsDiff(d1, ud.getMat(ACCESS_READ)), 0);
+
+    // ROI inputs: the same as computing on copies of the views.
+    const Rect roi(13, 7, 300, 250);
+    Mat dRoi, dCopy;
+    m->compute(s.left(roi), s.right(roi), dRoi);
+    m->compute(s.left(roi).clone(), s.right(roi).clone(), dCopy);
+    EXPECT_EQ(dttest::maxAbsDiff(dRoi, dCopy), 0);
+
+    // Grayscale input runs too and stays close to the colour result.
+    Mat gl, gr, dg;
+    cv::extractChannel(s.left, gl, 1);
+    cv::extractChannel(s.right, gr, 1);
+    m->compute(gl, gr, dg);
+    EXPECT_EQ(dg.size(), s.left.size());
+}
+
+TEST(EndToEnd, OutputTypesAndInvalidValue)
+{
+    dttest::Scene s = dttest::loadScene("middlebury2001", "tsukuba");
+    Ptr<StereoDTMatcher> m = matcher(s.ndisp, StereoDTMatcher::EXEC_OPENCL);
+    Mat d16;
+    Mat_<float> d32;
+    m->compute(s.left, s.right, d16);
+    m->compute(s.left, s.right, d32);
+    ASSERT_EQ(d32.type(), CV_32F);
+    Mat d16f;
+    d16.convertTo(d16f, CV_32F, 1.0 / 16);
+    EXPECT_LE(dttest::maxAbsDiff(d16f, d32), 1.0 / 32 + 1e-6);
+
+    // With the check and the fill, every pixel has a disparity; without, invalid ones are
+    // (minDisparity - 1) * 16 like StereoSGBM.
+    EXPECT_EQ(countNonZero(d16 == -16), 0);
+    m->setDisp12MaxDiff(-1);
+    Mat raw;
+    m->compute(s.left, s.right, raw);
+    m->setDisp12MaxDiff(0);
+    Ptr<StereoDTMatcher> strict = matcher(s.ndisp, StereoDTMatcher::EXEC_OPENCL);
+    strict->setDisp12MaxDiff(0);
+    Mat filled;
+    strict->compute(s.left, s.right, filled);
+    EXPECT_EQ(countNonZero(filled == -16), 0);
+    // x < minDisparity cannot match anything: invalid whatever the fill.
+    Ptr<StereoDTMatcher> shifted = matcher(8, StereoDTMatcher::EXEC_OPENCL, 4);
+    shifted->setDisp12MaxDiff(-1);
+    Mat ds;
+    shifted->compute(s.left, s.right, ds);
+    EXPECT_EQ(countNonZero(ds.colRange(0, 4) == 3 * 16), 4 * ds.rows);
+
+}
+
+TEST(EndToEnd, KnownShiftWithNegativeMinDisparityAndOddRange)
+{
+    // right(x) = left(x + 5): a true disparity of -5, searched over [-9, 3] (13 values).
+    Mat left, right;
+    dttest::shiftedPair(Size(97, 41), CV_8UC3, 5, 17, right, left);  // left(x) = right(x - (-5))...
+    for (int mode : { StereoDTMatcher::EXEC_OPENCL, StereoDTMatcher::EXEC_REFERENCE })
+    {
+        Ptr<StereoDTMatcher> m = matcher(13, mode, -9);
+        Mat_<float> d;
+        m->compute(left, right, d);
+        // away from the border where the match leaves the image, the disparity is exact
+        Mat inner = d(Rect(0, 0, 97 - 8, 41));
+        EXPECT_GE(countNonZero(abs(inner + 5.0f) < 0.25f), int(0.98 * inner.total())) << mode;
+    }
+}
+
+TEST(EndToEnd, SpeckleFilterRemovesSmallBlobs)
+{
+    dttest::Scene s = dttest::loadScene("middlebury2001", "tsukuba");
+    Ptr<StereoDTMatcher> m = matcher(s.ndisp, StereoDTMatcher::EXEC_OPENCL);
+    m->setDisp12MaxDiff(-1);
+    m->setSpeckleWindowSize(400);
+    m->setSpeckleRange(1);
+    Mat d, dRef;
+    m->compute(s.left, s.right, d);
+    EXPECT_GT(countNonZero(d == -16), 0);  // some blobs removed and marked invalid
+    m->setExecutionMode(StereoDTMatcher::EXEC_REFERENCE);
+    m->compute(s.left, s.right, dRef);
+    EXPECT_GE(identicalFraction(d, dRef), 0.995);
+}
