@@ -63,6 +63,7 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/opencv_dtConfigVers
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/opencv_dtConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/opencv_dtConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/opencv_dt)
+string(REGEX REPLACE "[^/]+" ".." OPENCV_DT_PC_TO_PREFIX "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
 configure_file(cmake/opencv_dt.pc.in ${CMAKE_CURRENT_BINARY_DIR}/opencv_dt.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/opencv_dt.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 

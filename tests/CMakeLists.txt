@@ -22,3 +22,8 @@ add_executable(opencv_dt_tests_opencv_context opencv_context/test_opencv_context
 target_link_libraries(opencv_dt_tests_opencv_context PRIVATE opencv_dt GTest::gtest GTest::gtest_main)
 add_test(NAME opencv_context COMMAND opencv_dt_tests_opencv_context)
 set_tests_properties(opencv_context PROPERTIES ENVIRONMENT "OPENCV_OPENCL_DEVICE=:CPU:" TIMEOUT 300)
+
+# `cmake --install` gives a usable package: find_package(opencv_dt) and pkg-config both work.
+add_test(NAME install_and_consume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
