@@ -62,7 +62,7 @@ __constant float dir_y[16] = { 0.0f, 0.3826834f, 0.7071068f, 0.9238795f, 1.0f, 0
                                -0.9238795f, -1.0f, -0.9238795f, -0.7071068f, -0.3826834f };
 
 __kernel void fill(__global const float* disp, __global const uchar* label, __global float* out,
-                   int rows, int cols, int min_disp)
+                   int rows, int cols)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;

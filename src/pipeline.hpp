@@ -61,7 +61,7 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
         viewDisparity(buf.flipA, buf.flipB, p, buf, buf.dispView);
         cv::flip(buf.dispView, buf.dispRight, 1);
         stages::lrCheck(buf.dispLeft, buf.dispRight, p.range, p.maxDiff, buf.labels);
-        stages::fillInvalid(buf.dispLeft, buf.labels, p.range, buf.filled);
+        stages::fillInvalid(buf.dispLeft, buf.labels, buf.filled);
         result = &buf.filled;
     }
     if (p.medianSize >= 3)

@@ -47,12 +47,12 @@ TEST_P(LrCheckStage, OpenCLMatchesReferenceExactly)
     {
         Mat lab, filled, med3, med5;
         stages::lrCheck(dl, dr, range, maxDiff, lab);
-        stages::fillInvalid(dl, lab, range, filled);
+        stages::fillInvalid(dl, lab, filled);
         stages::medianFilter(filled, 3, range, med3);
         stages::medianFilter(dl, 5, range, med5);  // with invalid pixels inside windows
         UMat udl = dl.getUMat(ACCESS_READ), udr = dr.getUMat(ACCESS_READ), ulab, ufilled, umed3, umed5;
         stages::lrCheck(udl, udr, range, maxDiff, ulab);
-        stages::fillInvalid(udl, ulab, range, ufilled);
+        stages::fillInvalid(udl, ulab, ufilled);
         stages::medianFilter(ufilled, 3, range, umed3);
         stages::medianFilter(udl, 5, range, umed5);
         EXPECT_EQ(dttest::maxAbsDiff(lab, ulab.getMat(ACCESS_READ)), 0) << c;
@@ -100,16 +100,22 @@ TEST(LrCheckReference, LabelsAndFillRules)
     labels.at<uchar>(0, 2) = stages::LABEL_OCCLUSION;
     labels.at<uchar>(0, 3) = stages::LABEL_OCCLUSION;
     labels.at<uchar>(0, 0) = stages::LABEL_OCCLUSION;  // nothing on the left: nearest on the right
-    stages::fillInvalid(d, labels, stages::DisparityRange{ 0, 10 }, out);
+    stages::fillInvalid(d, labels, out);
     EXPECT_EQ(out.at<float>(0, 2), 1.0f);
     EXPECT_EQ(out.at<float>(0, 3), 1.0f);
     EXPECT_EQ(out.at<float>(0, 0), 1.0f);
+
+    // A row without any correct pixel: nothing to interpolate from, every pixel keeps its value.
+    Mat lonely(1, 5, CV_8UC1, Scalar(stages::LABEL_OCCLUSION));
+    Mat d1 = d.colRange(0, 5).clone(), out1;
+    stages::fillInvalid(d1, lonely, out1);
+    EXPECT_EQ(dttest::maxAbsDiff(out1, d1), 0);
 
     // A mismatched pixel takes the lower median of the nearest correct pixels in 16 directions.
     Mat d2(5, 5, CV_32F), l2(5, 5, CV_8UC1, Scalar(stages::LABEL_CORRECT)), out2;
     for (int i = 0; i < 25; ++i) d2.at<float>(i / 5, i % 5) = float(i);
     l2.at<uchar>(2, 2) = stages::LABEL_MISMATCH;
-    stages::fillInvalid(d2, l2, stages::DisparityRange{ 0, 30 }, out2);
+    stages::fillInvalid(d2, l2, out2);
     // Neighbours found at distance 1 in 16 directions (rounded): values 11..13, 7, 17, 6, 8, 16, 18
     // with repeats; the lower median of {13,13,12? ...} is computed here independently:
     std::vector<float> found;

@@ -93,7 +93,7 @@ void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& 
     ocl::launch(k, "lr_check", 2, globalSize2D(dispLeft.size(), g));
 }
 
-void fillInvalid(const Mat& disp, const Mat& labels, const DisparityRange& range, Mat& out)
+void fillInvalid(const Mat& disp, const Mat& labels, Mat& out)
 {
     CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
     CV_Assert(out.data != disp.data);
@@ -135,14 +135,13 @@ void fillInvalid(const Mat& disp, const Mat& labels, const DisparityRange& range
     });
 }
 
-void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& range,
-                    UMat& out)
+void fillInvalid(const UMat& disp, const UMat& labels, UMat& out)
 {
     CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
     out.create(disp.size(), CV_32F);
     cv::ocl::Kernel k = ocl::getKernel("lr_check", "fill");
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrReadOnly(labels),
-           cv::ocl::KernelArg::PtrWriteOnly(out), disp.rows, disp.cols, range.minDisparity);
+           cv::ocl::KernelArg::PtrWriteOnly(out), disp.rows, disp.cols);
     size_t g[2];
     ocl::launch(k, "fill", 2, globalSize2D(disp.size(), g));
 }

@@ -74,9 +74,8 @@ void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& 
 
 /** MC-CNN interpolation of the pixels not labelled correct (see cl/lr_check.cl); a pixel for
 which no correct pixel is found keeps its own value. */
-void fillInvalid(const Mat& disp, const Mat& labels, const DisparityRange& range, Mat& out);
-void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& range,
-                    UMat& out);
+void fillInvalid(const Mat& disp, const Mat& labels, Mat& out);
+void fillInvalid(const UMat& disp, const UMat& labels, UMat& out);
 
 /** Median of the valid values in a ksize x ksize window (ksize 3 or 5). */
 void medianFilter(const Mat& disp, int ksize, const DisparityRange& range, Mat& out);
