@@ -3,7 +3,7 @@
 //
 //   stereo_dt_match LEFT RIGHT [--max-disparity=N] [--min-disparity=N]
 //                   [--disparity=OUT.pfm|OUT.png] [--color=OUT.png] [--gt=GT --gt-scale=S]
-//                   [--no-lr] [--cpu]
+//                   [--no-lr] [--cpu] [--weights=MODEL.safetensors]
 #include <opencv_dt/opencv_dt.hpp>
 
 #include <opencv2/core/utility.hpp>
@@ -28,6 +28,7 @@ const char* const kKeys =
     "{gt-scale      | 1     | divide the ground truth's stored values by this (e.g. 256 for KITTI, 4 for teddy)}"
     "{no-lr         |       | no left-right check and fill}"
     "{cpu           |       | run the C++ reference path instead of OpenCL}"
+    "{weights       |       | learned edge weights (safetensors file, docs/weights-format.md); prints the model and the time per stage}"
     "{help h        |       | print this help}";
 
 bool endsWith(const std::string& s, const std::string& suffix)
@@ -119,6 +120,12 @@ int main(int argc, char** argv)
         Ptr<dt::StereoDTMatcher> matcher = dt::StereoDTMatcher::create(numDisparities, minDisparity);
         if (parser.has("no-lr")) matcher->setDisp12MaxDiff(-1);
         if (parser.has("cpu")) matcher->setExecutionMode(dt::StereoDTMatcher::EXEC_REFERENCE);
+        const std::string weights = parser.get<std::string>("weights");
+        if (!weights.empty())
+        {
+            matcher->setWeights(weights);
+            std::printf("model: %s\n", matcher->getWeightsInfo().c_str());
+        }
 
         Mat_<float> disp;
         matcher->compute(left, right, disp);  // warm-up: builds the OpenCL programs
@@ -129,6 +136,14 @@ int main(int argc, char** argv)
         std::printf("device: %s\n", matcher->getDeviceInfo().c_str());
         std::printf("compute(): %.1f ms for %dx%d, %d disparities from %d\n", tm.getTimeMilli(),
                     left.cols, left.rows, numDisparities, minDisparity);
+        if (!weights.empty())
+        {
+            // One more run that waits after every stage, to report where the time goes.
+            matcher->setProfiling(true);
+            matcher->compute(left, right, disp);
+            for (const auto& t : matcher->getStageTimes())
+                std::printf("  %-40s %8.1f ms\n", t.first.c_str(), t.second);
+        }
 
         if (!dispPath.empty()) writeDisparity(dispPath, disp, minDisparity);
         if (!colorPath.empty()) writeColor(colorPath, disp, minDisparity, numDisparities);

@@ -5,7 +5,10 @@
 #include "ocl/device.hpp"
 #include "pipeline.hpp"
 
+#include <opencv2/core/utility.hpp>
+
 #include <cmath>
+#include <map>
 
 namespace cv { namespace dt {
 
@@ -45,10 +48,30 @@ public:
     {
         const Size size = validate(left, right);
         const int dtype = outputType(disparity);
-        const PipelineParams p = pipelineParams();
+        PipelineParams p = pipelineParams();
 
         ocl::Target target = ocl::selectTarget(executionMode_);
         deviceInfo_ = target.info;
+        stageTimes_.clear();
+        TickMeter clock;
+        std::map<std::string, int> seen;
+        if (profiling_)
+        {
+            const bool device = target.kind != ocl::Target::REFERENCE;
+            clock.start();
+            p.mark = [this, device, &clock, &seen](const char* stage) {
+                if (device) cv::ocl::finish();
+                clock.stop();
+                const int n = seen[stage]++;
+                const bool perView = std::string(stage) != "left-right check + fill" &&
+                                     std::string(stage) != "median";
+                stageTimes_.emplace_back(perView ? String(n == 0 ? "left view: " : "right view: ") + stage
+                                                 : String(stage),
+                                         clock.getTimeMilli());
+                clock.reset();
+                clock.start();
+            };
+        }
         if (target.kind == ocl::Target::REFERENCE)
         {
             const Mat& d = frameDisparity(left.getMat(), right.getMat(), p, refBuffers_);
@@ -207,6 +230,30 @@ public:
         return deviceInfo_.empty() ? ocl::selectTarget(executionMode_).info : deviceInfo_;
     }
 
+    void setWeights(const String& path) CV_OVERRIDE
+    {
+        if (path.empty())
+        {
+            cnn_.reset();
+            weightsPath_.clear();
+            return;
+        }
+        adopt(EdgeCnn::load(path), path);
+    }
+    void setWeights(const std::vector<uchar>& bytes) CV_OVERRIDE
+    {
+        adopt(EdgeCnn::loadFromMemory(bytes, "<memory>"), String());
+    }
+    String getWeightsInfo() const CV_OVERRIDE
+    {
+        return cnn_ ? String(cnn_->info())
+                    : cv::format("classical (sigmaSpatial %g, sigmaColor %g)", sigmaSpatial_, sigmaColor_);
+    }
+
+    void setProfiling(bool v) CV_OVERRIDE { profiling_ = v; }
+    bool getProfiling() const CV_OVERRIDE { return profiling_; }
+    std::vector<std::pair<String, double> > getStageTimes() const CV_OVERRIDE { return stageTimes_; }
+
     // ---- cv::Algorithm ----
     String getDefaultName() const CV_OVERRIDE { return kName; }
 
@@ -218,7 +265,8 @@ public:
            << speckleWindowSize_ << "speckleRange" << speckleRange_ << "disp12MaxDiff"
            << disp12MaxDiff_ << "alpha" << alpha_ << "sigmaSpatial" << sigmaSpatial_
            << "sigmaColor" << sigmaColor_ << "dtIterations" << dtIterations_ << "medianSize"
-           << medianSize_ << "subpixel" << int(subpixel_) << "executionMode" << executionMode_;
+           << medianSize_ << "subpixel" << int(subpixel_) << "executionMode" << executionMode_
+           << "weights" << weightsPath_;  // "" = classical, or weights given from memory
     }
 
     void read(const FileNode& fn) CV_OVERRIDE
@@ -230,6 +278,14 @@ public:
                                 String(nameNode).c_str(), kName));
         // Read into a copy through the checked setters: a bad value leaves *this unchanged.
         StereoDTMatcherImpl t(*this);
+        // The model first: its matcher parameters are defaults that the explicit values override.
+        const FileNode weights = fn["weights"];
+        if (!weights.empty())
+        {
+            if (!weights.isString())
+                CV_Error(Error::StsParseError, "StereoDTMatcher::read: 'weights' must be a path string");
+            t.setWeights(String(weights));
+        }
         readInt(fn, "minDisparity", [&](int v) { t.setMinDisparity(v); });
         readInt(fn, "numDisparities", [&](int v) { t.setNumDisparities(v); });
         readInt(fn, "blockSize", [&](int v) { t.setBlockSize(v); });
@@ -264,6 +320,34 @@ private:
         medianSize_ = o.medianSize_;
         subpixel_ = o.subpixel_;
         executionMode_ = o.executionMode_;
+        profiling_ = o.profiling_;
+        cnn_ = o.cnn_;
+        weightsPath_ = o.weightsPath_;
+    }
+
+    // Takes a loaded model and the matcher parameters it was trained with; nothing changes
+    // unless every one of them is valid.
+    void adopt(const std::shared_ptr<const EdgeCnn>& cnn, const String& path)
+    {
+        StereoDTMatcherImpl t(*this);
+        const std::map<std::string, std::string>& md = cnn->metadata();
+        auto number = [&](const char* key, double& v) {
+            auto it = md.find(key);
+            if (it == md.end()) return false;
+            char* end = nullptr;
+            v = std::strtod(it->second.c_str(), &end);
+            if (end == it->second.c_str() || *end != '\0')
+                CV_Error(Error::StsParseError,
+                         cv::format("StereoDTMatcher::setWeights: %s: metadata '%s' = '%s' is not a "
+                                    "number", cnn->source().c_str(), key, it->second.c_str()));
+            return true;
+        };
+        double v;
+        if (number("alpha", v)) t.setAlpha(v);
+        if (number("census_window", v)) t.setBlockSize(int(v));
+        t.cnn_ = cnn;
+        t.weightsPath_ = path;
+        copyParams(t);
     }
 
     template <class F>
@@ -322,6 +406,11 @@ private:
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher::compute: numDisparities = %d must be smaller than "
                                 "the image width %d", numDisparities_, ls.width));
+        if (cnn_ && std::min(ls.width, ls.height) < cnn_->minImageSize())
+            CV_Error(Error::StsBadSize,
+                     cv::format("StereoDTMatcher::compute: the images are %dx%d; the edge CNN of %s "
+                                "needs at least %d pixels in each dimension", ls.width, ls.height,
+                                cnn_->source().c_str(), cnn_->minImageSize()));
         const int dmin = minDisparity_, dmax = minDisparity_ + numDisparities_ - 1;
         if (dmin <= -ls.width || dmax >= ls.width || dmax > kMaxAbsDisparity)
             CV_Error(Error::StsOutOfRange,
@@ -375,6 +464,7 @@ private:
         p.lrCheck = disp12MaxDiff_ >= 0;
         p.maxDiff = float(std::max(disp12MaxDiff_, 0));
         p.medianSize = medianSize_ >= 3 ? medianSize_ : 0;
+        p.cnn = cnn_.get();
         return p;
     }
 
@@ -404,6 +494,10 @@ private:
     int dtIterations_ = 1, medianSize_ = 5;
     bool subpixel_ = true;
     int executionMode_ = EXEC_AUTO;
+    bool profiling_ = false;
+    std::shared_ptr<const EdgeCnn> cnn_;
+    String weightsPath_;
+    std::vector<std::pair<String, double> > stageTimes_;
 
     String deviceInfo_;
     Buffers<Mat> refBuffers_;
@@ -417,6 +511,13 @@ private:
 Ptr<StereoDTMatcher> StereoDTMatcher::create(int numDisparities, int minDisparity, int blockSize)
 {
     return makePtr<StereoDTMatcherImpl>(numDisparities, minDisparity, blockSize);
+}
+
+Ptr<StereoDTMatcher> StereoDTMatcher::create(int numDisparities, const String& weightsFile)
+{
+    Ptr<StereoDTMatcher> m = makePtr<StereoDTMatcherImpl>(numDisparities, 0, 7);
+    m->setWeights(weightsFile);
+    return m;
 }
 
 }}  // namespace cv::dt

@@ -5,7 +5,10 @@
 #ifndef OPENCV_DT_PIPELINE_HPP
 #define OPENCV_DT_PIPELINE_HPP
 
+#include "stages/edge_cnn.hpp"
 #include "stages/stages.hpp"
+
+#include <functional>
 
 namespace cv { namespace dt {
 
@@ -21,7 +24,15 @@ struct PipelineParams
     bool lrCheck;   // check + fill
     float maxDiff;
     int medianSize; // 0 = off, 3 or 5
+    const EdgeCnn* cnn = nullptr;  // learned edge weights, or null for the classical ones
+    // Called after each stage with its name (profiling); null: run the stages back to back.
+    std::function<void(const char*)> mark;
 };
+
+inline void markStage(const PipelineParams& p, const char* name)
+{
+    if (p.mark) p.mark(name);
+}
 
 template <class M>
 struct Buffers
@@ -40,10 +51,17 @@ void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& 
     stages::census(buf.grayB, p.censusWindow, buf.censusB);
     stages::costVolume(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range, p.alpha,
                        buf.volume);
-    stages::edgeWeights(a, p.sigmaSpatial, p.sigmaColor, buf.wHor, buf.wVert);
+    markStage(p, "census + cost volume");
+    if (p.cnn)
+        p.cnn->edgeWeights(a, buf.wHor, buf.wVert);
+    else
+        stages::edgeWeights(a, p.sigmaSpatial, p.sigmaColor, buf.wHor, buf.wVert);
+    markStage(p, p.cnn ? "edge weights (CNN)" : "edge weights (classical)");
     stages::domainTransform(buf.volume, buf.wHor, buf.wVert, p.range.numDisparities,
                             p.dtIterations);
+    markStage(p, "domain transform");
     stages::wta(buf.volume, a.size(), p.range, p.subpixel, disp);
+    markStage(p, "winner-takes-all");
 }
 
 /** The whole frame: float disparity of the left view (CV_32F, pixels), after the left-right
@@ -63,11 +81,13 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
         stages::lrCheck(buf.dispLeft, buf.dispRight, p.range, p.maxDiff, buf.labels);
         stages::fillInvalid(buf.dispLeft, buf.labels, buf.filled);
         result = &buf.filled;
+        markStage(p, "left-right check + fill");
     }
     if (p.medianSize >= 3)
     {
         stages::medianFilter(*result, p.medianSize, p.range, buf.median);
         result = &buf.median;
+        markStage(p, "median");
     }
     return *result;
 }

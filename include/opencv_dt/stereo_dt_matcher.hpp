@@ -67,6 +67,21 @@ public:
     CV_WRAP static Ptr<StereoDTMatcher> create(int numDisparities = 128, int minDisparity = 0,
                                                int blockSize = 7);
 
+    /** @brief Creates the matcher with learned edge weights from a weights file (safetensors,
+    see docs/weights-format.md); same as create(numDisparities) then setWeights(weightsFile). */
+    CV_WRAP static Ptr<StereoDTMatcher> create(int numDisparities, const String& weightsFile);
+
+    /** @brief Learned edge weights: the HED-style CNN of the weights file predicts W_hor and
+    W_vert instead of the classical formula. The file's matcher parameters (alpha, census window)
+    become this matcher's values. An empty path returns to the classical weights. Throws
+    cv::Exception naming the file (and tensor) when it is missing or malformed; a failed call
+    leaves the matcher exactly as it was. */
+    CV_WRAP virtual void setWeights(const String& weightsFile) = 0;
+    /** @overload Weights from memory, e.g. a file shipped inside an application. */
+    virtual void setWeights(const std::vector<uchar>& weightsFileBytes) = 0;
+    /** "classical" or the model's architecture, size, parameter count and source. */
+    CV_WRAP virtual String getWeightsInfo() const = 0;
+
     /** Weight of the SAD term in `alpha*SAD + (1-alpha)*census`, in [0, 1]. Default 0.43. */
     CV_WRAP virtual double getAlpha() const = 0;
     CV_WRAP virtual void setAlpha(double alpha) = 0;
@@ -100,6 +115,13 @@ public:
     "OpenCL (own context): <device>" or "C++ reference (<reason>)". Before the first compute()
     it says what compute() would use. */
     CV_WRAP virtual String getDeviceInfo() const = 0;
+
+    /** When on, compute() waits for each stage to finish and records its time (ms), which
+    costs some speed; getStageTimes() returns them for the last compute(), as
+    "left view: cost volume" etc. Off by default. */
+    CV_WRAP virtual void setProfiling(bool profiling) = 0;
+    CV_WRAP virtual bool getProfiling() const = 0;
+    virtual std::vector<std::pair<String, double> > getStageTimes() const = 0;
 };
 
 }  // namespace dt

@@ -1,0 +1,506 @@
+// The edge CNN: loading and validating the safetensors weights file (docs/weights-format.md)
+// and the forward pass on Mats (C++ reference) and UMats (OpenCL).
+#include "stages/edge_cnn.hpp"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core/ocl.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+
+namespace cv { namespace dt {
+
+namespace {
+
+constexpr uint64_t kMaxHeader = 100u * 1024u * 1024u;
+constexpr int kSideMaps = 8;
+constexpr int kMaxStages = 5;
+
+[[noreturn]] void fail(const std::string& source, const std::string& msg)
+{
+    CV_Error(Error::StsParseError, "opencv_dt: edge CNN weights '" + source + "': " + msg);
+}
+
+[[noreturn]] void failTensor(const std::string& source, const std::string& tensor, const std::string& msg)
+{
+    fail(source, "tensor '" + tensor + "': " + msg);
+}
+
+std::string shapeStr(const std::vector<int64_t>& s)
+{
+    std::string r = "[";
+    for (size_t i = 0; i < s.size(); ++i) r += (i ? ", " : "") + std::to_string(s[i]);
+    return r + "]";
+}
+
+std::string trim(const std::string& s)
+{
+    size_t b = s.find_first_not_of(" \t\r\n"), e = s.find_last_not_of(" \t\r\n");
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+}
+
+bool parseNumber(const std::string& text, double& v)
+{
+    const std::string t = trim(text);
+    if (t.empty()) return false;
+    char* end = nullptr;
+    errno = 0;
+    v = std::strtod(t.c_str(), &end);
+    return errno == 0 && end == t.c_str() + t.size() && std::isfinite(v);
+}
+
+struct TensorEntry
+{
+    std::string name, dtype;
+    std::vector<int64_t> shape;
+    uint64_t begin = 0, end = 0;
+    int64_t numel = 1;
+};
+
+}  // namespace
+
+struct EdgeCnn::DeviceWeights
+{
+    cv::ocl::Context context;  // keeps the context (and so the cache key) alive
+    std::vector<std::vector<std::pair<UMat, UMat>>> convs;
+    std::vector<std::pair<UMat, UMat>> sides;
+    std::pair<UMat, UMat> fuse;
+};
+
+struct EdgeCnnLoader
+{
+    static std::shared_ptr<const EdgeCnn> parse(const uchar* data, size_t size, const std::string& src);
+};
+
+std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t size,
+                                                    const std::string& src)
+{
+    using nlohmann::json;
+    // ---- framing ----
+    if (size < 8)
+        fail(src, cv::format("file too short (%zu bytes): expected an 8-byte little-endian header "
+                             "length, a JSON header and the tensor data", size));
+    uint64_t n = 0;
+    for (int i = 7; i >= 0; --i) n = (n << 8) | data[i];
+    if (n > kMaxHeader)
+        fail(src, cv::format("absurd header length %llu (more than the 100 MB allowed)",
+                             (unsigned long long)n));
+    if (n > size - 8)
+        fail(src, cv::format("header length %llu exceeds the file (%zu bytes): the file is shorter "
+                             "than its header (truncated?)", (unsigned long long)n, size));
+    const json header = json::parse(data + 8, data + 8 + n, nullptr, false);
+    if (header.is_discarded()) fail(src, "the header is not valid JSON");
+    if (!header.is_object()) fail(src, "the header is not a JSON object (expected {tensor name: {...}})");
+    const uchar* area = data + 8 + n;
+    const uint64_t areaSize = size - 8 - n;
+
+    // ---- metadata ----
+    std::map<std::string, std::string> meta;
+    if (header.contains("__metadata__"))
+    {
+        const json& m = header["__metadata__"];
+        if (!m.is_object()) fail(src, "__metadata__ is not a JSON object of strings");
+        for (auto it = m.begin(); it != m.end(); ++it)
+        {
+            if (!it.value().is_string())
+                fail(src, "metadata '" + it.key() + "' is not a string (safetensors metadata maps "
+                          "strings to strings)");
+            meta[it.key()] = it.value().get<std::string>();
+        }
+    }
+    auto required = [&](const char* key, const char* expected) -> const std::string& {
+        auto it = meta.find(key);
+        if (it == meta.end())
+            fail(src, std::string("metadata '") + key + "' missing: expected " + expected);
+        return it->second;
+    };
+    const std::string& format = required("format", "\"opencv_dt.edge_cnn\"");
+    if (format != "opencv_dt.edge_cnn")
+        fail(src, "wrong format tag '" + format + "': expected metadata format = \"opencv_dt.edge_cnn\"");
+    const std::string& version = required("format_version", "\"1\"");
+    if (version != "1")
+        fail(src, "unsupported format_version '" + version + "': this library reads version \"1\"");
+
+    auto positiveNumber = [&](const char* key) {
+        const std::string& t = required(key, "a positive number");
+        double v;
+        if (!parseNumber(t, v) || !(v > 0) || !std::isfinite(float(v)))
+            fail(src, std::string("metadata '") + key + "' = '" + t + "' is not a positive number");
+        return float(v);
+    };
+
+    std::shared_ptr<EdgeCnn> net = std::make_shared<EdgeCnn>();
+    net->source_ = src;
+    required("architecture", "a string naming the architecture");
+    {
+        const std::string& t = required("mean", "3 comma-separated numbers, e.g. \"123.68,116.78,103.94\"");
+        std::vector<std::string> parts;
+        std::stringstream ss(t);
+        std::string p;
+        while (std::getline(ss, p, ',')) parts.push_back(p);
+        if (!t.empty() && t.back() == ',') parts.push_back("");
+        double v[3];
+        if (parts.size() != 3 || !parseNumber(parts[0], v[0]) || !parseNumber(parts[1], v[1]) ||
+            !parseNumber(parts[2], v[2]))
+            fail(src, "metadata 'mean' = '" + t + "' is not 3 comma-separated numbers");
+        for (int c = 0; c < 3; ++c) net->mean_[c] = float(v[c]);
+    }
+    {
+        const std::string& t = required("channel_order", "\"RGB\" or \"BGR\"");
+        if (t != "RGB" && t != "BGR")
+            fail(src, "metadata 'channel_order' = '" + t + "': expected \"RGB\" or \"BGR\"");
+        net->rgb_ = t == "RGB";
+    }
+    net->inputScale_ = positiveNumber("input_scale");
+    net->sigma_ = positiveNumber("sigma");
+    for (const char* key : { "alpha", "temperature", "census_window" })
+    {
+        auto it = meta.find(key);
+        double v;
+        if (it == meta.end()) continue;
+        if (!parseNumber(it->second, v))
+            fail(src, std::string("optional metadata '") + key + "' = '" + it->second + "' is not a number");
+        if (std::string(key) == "census_window" && (v != std::floor(v) || v < 1))
+            fail(src, "optional metadata 'census_window' = '" + it->second + "' is not a positive integer");
+    }
+    net->metadata_ = meta;
+
+    // ---- the tensor table ----
+    std::map<std::string, TensorEntry> tensors;
+    for (auto it = header.begin(); it != header.end(); ++it)
+    {
+        if (it.key() == "__metadata__") continue;
+        const std::string& name = it.key();
+        const json& t = it.value();
+        TensorEntry e;
+        e.name = name;
+        if (!t.is_object() || !t.contains("dtype") || !t.contains("shape") || !t.contains("data_offsets"))
+            failTensor(src, name, "expected an object with 'dtype', 'shape' and 'data_offsets'");
+        if (!t["dtype"].is_string()) failTensor(src, name, "'dtype' is not a string (expected F32 or F16)");
+        e.dtype = t["dtype"].get<std::string>();
+        if (e.dtype != "F32" && e.dtype != "F16")
+            failTensor(src, name, "unknown or unsupported dtype '" + e.dtype + "' (expected F32 or F16)");
+        const json& shape = t["shape"];
+        if (!shape.is_array()) failTensor(src, name, "'shape' is not an array of non-negative integers");
+        for (const json& d : shape)
+        {
+            if (!d.is_number_integer() || d.get<int64_t>() < 0 || d.get<int64_t>() > (int64_t(1) << 31))
+                failTensor(src, name, "'shape' is not an array of non-negative integers");
+            e.shape.push_back(d.get<int64_t>());
+            e.numel *= e.shape.back();
+            if (e.numel > (int64_t(1) << 40)) failTensor(src, name, "'shape' is absurdly large");
+        }
+        const json& off = t["data_offsets"];
+        if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() || !off[1].is_number_unsigned())
+            failTensor(src, name, "'data_offsets' is not [begin, end] (two non-negative integers)");
+        e.begin = off[0].get<uint64_t>();
+        e.end = off[1].get<uint64_t>();
+        const std::string offs = cv::format("data_offsets [%llu, %llu]", (unsigned long long)e.begin,
+                                            (unsigned long long)e.end);
+        if (e.begin > e.end) failTensor(src, name, offs + " not ordered: expected begin <= end");
+        if (e.end > areaSize)
+            failTensor(src, name, offs + cv::format(" outside the data area of %llu bytes",
+                                                    (unsigned long long)areaSize));
+        const uint64_t expected = uint64_t(e.numel) * (e.dtype == "F32" ? 4u : 2u);
+        if (e.end - e.begin != expected)
+            failTensor(src, name, cv::format("data size %llu bytes does not match shape ",
+                                             (unsigned long long)(e.end - e.begin)) +
+                                      shapeStr(e.shape) + " x " + e.dtype +
+                                      cv::format(" (expected %llu bytes)", (unsigned long long)expected));
+        tensors[name] = e;
+    }
+    {
+        std::vector<const TensorEntry*> byOffset;
+        for (const auto& kv : tensors) byOffset.push_back(&kv.second);
+        std::sort(byOffset.begin(), byOffset.end(), [](const TensorEntry* a, const TensorEntry* b) {
+            return a->begin != b->begin ? a->begin < b->begin : a->end < b->end;
+        });
+        for (size_t i = 1; i < byOffset.size(); ++i)
+            if (byOffset[i]->begin < byOffset[i - 1]->end)
+                failTensor(src, byOffset[i]->name, "data overlaps the data of tensor '" + byOffset[i - 1]->name +
+                                                       "' (data_offsets must not overlap)");
+    }
+
+    // ---- the structure ----
+    auto has = [&](const std::string& k) { return tensors.count(k) != 0; };
+    int S = 0;
+    while (has(cv::format("stage%d.conv1.weight", S + 1))) ++S;
+    if (S == 0)
+        fail(src, "tensor 'stage1.conv1.weight' missing: expected 1 to 5 stages stage{s}.conv{l}.weight");
+    if (S > kMaxStages)
+        failTensor(src, cv::format("stage%d.conv1.weight", S),
+                   cv::format("%d stages: expected 1 to 5", S));
+    for (int s = 1; s <= S; ++s)
+        if (has(cv::format("side%d.up.weight", s)))
+            failTensor(src, cv::format("side%d.up.weight", s),
+                       "learned transposed-convolution upsampling of side outputs is unsupported "
+                       "(side outputs are upsampled bilinearly, align_corners=False)");
+
+    std::set<std::string> expectedNames;
+    auto take = [&](const std::string& name, const std::vector<int64_t>& shape, int wildcardDim,
+                    const std::string& why) -> const TensorEntry& {
+        expectedNames.insert(name);
+        std::string expectedStr = "[";
+        for (size_t i = 0; i < shape.size(); ++i)
+            expectedStr += (i ? ", " : "") + (int(i) == wildcardDim ? std::string("out") : std::to_string(shape[i]));
+        expectedStr += "]";
+        auto it = tensors.find(name);
+        if (it == tensors.end()) failTensor(src, name, "missing: expected shape " + expectedStr + why);
+        const TensorEntry& e = it->second;
+        bool ok = e.shape.size() == shape.size();
+        for (size_t i = 0; ok && i < shape.size(); ++i)
+            ok = int(i) == wildcardDim ? e.shape[i] > 0 : e.shape[i] == shape[i];
+        if (!ok)
+            failTensor(src, name, "shape " + shapeStr(e.shape) + " does not chain: expected " +
+                                      expectedStr + why);
+        return e;
+    };
+    auto load = [&](const TensorEntry& e, int rows, int cols) {
+        Mat m(rows, cols, CV_32F);
+        const uchar* p = area + e.begin;
+        if (e.dtype == "F32")
+            std::memcpy(m.data, p, size_t(e.numel) * 4);
+        else
+        {
+            Mat h(rows, cols, CV_16F);
+            std::memcpy(h.data, p, size_t(e.numel) * 2);
+            h.convertTo(m, CV_32F);
+        }
+        const float* v = m.ptr<float>();
+        for (int64_t i = 0; i < e.numel; ++i)
+            if (!std::isfinite(v[i]))
+                failTensor(src, e.name, cv::format("element %lld is %s: expected finite values",
+                                                   (long long)i, std::isnan(v[i]) ? "NaN" : "Inf"));
+        return m;
+    };
+
+    int channels = 3;
+    std::string prevName = "the 3 input channels";
+    for (int s = 1; s <= S; ++s)
+    {
+        EdgeCnn::Stage stage;
+        int L = 0;
+        while (has(cv::format("stage%d.conv%d.weight", s, L + 1))) ++L;
+        for (int l = 1; l <= L; ++l)
+        {
+            const std::string wn = cv::format("stage%d.conv%d.weight", s, l);
+            const TensorEntry& w = take(wn, { 0, channels, 3, 3 }, 0,
+                                        cv::format(" (input channels %d = outputs of %s)", channels,
+                                                   prevName.c_str()));
+            const int cout = int(w.shape[0]);
+            const TensorEntry& b = take(cv::format("stage%d.conv%d.bias", s, l), { cout }, -1,
+                                        " (one per output channel of '" + wn + "')");
+            EdgeCnn::Layer layer;
+            layer.cin = channels;
+            layer.cout = cout;
+            layer.weight = load(w, cout, channels * 9);
+            layer.bias = load(b, 1, cout);
+            stage.convs.push_back(layer);
+            channels = cout;
+            prevName = "'" + wn + "'";
+        }
+        const std::string sn = cv::format("side%d.weight", s);
+        const TensorEntry& w = take(sn, { kSideMaps, channels, 1, 1 }, -1,
+                                    cv::format(" (8 maps from the %d channels of stage %d)", channels, s));
+        const TensorEntry& b = take(cv::format("side%d.bias", s), { kSideMaps }, -1, "");
+        stage.side.cin = channels;
+        stage.side.cout = kSideMaps;
+        stage.side.weight = load(w, kSideMaps, channels);
+        stage.side.bias = load(b, 1, kSideMaps);
+        net->stages_.push_back(stage);
+    }
+    {
+        const TensorEntry& w = take("fuse.weight", { 2, kSideMaps * S, 1, 1 }, -1,
+                                    cv::format(" (fuse input = 8 x %d stages)", S));
+        const TensorEntry& b = take("fuse.bias", { 2 }, -1, "");
+        net->fuse_.cin = kSideMaps * S;
+        net->fuse_.cout = 2;
+        net->fuse_.weight = load(w, 2, kSideMaps * S);
+        net->fuse_.bias = load(b, 1, 2);
+    }
+    for (const auto& kv : tensors)
+        if (!expectedNames.count(kv.first))
+            failTensor(src, kv.first, cv::format("unexpected tensor (a network of %d stages has stage{s}.conv{l}"
+                                                 ".weight/bias, side{s}.weight/bias, fuse.weight/bias only)", S));
+    for (const auto& kv : tensors) net->parameterCount_ += kv.second.numel;
+    return net;
+}
+
+// ---- EdgeCnn -----------------------------------------------------------------------------------
+std::shared_ptr<const EdgeCnn> EdgeCnn::load(const std::string& path)
+{
+    std::ifstream f(path, std::ios::binary);
+    if (!f) fail(path, "cannot open the file (missing or unreadable)");
+    std::vector<uchar> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    if (f.bad()) fail(path, "cannot read the file");
+    return EdgeCnnLoader::parse(bytes.data(), bytes.size(), path);
+}
+
+std::shared_ptr<const EdgeCnn> EdgeCnn::loadFromMemory(const std::vector<uchar>& bytes,
+                                                       const std::string& sourceName)
+{
+    return EdgeCnnLoader::parse(bytes.data(), bytes.size(), sourceName);
+}
+
+std::string EdgeCnn::architecture() const { return metadata_.at("architecture"); }
+int64_t EdgeCnn::parameterCount() const { return parameterCount_; }
+std::string EdgeCnn::source() const { return source_; }
+const std::map<std::string, std::string>& EdgeCnn::metadata() const { return metadata_; }
+float EdgeCnn::sigma() const { return sigma_; }
+int EdgeCnn::minImageSize() const { return (1 << numStages()) - 1; }
+
+std::string EdgeCnn::info() const
+{
+    std::string widths, layers;
+    for (size_t s = 0; s < stages_.size(); ++s)
+    {
+        widths += (s ? "/" : "") + std::to_string(stages_[s].convs.back().cout);
+        layers += (s ? "/" : "") + std::to_string(stages_[s].convs.size());
+    }
+    return cv::format("edge CNN '%s': %d stages, widths %s, layers %s, %lld parameters, %s, from '%s'",
+                      architecture().c_str(), numStages(), widths.c_str(), layers.c_str(),
+                      (long long)parameterCount_, rgb_ ? "RGB" : "BGR", source_.c_str());
+}
+
+void EdgeCnn::srcChannels(int imgChannels, int map[3]) const
+{
+    for (int c = 0; c < 3; ++c) map[c] = imgChannels == 1 ? 0 : (rgb_ ? 2 - c : c);
+}
+
+namespace {
+
+void checkImage(const EdgeCnn& net, int type, Size size)
+{
+    if (CV_MAT_DEPTH(type) != CV_8U || (CV_MAT_CN(type) != 1 && CV_MAT_CN(type) != 3))
+        CV_Error(Error::StsBadArg, "opencv_dt: the edge CNN needs an 8UC1 or 8UC3 (BGR) image");
+    const int m = net.minImageSize();
+    if (size.width < m || size.height < m)
+        CV_Error(Error::StsBadSize,
+                 cv::format("opencv_dt: %s needs an image of at least %dx%d pixels, got %dx%d",
+                            net.info().c_str(), m, m, size.width, size.height));
+}
+
+}  // namespace
+
+void EdgeCnn::edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const
+{
+    checkImage(*this, img.type(), img.size());
+    int map[3];
+    srcChannels(img.channels(), map);
+    Mat x, t;
+    cnn::inputLayer(img, map, mean_, inputScale_, x);
+    const Size half((img.cols + 1) / 2, (img.rows + 1) / 2);
+    const int S = numStages();
+    Mat concat(kSideMaps * S * half.height, half.width, CV_32F);
+    int C = 3;
+    for (int s = 0; s < S; ++s)
+    {
+        if (s > 0)
+        {
+            cnn::maxPool2(x, C, t);
+            std::swap(x, t);
+        }
+        for (const Layer& l : stages_[size_t(s)].convs)
+        {
+            cnn::conv3x3Relu(x, C, l.weight, l.bias, t);
+            std::swap(x, t);
+            C = l.cout;
+        }
+        const Layer& side = stages_[size_t(s)].side;
+        Mat dst = concat.rowRange(s * kSideMaps * half.height, (s + 1) * kSideMaps * half.height);
+        if (s == 0)  // already at half resolution: the resize would be the identity
+            cnn::conv1x1(x, C, side.weight, side.bias, cnn::ACT_NONE, 0.0f, dst);
+        else
+        {
+            cnn::conv1x1(x, C, side.weight, side.bias, cnn::ACT_NONE, 0.0f, t);
+            cnn::resizeBilinear(t, kSideMaps, half, dst);
+        }
+    }
+    Mat w;
+    cnn::conv1x1(concat, kSideMaps * S, fuse_.weight, fuse_.bias, cnn::ACT_SIGMOID_EXP, sigma_, w);
+    wHor.create(img.size(), CV_32F);
+    wVert.create(img.size(), CV_32F);
+    cnn::resizeBilinear(w.rowRange(0, half.height), 1, img.size(), wHor);
+    cnn::resizeBilinear(w.rowRange(half.height, 2 * half.height), 1, img.size(), wVert);
+}
+
+std::shared_ptr<EdgeCnn::DeviceWeights> EdgeCnn::deviceWeights() const
+{
+    cv::ocl::Context ctx = cv::ocl::Context::getDefault();
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = device_.find(ctx.ptr());
+    if (it != device_.end()) return it->second;
+    auto d = std::make_shared<DeviceWeights>();
+    d->context = ctx;
+    auto up = [](const Layer& l) {
+        std::pair<UMat, UMat> p;
+        l.weight.copyTo(p.first);
+        l.bias.copyTo(p.second);
+        return p;
+    };
+    for (const Stage& s : stages_)
+    {
+        d->convs.emplace_back();
+        for (const Layer& l : s.convs) d->convs.back().push_back(up(l));
+        d->sides.push_back(up(s.side));
+    }
+    d->fuse = up(fuse_);
+    device_[ctx.ptr()] = d;
+    return d;
+}
+
+void EdgeCnn::edgeWeights(const UMat& img, UMat& wHor, UMat& wVert) const
+{
+    checkImage(*this, img.type(), img.size());
+    const std::shared_ptr<DeviceWeights> dw = deviceWeights();
+    int map[3];
+    srcChannels(img.channels(), map);
+    UMat x, t;
+    cnn::inputLayer(img, map, mean_, inputScale_, x);
+    const Size half((img.cols + 1) / 2, (img.rows + 1) / 2);
+    const int S = numStages();
+    UMat concat(kSideMaps * S * half.height, half.width, CV_32F);
+    int C = 3;
+    for (int s = 0; s < S; ++s)
+    {
+        if (s > 0)
+        {
+            cnn::maxPool2(x, C, t);
+            std::swap(x, t);
+        }
+        for (size_t l = 0; l < stages_[size_t(s)].convs.size(); ++l)
+        {
+            const auto& wb = dw->convs[size_t(s)][l];
+            t = UMat();  // a fresh buffer: the previous one may still be read by a queued kernel
+            cnn::conv3x3Relu(x, C, wb.first, wb.second, t);
+            std::swap(x, t);
+            C = stages_[size_t(s)].convs[l].cout;
+        }
+        const auto& side = dw->sides[size_t(s)];
+        UMat dst = concat.rowRange(s * kSideMaps * half.height, (s + 1) * kSideMaps * half.height);
+        if (s == 0)
+            cnn::conv1x1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, dst);
+        else
+        {
+            UMat sm;
+            cnn::conv1x1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, sm);
+            cnn::resizeBilinear(sm, kSideMaps, half, dst);
+        }
+        t = UMat();
+    }
+    UMat w;
+    cnn::conv1x1(concat, kSideMaps * S, dw->fuse.first, dw->fuse.second, cnn::ACT_SIGMOID_EXP, sigma_, w);
+    wHor.create(img.size(), CV_32F);
+    wVert.create(img.size(), CV_32F);
+    cnn::resizeBilinear(w.rowRange(0, half.height), 1, img.size(), wHor);
+    cnn::resizeBilinear(w.rowRange(half.height, 2 * half.height), 1, img.size(), wVert);
+}
+
+}}  // namespace cv::dt

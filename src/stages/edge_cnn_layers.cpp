@@ -1,0 +1,321 @@
+// The layers of the edge CNN: C++ references (Eigen im2col + GEMM) and their OpenCL kernels
+// (cl/cnn.cl). Resampling and activations use exactly the kernels' float operations; the
+// convolutions sum in another order, so they agree to rounding only.
+#include "stages/edge_cnn.hpp"
+
+#include "ocl/program.hpp"
+
+#include <Eigen/Core>
+#include <opencv2/core/utility.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace cv { namespace dt { namespace cnn {
+
+namespace {
+
+using RowMat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using StridedMap = Eigen::Map<RowMat, 0, Eigen::OuterStride<>>;
+using ConstStridedMap = Eigen::Map<const RowMat, 0, Eigen::OuterStride<>>;
+
+// The kernels' tile and channels per work-item (cl/cnn.cl defaults).
+constexpr int TW = 16, TH = 8, KO = 16;
+
+size_t roundUp(size_t v, size_t m) { return (v + m - 1) / m * m; }
+
+// Same operations as bilinear_coord() of cl/cnn.cl.
+struct Coord
+{
+    int i0, i1;
+    float l;
+};
+
+std::vector<Coord> coords(int in, int out)
+{
+    std::vector<Coord> c(size_t(std::max(out, 0)));
+    const float scale = float(in) / float(out);
+    for (int d = 0; d < out; ++d)
+    {
+        float s = (float(d) + 0.5f) * scale - 0.5f;
+        s = std::min(std::max(s, 0.0f), float(in - 1));
+        const int i = int(s);
+        c[size_t(d)] = { i, std::min(i + 1, in - 1), s - float(i) };
+    }
+    return c;
+}
+
+inline float lerp2(float a, float b, float c, float d, float lx, float ly)
+{
+    const float top = (1.0f - lx) * a + lx * b;
+    const float bot = (1.0f - lx) * c + lx * d;
+    return (1.0f - ly) * top + ly * bot;
+}
+
+// Rows of a CHW map per plane; checks the layout.
+int planeRows(int rows, int channels, const char* what)
+{
+    CV_Assert(channels > 0);
+    if (rows % channels != 0)
+        CV_Error(Error::StsBadSize, cv::format("opencv_dt: edge CNN %s: %d rows are not a multiple "
+                                               "of %d channels", what, rows, channels));
+    return rows / channels;
+}
+
+void checkLayer(const Mat& weight, const Mat& bias, int cin, int k)
+{
+    CV_Assert(weight.type() == CV_32F && weight.cols == cin * k * k && weight.rows > 0 &&
+              weight.isContinuous());
+    CV_Assert(bias.type() == CV_32F && bias.total() == size_t(weight.rows) && bias.isContinuous());
+}
+
+void checkLayer(const UMat& weight, const UMat& bias, int cin, int k)
+{
+    CV_Assert(weight.type() == CV_32F && weight.cols == cin * k * k && weight.rows > 0 &&
+              weight.isContinuous());
+    CV_Assert(bias.type() == CV_32F && bias.total() == size_t(weight.rows) && bias.isContinuous());
+}
+
+Mat continuous(const Mat& m) { return m.isContinuous() ? m : m.clone(); }
+
+}  // namespace
+
+// ---- input -------------------------------------------------------------------------------------
+void inputLayer(const Mat& img, const int srcChannel[3], const float mean[3], float scale, Mat& out)
+{
+    CV_Assert(img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3) && !img.empty());
+    const int cn = img.channels();
+    const int ow = (img.cols + 1) / 2, oh = (img.rows + 1) / 2;
+    for (int c = 0; c < 3; ++c) CV_Assert(srcChannel[c] >= 0 && srcChannel[c] < cn);
+    out.create(3 * oh, ow, CV_32F);
+    const std::vector<Coord> cx = coords(img.cols, ow), cy = coords(img.rows, oh);
+    for (int y = 0; y < oh; ++y)
+    {
+        const uchar* r0 = img.ptr<uchar>(cy[size_t(y)].i0);
+        const uchar* r1 = img.ptr<uchar>(cy[size_t(y)].i1);
+        const float ly = cy[size_t(y)].l;
+        for (int c = 0; c < 3; ++c)
+        {
+            const int m = srcChannel[c];
+            float* o = out.ptr<float>(c * oh + y);
+            for (int x = 0; x < ow; ++x)
+            {
+                const Coord& k = cx[size_t(x)];
+                const float a = (float(r0[k.i0 * cn + m]) - mean[c]) * scale;
+                const float b = (float(r0[k.i1 * cn + m]) - mean[c]) * scale;
+                const float e = (float(r1[k.i0 * cn + m]) - mean[c]) * scale;
+                const float d = (float(r1[k.i1 * cn + m]) - mean[c]) * scale;
+                o[x] = lerp2(a, b, e, d, k.l, ly);
+            }
+        }
+    }
+}
+
+void inputLayer(const UMat& img, const int srcChannel[3], const float mean[3], float scale, UMat& out)
+{
+    CV_Assert(img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3) && !img.empty());
+    const int cn = img.channels();
+    const int ow = (img.cols + 1) / 2, oh = (img.rows + 1) / 2;
+    for (int c = 0; c < 3; ++c) CV_Assert(srcChannel[c] >= 0 && srcChannel[c] < cn);
+    out.create(3 * oh, ow, CV_32F);
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_input");
+    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(img), img.rows, img.cols, cn,
+           cv::ocl::KernelArg::WriteOnlyNoSize(out), oh, ow, srcChannel[0], srcChannel[1],
+           srcChannel[2], mean[0], mean[1], mean[2], scale);
+    size_t global[2] = { size_t(ow), size_t(oh) };
+    ocl::launch(k, "cnn_input", 2, global);
+}
+
+// ---- 3x3 convolution + ReLU --------------------------------------------------------------------
+void conv3x3Relu(const Mat& in_, int cin, const Mat& weight, const Mat& bias, Mat& out)
+{
+    CV_Assert(in_.type() == CV_32F);
+    checkLayer(weight, bias, cin, 3);
+    const Mat in = continuous(in_);
+    const int H = planeRows(in.rows, cin, "conv3x3 input"), W = in.cols, cout = weight.rows;
+    Mat dst(cout * H, W, CV_32F);
+    const int K = cin * 9;
+    // im2col over chunks of rows (at most ~2M floats each), the chunks in parallel.
+    const int byMemory = std::max(1, (1 << 21) / std::max(1, K * W));
+    const int chunk = std::max(1, std::min(byMemory, (H + 3) / 4));
+    const int nChunks = (H + chunk - 1) / chunk;
+    const Eigen::Map<const RowMat> wm(weight.ptr<float>(), cout, K);
+    const float* src = in.ptr<float>();
+    const float* b = bias.ptr<float>();
+    parallel_for_(Range(0, nChunks), [&](const Range& r) {
+        RowMat col(K, chunk * W);
+        for (int ch = r.start; ch < r.end; ++ch)
+        {
+            const int y0 = ch * chunk, y1 = std::min(H, y0 + chunk), n = (y1 - y0) * W;
+            for (int ci = 0; ci < cin; ++ci)
+                for (int dy = 0; dy < 3; ++dy)
+                    for (int dx = 0; dx < 3; ++dx)
+                    {
+                        float* c = col.data() + size_t(ci * 9 + dy * 3 + dx) * size_t(col.cols());
+                        for (int y = y0; y < y1; ++y)
+                        {
+                            const int sy = y + dy - 1;
+                            float* cr = c + (y - y0) * W;
+                            if (sy < 0 || sy >= H)
+                            {
+                                std::fill(cr, cr + W, 0.0f);
+                                continue;
+                            }
+                            const float* s = src + size_t(ci * H + sy) * size_t(W);
+                            for (int x = 0; x < W; ++x)
+                            {
+                                const int sx = x + dx - 1;
+                                cr[x] = (sx >= 0 && sx < W) ? s[sx] : 0.0f;
+                            }
+                        }
+                    }
+            StridedMap om(dst.ptr<float>() + size_t(y0) * size_t(W), cout, n,
+                          Eigen::OuterStride<>(Eigen::Index(H) * W));
+            om.noalias() = wm * col.leftCols(n);
+            for (int co = 0; co < cout; ++co)
+            {
+                float* o = om.row(co).data();
+                for (int i = 0; i < n; ++i) o[i] = std::max(o[i] + b[co], 0.0f);
+            }
+        }
+    });
+    out = dst;
+}
+
+void conv3x3Relu(const UMat& in, int cin, const UMat& weight, const UMat& bias, UMat& out)
+{
+    CV_Assert(in.type() == CV_32F);
+    checkLayer(weight, bias, cin, 3);
+    const int H = planeRows(in.rows, cin, "conv3x3 input"), W = in.cols, cout = weight.rows;
+    out.create(cout * H, W, CV_32F);
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_conv3x3_relu");
+    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), cv::ocl::KernelArg::WriteOnlyNoSize(out),
+           cv::ocl::KernelArg::PtrReadOnly(weight), cv::ocl::KernelArg::PtrReadOnly(bias), cin,
+           cout, H, W);
+    size_t global[3] = { roundUp(size_t(W), TW), roundUp(size_t(H), TH), size_t((cout + KO - 1) / KO) };
+    size_t local[3] = { TW, TH, 1 };
+    ocl::launch(k, "cnn_conv3x3_relu", 3, global, local);
+}
+
+// ---- 2x2 max-pool ------------------------------------------------------------------------------
+void maxPool2(const Mat& in, int channels, Mat& out)
+{
+    CV_Assert(in.type() == CV_32F);
+    const int H = planeRows(in.rows, channels, "max-pool input"), oh = H / 2, ow = in.cols / 2;
+    out.create(channels * oh, ow, CV_32F);
+    for (int c = 0; c < channels; ++c)
+        for (int y = 0; y < oh; ++y)
+        {
+            const float* r0 = in.ptr<float>(c * H + 2 * y);
+            const float* r1 = in.ptr<float>(c * H + 2 * y + 1);
+            float* o = out.ptr<float>(c * oh + y);
+            for (int x = 0; x < ow; ++x)
+                o[x] = std::fmax(std::fmax(r0[2 * x], r0[2 * x + 1]), std::fmax(r1[2 * x], r1[2 * x + 1]));
+        }
+}
+
+void maxPool2(const UMat& in, int channels, UMat& out)
+{
+    CV_Assert(in.type() == CV_32F);
+    const int H = planeRows(in.rows, channels, "max-pool input"), oh = H / 2, ow = in.cols / 2;
+    out.create(channels * oh, ow, CV_32F);
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_maxpool2");
+    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), H, cv::ocl::KernelArg::WriteOnlyNoSize(out), oh, ow,
+           channels);
+    size_t global[3] = { size_t(ow), size_t(oh), size_t(channels) };
+    ocl::launch(k, "cnn_maxpool2", 3, global);
+}
+
+// ---- 1x1 convolution ---------------------------------------------------------------------------
+void conv1x1(const Mat& in_, int cin, const Mat& weight, const Mat& bias, int act, float sigma, Mat& out)
+{
+    CV_Assert(in_.type() == CV_32F && (act == ACT_NONE || act == ACT_SIGMOID_EXP));
+    checkLayer(weight, bias, cin, 1);
+    const Mat in = continuous(in_);
+    const int H = planeRows(in.rows, cin, "conv1x1 input"), W = in.cols, cout = weight.rows;
+    out.create(cout * H, W, CV_32F);
+    Mat dst = out.isContinuous() ? out : Mat(cout * H, W, CV_32F);
+    const Eigen::Map<const RowMat> wm(weight.ptr<float>(), cout, cin);
+    const float* b = bias.ptr<float>();
+    const int n = H * W;
+    // Columns in chunks, in parallel.
+    const int chunk = std::max(1024, (n + 7) / 8);
+    const int nChunks = (n + chunk - 1) / chunk;
+    parallel_for_(Range(0, nChunks), [&](const Range& r) {
+        for (int ch = r.start; ch < r.end; ++ch)
+        {
+            const int i0 = ch * chunk, m = std::min(n, i0 + chunk) - i0;
+            ConstStridedMap im(in.ptr<float>() + i0, cin, m, Eigen::OuterStride<>(n));
+            StridedMap om(dst.ptr<float>() + i0, cout, m, Eigen::OuterStride<>(n));
+            om.noalias() = wm * im;
+            for (int co = 0; co < cout; ++co)
+            {
+                float* o = om.row(co).data();
+                for (int i = 0; i < m; ++i)
+                {
+                    float z = o[i] + b[co];
+                    if (act == ACT_SIGMOID_EXP)
+                    {
+                        const float e = 1.0f / (1.0f + std::exp(-z));
+                        z = std::exp(-sigma * e);
+                    }
+                    o[i] = z;
+                }
+            }
+        }
+    });
+    if (dst.data != out.data) dst.copyTo(out);
+}
+
+void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int act, float sigma,
+             UMat& out)
+{
+    CV_Assert(in.type() == CV_32F && (act == ACT_NONE || act == ACT_SIGMOID_EXP));
+    checkLayer(weight, bias, cin, 1);
+    const int H = planeRows(in.rows, cin, "conv1x1 input"), W = in.cols, cout = weight.rows;
+    out.create(cout * H, W, CV_32F);
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_conv1x1");
+    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), cv::ocl::KernelArg::WriteOnlyNoSize(out),
+           cv::ocl::KernelArg::PtrReadOnly(weight), cv::ocl::KernelArg::PtrReadOnly(bias), cin,
+           cout, H, W, act, sigma);
+    size_t global[3] = { size_t(W), size_t(H), size_t((cout + KO - 1) / KO) };
+    ocl::launch(k, "cnn_conv1x1", 3, global);
+}
+
+// ---- bilinear resize ---------------------------------------------------------------------------
+void resizeBilinear(const Mat& in, int channels, Size size, Mat& out)
+{
+    CV_Assert(in.type() == CV_32F && size.width > 0 && size.height > 0 && in.cols > 0);
+    const int H = planeRows(in.rows, channels, "resize input");
+    CV_Assert(H > 0);
+    out.create(channels * size.height, size.width, CV_32F);
+    const std::vector<Coord> cx = coords(in.cols, size.width), cy = coords(H, size.height);
+    for (int c = 0; c < channels; ++c)
+        for (int y = 0; y < size.height; ++y)
+        {
+            const Coord& ky = cy[size_t(y)];
+            const float* r0 = in.ptr<float>(c * H + ky.i0);
+            const float* r1 = in.ptr<float>(c * H + ky.i1);
+            float* o = out.ptr<float>(c * size.height + y);
+            for (int x = 0; x < size.width; ++x)
+            {
+                const Coord& kx = cx[size_t(x)];
+                o[x] = lerp2(r0[kx.i0], r0[kx.i1], r1[kx.i0], r1[kx.i1], kx.l, ky.l);
+            }
+        }
+}
+
+void resizeBilinear(const UMat& in, int channels, Size size, UMat& out)
+{
+    CV_Assert(in.type() == CV_32F && size.width > 0 && size.height > 0 && in.cols > 0);
+    const int H = planeRows(in.rows, channels, "resize input");
+    CV_Assert(H > 0);
+    out.create(channels * size.height, size.width, CV_32F);
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_resize");
+    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), H, in.cols,
+           cv::ocl::KernelArg::WriteOnlyNoSize(out), size.height, size.width, channels);
+    size_t global[3] = { size_t(size.width), size_t(size.height), size_t(channels) };
+    ocl::launch(k, "cnn_resize", 3, global);
+}
+
+}}}  // namespace cv::dt::cnn
