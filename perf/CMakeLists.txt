@@ -1,1 +1,14 @@
+# opencv_dt_perf: Google Benchmark timings of StereoDTMatcher::compute() next to OpenCV's
+# StereoSGBM (MODE_SGBM_3WAY) and StereoBM on the same input and disparity range.
+find_package(benchmark REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 
+add_executable(opencv_dt_perf perf_stereo.cpp)
+target_link_libraries(opencv_dt_perf PRIVATE opencv_dt opencv_imgcodecs opencv_imgproc opencv_calib3d
+                                             benchmark::benchmark)
+target_compile_definitions(opencv_dt_perf PRIVATE OPENCV_DT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+target_compile_options(opencv_dt_perf PRIVATE -Wall -Wextra)
+
+# CI smoke run: tiny sizes, one iteration each, not a timing.
+add_test(NAME perf.smoke COMMAND opencv_dt_perf --benchmark_min_time=0)
+set_tests_properties(perf.smoke PROPERTIES ENVIRONMENT "OPENCV_DT_PERF_TINY=1" TIMEOUT 300)

@@ -1,0 +1,226 @@
+// opencv_dt_perf: whole StereoDTMatcher::compute() (cost volume of both views, DT aggregation,
+// WTA, left-right check, fill; the matcher's defaults) for Mat and UMat inputs, with OpenCV's
+// StereoSGBM MODE_SGBM_3WAY and StereoBM on the same images and disparity range.
+//
+// Input: data/kitti2015/000046_10 (left/right.png), scaled to cover each size and centre-cropped;
+// OPENCV_DT_PERF_SYNTHETIC=1 (or a missing file) uses synthetic textured images instead.
+// OPENCV_DT_DATA_DIR overrides the data folder. OPENCV_DT_PERF_TINY=1 registers only small sizes
+// with one iteration (CI smoke test `perf.smoke`, not a timing).
+// Counters (rates, printed with "/s"): Mpix = width*height/time/1e6, Mpix*disp = width*height*
+// numDisparities/time/1e6.
+#include <opencv_dt/stereo_dt_matcher.hpp>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/ocl.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+namespace {
+
+bool envOn(const char* name)
+{
+    const char* v = std::getenv(name);
+    return v && *v && std::string(v) != "0";
+}
+
+std::string dataDir()
+{
+    const char* v = std::getenv("OPENCV_DT_DATA_DIR");
+    return v && *v ? v : OPENCV_DT_DATA_DIR;
+}
+
+// Scale to cover `sz` (keeping the aspect ratio) and centre-crop.
+cv::Mat fitTo(const cv::Mat& img, cv::Size sz)
+{
+    const double s = std::max(double(sz.width) / img.cols, double(sz.height) / img.rows);
+    cv::Mat r;
+    cv::resize(img, r, cv::Size(std::max(sz.width, int(std::ceil(img.cols * s))),
+                                std::max(sz.height, int(std::ceil(img.rows * s)))),
+               0, 0, s < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    return r(cv::Rect((r.cols - sz.width) / 2, (r.rows - sz.height) / 2, sz.width, sz.height)).clone();
+}
+
+// Smoothed noise, right view = left shifted by a disparity that varies with the row.
+void synthetic(cv::Size sz, int ndisp, cv::Mat& l, cv::Mat& r)
+{
+    cv::Mat big(sz.height, sz.width + ndisp, CV_8UC3);
+    cv::RNG rng(12345);
+    rng.fill(big, cv::RNG::UNIFORM, 0, 256);
+    cv::GaussianBlur(big, big, cv::Size(3, 3), 0.8);
+    l.create(sz, CV_8UC3);
+    r.create(sz, CV_8UC3);
+    for (int y = 0; y < sz.height; ++y)
+    {
+        const int d = (ndisp / 4) + (y * (ndisp / 2)) / std::max(1, sz.height);
+        big.row(y).colRange(ndisp, ndisp + sz.width).copyTo(l.row(y));
+        big.row(y).colRange(ndisp - d, ndisp - d + sz.width).copyTo(r.row(y));
+    }
+}
+
+struct Pair
+{
+    cv::Mat l, r, lg, rg;  // BGR and gray
+};
+
+Pair makePair(cv::Size sz, int ndisp)
+{
+    static cv::Mat L, R;
+    static bool tried = false;
+    if (!tried && !envOn("OPENCV_DT_PERF_SYNTHETIC"))
+    {
+        tried = true;
+        L = cv::imread(dataDir() + "/kitti2015/000046_10/left.png", cv::IMREAD_COLOR);
+        R = cv::imread(dataDir() + "/kitti2015/000046_10/right.png", cv::IMREAD_COLOR);
+        if (L.empty() || R.empty())
+            std::cerr << "opencv_dt_perf: KITTI pair not found under " << dataDir() << ", using synthetic images\n";
+    }
+    Pair p;
+    if (!L.empty() && !R.empty())
+    {
+        p.l = fitTo(L, sz);
+        p.r = fitTo(R, sz);
+    }
+    else
+        synthetic(sz, ndisp, p.l, p.r);
+    cv::cvtColor(p.l, p.lg, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(p.r, p.rg, cv::COLOR_BGR2GRAY);
+    return p;
+}
+
+// "OpenCL (own context): <device>" -> "OpenCL (own context)"; the full string is in the context.
+std::string shortDevice(const std::string& info) { return info.substr(0, info.find(':')); }
+
+// Counters are rates: "Mpix" reads Mpix/s, "Mpix*disp" reads Mpix*disparities/s.
+void setCounters(benchmark::State& st, cv::Size sz, int ndisp)
+{
+    const double mpix = sz.area() / 1e6;
+    st.counters["Mpix"] = benchmark::Counter(mpix, benchmark::Counter::kIsIterationInvariantRate);
+    st.counters["Mpix*disp"] =
+        benchmark::Counter(mpix * ndisp, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_DT_Mat(benchmark::State& st, cv::Size sz, int ndisp)
+{
+    const Pair p = makePair(sz, ndisp);
+    cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create(ndisp);
+    cv::Mat disp;
+    m->compute(p.l, p.r, disp);  // warm-up: program build, buffers
+    for (auto _ : st)
+    {
+        m->compute(p.l, p.r, disp);
+        benchmark::DoNotOptimize(disp.data);
+    }
+    setCounters(st, sz, ndisp);
+    st.SetLabel(shortDevice(m->getDeviceInfo()));
+}
+
+void BM_DT_UMat(benchmark::State& st, cv::Size sz, int ndisp)
+{
+    const Pair p = makePair(sz, ndisp);
+    cv::UMat l, r, disp;
+    p.l.copyTo(l);
+    p.r.copyTo(r);
+    cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create(ndisp);
+    m->compute(l, r, disp);
+    for (auto _ : st)
+    {
+        m->compute(l, r, disp);
+        // Wait for the result: mapping the output synchronizes OpenCV's queue.
+        cv::Mat h = disp.getMat(cv::ACCESS_READ);
+        benchmark::DoNotOptimize(h.data);
+    }
+    setCounters(st, sz, ndisp);
+    st.SetLabel(shortDevice(m->getDeviceInfo()));
+}
+
+// Same parameters as tools/eval (blockSize 5, P1 = 8*cn*25, P2 = 32*cn*25, ...).
+void BM_SGBM3Way(benchmark::State& st, cv::Size sz, int ndisp)
+{
+    const Pair p = makePair(sz, ndisp);
+    const int bs = 5, cn = 3;
+    cv::Ptr<cv::StereoSGBM> m = cv::StereoSGBM::create(0, ndisp, bs, 8 * cn * bs * bs, 32 * cn * bs * bs,
+                                                       1, 63, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
+    cv::Mat disp;
+    m->compute(p.l, p.r, disp);
+    for (auto _ : st)
+    {
+        m->compute(p.l, p.r, disp);
+        benchmark::DoNotOptimize(disp.data);
+    }
+    setCounters(st, sz, ndisp);
+    st.SetLabel("OpenCV CPU, " + std::to_string(cv::getNumThreads()) + " threads");
+}
+
+// Same parameters as tools/eval (grayscale, blockSize 15, ...), Mat input (CPU path).
+void BM_StereoBM(benchmark::State& st, cv::Size sz, int ndisp)
+{
+    const Pair p = makePair(sz, ndisp);
+    cv::Ptr<cv::StereoBM> m = cv::StereoBM::create(ndisp, 15);
+    m->setPreFilterCap(31);
+    m->setTextureThreshold(10);
+    m->setUniquenessRatio(15);
+    m->setSpeckleWindowSize(100);
+    m->setSpeckleRange(32);
+    m->setDisp12MaxDiff(1);
+    cv::Mat disp;
+    m->compute(p.lg, p.rg, disp);
+    for (auto _ : st)
+    {
+        m->compute(p.lg, p.rg, disp);
+        benchmark::DoNotOptimize(disp.data);
+    }
+    setCounters(st, sz, ndisp);
+    st.SetLabel("OpenCV CPU, " + std::to_string(cv::getNumThreads()) + " threads");
+}
+
+struct Case
+{
+    int w, h, ndisp;
+};
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    const bool tiny = envOn("OPENCV_DT_PERF_TINY");
+    std::vector<Case> cases;
+    if (tiny)
+        cases = {{160, 96, 16}, {128, 64, 32}};
+    else
+        cases = {{1242, 375, 128}, {1242, 375, 256}, {640, 480, 64}, {1920, 1080, 256}};
+    for (const Case& c : cases)
+    {
+        const cv::Size sz(c.w, c.h);
+        const std::string suffix = "/" + std::to_string(c.w) + "x" + std::to_string(c.h) + "/" + std::to_string(c.ndisp);
+        benchmark::internal::Benchmark* b[] = {
+            benchmark::RegisterBenchmark(("DT_UMat" + suffix).c_str(), BM_DT_UMat, sz, c.ndisp),
+            benchmark::RegisterBenchmark(("DT_Mat" + suffix).c_str(), BM_DT_Mat, sz, c.ndisp),
+            benchmark::RegisterBenchmark(("SGBM3Way" + suffix).c_str(), BM_SGBM3Way, sz, c.ndisp),
+            benchmark::RegisterBenchmark(("StereoBM" + suffix).c_str(), BM_StereoBM, sz, c.ndisp)};
+        for (auto* x : b)
+        {
+            x->Unit(benchmark::kMillisecond)->UseRealTime();
+            if (tiny) x->Iterations(1);
+        }
+    }
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    {
+        cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create();
+        benchmark::AddCustomContext("opencv_dt.device", m->getDeviceInfo());
+        benchmark::AddCustomContext("opencv.version", CV_VERSION);
+        benchmark::AddCustomContext("opencv.threads", std::to_string(cv::getNumThreads()));
+        benchmark::AddCustomContext("opencv.ocl", cv::ocl::useOpenCL() ? cv::ocl::Device::getDefault().name() : "off");
+        benchmark::AddCustomContext("input", envOn("OPENCV_DT_PERF_SYNTHETIC") ? "synthetic" : "kitti2015/000046_10 (scaled+cropped)");
+    }
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

@@ -1,0 +1,229 @@
+// Metric functions of tools/eval (header-only) on known inputs, and the evaluation pipeline of
+// stereo_dt_eval on two bundled scenes.
+#include "../tools/eval/evaluation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <limits>
+
+using namespace cv::dt::eval;
+
+namespace {
+
+const float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+cv::Mat rampGT(int w = 40, int h = 10, float base = 10.f)
+{
+    cv::Mat gt(h, w, CV_32F);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) gt.at<float>(y, x) = base + 0.25f * x;
+    return gt;
+}
+
+std::string indexPath()
+{
+    const std::string bundled = std::string(OPENCV_DT_DATA_DIR) + "/index.json";
+    if (std::filesystem::exists(bundled)) return bundled;
+    return "/work/shared/data/stereo/index.json";
+}
+
+}  // namespace
+
+TEST(EvalMetrics, PerfectPredictionHasNoErrorAndFullDensity)
+{
+    const cv::Mat gt = rampGT();
+    for (InvalidPolicy p : {INVALID_AS_ERROR, INVALID_FILLED})
+    {
+        const ErrorStats s = computeErrorStats(gt.clone(), gt, cv::Mat(), p);
+        EXPECT_EQ(s.count, gt.total());
+        EXPECT_EQ(s.validPred, gt.total());
+        EXPECT_DOUBLE_EQ(s.density, 100.0);
+        EXPECT_DOUBLE_EQ(s.bad1, 0.0);
+        EXPECT_DOUBLE_EQ(s.bad2, 0.0);
+        EXPECT_DOUBLE_EQ(s.bad3, 0.0);
+        EXPECT_DOUBLE_EQ(s.d1, 0.0);
+        EXPECT_DOUBLE_EQ(s.epe, 0.0);
+    }
+}
+
+TEST(EvalMetrics, PixelsWithoutGTOrOutsideMaskAreIgnored)
+{
+    cv::Mat gt = rampGT();
+    gt.colRange(0, 10).setTo(0);                           // no GT
+    gt.at<float>(5, 20) = std::numeric_limits<float>::infinity();  // no GT (PFM style)
+    cv::Mat pred = gt + 100.f;                             // every pixel wrong
+    cv::Mat mask(gt.size(), CV_8U, cv::Scalar(255));
+    mask.rowRange(0, 5).setTo(0);
+    const ErrorStats s = computeErrorStats(pred, gt, mask);
+    EXPECT_EQ(s.count, 5 * 30 - 1);
+    EXPECT_DOUBLE_EQ(s.bad1, 100.0);
+}
+
+TEST(EvalMetrics, KnownShiftGivesKnownCounts)
+{
+    const cv::Mat gt = rampGT(40, 10, 100.f);  // gt >= 100: 5% of gt >= 5 px
+    cv::Mat pred = gt.clone();
+    // Column bands with errors 0.5, 1.5, 2.5, 4, 6 px (8 columns each).
+    const float err[5] = {0.5f, 1.5f, 2.5f, 4.f, 6.f};
+    for (int b = 0; b < 5; ++b) pred.colRange(8 * b, 8 * b + 8) += err[b];
+    const ErrorStats s = computeErrorStats(pred, gt);
+    EXPECT_EQ(s.count, 400);
+    EXPECT_NEAR(s.bad1, 80.0, 1e-9);  // 1.5, 2.5, 4, 6
+    EXPECT_NEAR(s.bad2, 60.0, 1e-9);  // 2.5, 4, 6
+    EXPECT_NEAR(s.bad3, 40.0, 1e-9);  // 4, 6
+    // D1: > 3 px and > 5% of gt (5..5.975 px): only the 6 px band.
+    EXPECT_NEAR(s.d1, 20.0, 1e-9);
+    EXPECT_NEAR(s.epe, (0.5 + 1.5 + 2.5 + 4 + 6) / 5, 1e-5);
+}
+
+TEST(EvalMetrics, D1FivePercentRule)
+{
+    EXPECT_FALSE(isD1Outlier(3.0f, 10.f));    // not > 3 px
+    EXPECT_TRUE(isD1Outlier(3.5f, 10.f));     // > 3 px and > 0.5 px
+    EXPECT_FALSE(isD1Outlier(3.5f, 100.f));   // > 3 px but not > 5 px
+    EXPECT_TRUE(isD1Outlier(-5.5f, 100.f));   // sign does not matter
+    // On maps: gt 40 (5% = 2 px: the 3 px rule decides) and gt 200 (5% = 10 px).
+    cv::Mat gt(1, 4, CV_32F), pred(1, 4, CV_32F);
+    gt.at<float>(0) = 40; pred.at<float>(0) = 44;    // 4 px > 3 and > 2: outlier
+    gt.at<float>(1) = 200; pred.at<float>(1) = 204;  // 4 px < 10: not an outlier (bad-3 though)
+    gt.at<float>(2) = 200; pred.at<float>(2) = 189;  // 11 px > 10: outlier
+    gt.at<float>(3) = 40; pred.at<float>(3) = 42.5;  // 2.5 px: neither
+    const ErrorStats s = computeErrorStats(pred, gt);
+    EXPECT_DOUBLE_EQ(s.d1, 50.0);
+    EXPECT_DOUBLE_EQ(s.bad3, 75.0);
+}
+
+TEST(EvalMetrics, InvalidPixelsAsErrorsVersusFilled)
+{
+    // Row: gt = 20 everywhere, prediction 20 except an invalid hole between 30 (left) and 20
+    // (right): filling takes the smaller neighbour (20) and the hole becomes correct.
+    cv::Mat gt(1, 10, CV_32F, cv::Scalar(20.f));
+    cv::Mat pred = gt.clone();
+    pred.at<float>(0, 2) = 30.f;
+    for (int x = 3; x < 6; ++x) pred.at<float>(0, x) = kNaN;
+    const ErrorStats raw = computeErrorStats(pred, gt, cv::Mat(), INVALID_AS_ERROR);
+    EXPECT_EQ(raw.count, 10);
+    EXPECT_EQ(raw.validPred, 7);
+    EXPECT_NEAR(raw.density, 70.0, 1e-9);
+    EXPECT_NEAR(raw.bad1, 40.0, 1e-9);  // the 3 invalid + the 30
+    EXPECT_NEAR(raw.d1, 40.0, 1e-9);
+    EXPECT_NEAR(raw.epe, 10.0 / 7.0, 1e-6);  // over the 7 valid pixels
+    const ErrorStats filled = computeErrorStats(pred, gt, cv::Mat(), INVALID_FILLED);
+    EXPECT_NEAR(filled.density, 70.0, 1e-9);  // density is measured before filling
+    EXPECT_NEAR(filled.bad1, 10.0, 1e-9);     // only the 30
+    EXPECT_NEAR(filled.epe, 1.0, 1e-6);
+
+    const cv::Mat f = fillInvalidKitti(pred);
+    for (int x = 3; x < 6; ++x) EXPECT_EQ(f.at<float>(0, x), 20.f);
+}
+
+TEST(EvalMetrics, FillExtendsBordersAndEmptyRows)
+{
+    cv::Mat d(2, 6, CV_32F, cv::Scalar(kNaN));
+    d.at<float>(0, 2) = 7.f;
+    d.at<float>(0, 3) = 9.f;
+    const cv::Mat f = fillInvalidKitti(d);
+    const float row0[6] = {7, 7, 7, 9, 9, 9};
+    for (int x = 0; x < 6; ++x)
+    {
+        EXPECT_EQ(f.at<float>(0, x), row0[x]) << x;
+        EXPECT_EQ(f.at<float>(1, x), 0.f) << x;
+    }
+    EXPECT_TRUE(std::isnan(d.at<float>(0, 0)));  // input untouched
+}
+
+TEST(EvalMetrics, ToFloatDisparityMarksInvalid)
+{
+    cv::Mat d16(1, 3, CV_16S);
+    d16.at<short>(0) = -16;  // (minDisparity - 1) * 16 with minDisparity = 0
+    d16.at<short>(1) = 0;
+    d16.at<short>(2) = 40;
+    const cv::Mat f = toFloatDisparity(d16, 0);
+    EXPECT_TRUE(std::isnan(f.at<float>(0)));
+    EXPECT_EQ(f.at<float>(1), 0.f);
+    EXPECT_EQ(f.at<float>(2), 2.5f);
+}
+
+TEST(EvalMetrics, PFMRoundTrip)
+{
+    const std::string path = (std::filesystem::temp_directory_path() / "opencv_dt_eval_test.pfm").string();
+    {
+        std::ofstream f(path, std::ios::binary);
+        f << "Pf\n3 2\n-1.0\n";
+        const float rows[2][3] = {{4, 5, 6}, {1, 2, std::numeric_limits<float>::infinity()}};  // bottom row first
+        f.write(reinterpret_cast<const char*>(rows), sizeof(rows));
+    }
+    const cv::Mat m = readPFM(path);
+    ASSERT_EQ(m.size(), cv::Size(3, 2));
+    EXPECT_EQ(m.at<float>(0, 0), 1.f);
+    EXPECT_TRUE(std::isinf(m.at<float>(0, 2)));
+    EXPECT_EQ(m.at<float>(1, 2), 6.f);
+    std::filesystem::remove(path);
+}
+
+// stereo_dt_eval's evaluation on tsukuba + venus: every number in the results and the markdown
+// table equals what the metric functions give on the method's disparity map.
+TEST(EvalTool, TsukubaVenusTableMatchesMetrics)
+{
+    const std::vector<SceneInfo> scenes = listScenes(indexPath());
+    std::vector<Method> methods = {makeSGBMMethod(cv::StereoSGBM::MODE_SGBM_3WAY), makeBMMethod(),
+                                   makeDTMethod()};
+    EvalOptions opt;
+    opt.sceneFilter = {"tsukuba", "venus"};
+    opt.keepDisparities = true;
+    const EvalResult res = evaluateDataset(scenes, methods, opt);
+    ASSERT_EQ(res.scenes.size(), 2u * methods.size());
+    ASSERT_EQ(res.means.size(), methods.size());
+    const std::string table = markdownTables(res, methods);
+    const std::string csv = csvTable(res);
+
+    for (const SceneResult& r : res.scenes)
+    {
+        SCOPED_TRACE(r.scene + " " + r.method);
+        auto info = std::find_if(scenes.begin(), scenes.end(), [&](const SceneInfo& s) { return s.scene == r.scene; });
+        ASSERT_NE(info, scenes.end());
+        const SceneData d = loadScene(*info);
+        ASSERT_FALSE(d.noc.empty());  // both scenes have mask_nonocc
+        ASSERT_EQ(r.regions.size(), 2u);
+        EXPECT_EQ(r.ndisp, info->ndisp);
+        for (const RegionResult& reg : r.regions)
+        {
+            const cv::Mat mask = reg.region == "noc" ? d.noc : cv::Mat();
+            for (InvalidPolicy p : {INVALID_AS_ERROR, INVALID_FILLED})
+            {
+                const ErrorStats want = computeErrorStats(r.disparity, d.gt, mask, p);
+                const ErrorStats& got = p == INVALID_FILLED ? reg.filled : reg.raw;
+                EXPECT_EQ(got.count, want.count);
+                EXPECT_DOUBLE_EQ(got.bad1, want.bad1);
+                EXPECT_DOUBLE_EQ(got.bad2, want.bad2);
+                EXPECT_DOUBLE_EQ(got.bad3, want.bad3);
+                EXPECT_DOUBLE_EQ(got.d1, want.d1);
+                EXPECT_DOUBLE_EQ(got.epe, want.epe);
+                EXPECT_DOUBLE_EQ(got.density, want.density);
+                const std::string row = "| middlebury2001 | " + r.scene + " | " + r.method + " | " +
+                                        reg.region + " | " + cv::format("%.2f | %.2f | %.2f | %.2f | %.2f | %.2f |",
+                                        want.density, want.bad1, want.bad2, want.bad3, want.d1, want.epe);
+                EXPECT_NE(table.find(row), std::string::npos) << row;
+                EXPECT_NE(csv.find(cv::format(",%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,", want.density, want.bad1,
+                                              want.bad2, want.bad3, want.d1, want.epe)),
+                          std::string::npos);
+            }
+            // GT pixel counts: tsukuba has 0 borders, venus is dense.
+            EXPECT_GT(reg.raw.count, 0);
+        }
+        // Sanity bounds: all three methods are reasonable on these easy scenes.
+        EXPECT_LT(r.regions[1].filled.bad3, 20.0);
+    }
+    // The dataset mean is the mean of the two scenes.
+    for (const SceneResult& m : res.means)
+    {
+        std::vector<const SceneResult*> s;
+        for (const auto& r : res.scenes)
+            if (r.method == m.method) s.push_back(&r);
+        ASSERT_EQ(s.size(), 2u);
+        EXPECT_EQ(m.scenes, 2);
+        EXPECT_NEAR(m.regions[0].raw.bad1, 0.5 * (s[0]->regions[0].raw.bad1 + s[1]->regions[0].raw.bad1), 1e-9);
+        EXPECT_NEAR(m.regions[1].filled.d1, 0.5 * (s[0]->regions[1].filled.d1 + s[1]->regions[1].filled.d1), 1e-9);
+    }
+}

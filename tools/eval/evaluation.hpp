@@ -1,0 +1,401 @@
+// opencv_dt evaluation: runs the matchers over a dataset and formats the results (header-only;
+// used by stereo_dt_eval and by tests/test_eval_metrics.cpp).
+#ifndef OPENCV_DT_EVAL_EVALUATION_HPP
+#define OPENCV_DT_EVAL_EVALUATION_HPP
+
+#include "dataset.hpp"
+#include "metrics.hpp"
+
+#include <opencv_dt/stereo_dt_matcher.hpp>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace cv {
+namespace dt {
+namespace eval {
+
+/** A method under evaluation. run() gets the scene's images (8UC1 or 8UC3 BGR) and the scene's
+disparity range [0, ndisp) and returns a CV_32F disparity map (non-finite = no disparity). */
+struct Method
+{
+    std::string id;      //!< short name used in the tables: dt, dt_learned, sgbm3way, sgbm, bm
+    std::string params;  //!< human-readable parameter description
+    std::function<Mat(const Mat& left, const Mat& right, int ndisp)> run;
+};
+
+inline int roundUp16(int n) { return std::max(16, (n + 15) / 16 * 16); }
+
+/** Loads the learned edge-weight model (--weights) into `m` with StereoDTMatcher::setWeights();
+returns false with the reason when the file cannot be used. */
+inline bool configureLearnedWeights(const Ptr<StereoDTMatcher>& m, const std::string& file,
+                                    std::string& why)
+{
+    try
+    {
+        m->setWeights(file);
+        return true;
+    }
+    catch (const std::exception& e)
+    {
+        why = e.what();
+        return false;
+    }
+}
+
+/** cv::dt::StereoDTMatcher with its defaults (numDisparities = the scene's ndisp, any value). */
+inline Method makeDTMethod()
+{
+    Method m;
+    m.id = "dt";
+    const Ptr<StereoDTMatcher> d = StereoDTMatcher::create();
+    std::ostringstream p;
+    p << "StereoDTMatcher defaults: blockSize " << d->getBlockSize() << ", alpha " << d->getAlpha()
+      << ", sigmaSpatial " << d->getSigmaSpatial() << ", sigmaColor " << d->getSigmaColor()
+      << ", DT iterations " << d->getDTIterations() << ", median " << d->getMedianSize()
+      << ", subpixel " << d->getSubpixel() << ", disp12MaxDiff " << d->getDisp12MaxDiff()
+      << " (LR check + fill), speckle " << d->getSpeckleWindowSize() << "/" << d->getSpeckleRange()
+      << "; numDisparities = scene ndisp; BGR input";
+    m.params = p.str();
+    m.run = [](const Mat& l, const Mat& r, int ndisp) {
+        Ptr<StereoDTMatcher> s = StereoDTMatcher::create(ndisp, 0);
+        Mat disp;
+        s->compute(l, r, disp);
+        return toFloatDisparity(disp, 0);
+    };
+    return m;
+}
+
+/** StereoDTMatcher with the learned model; empty `run` when unsupported (see `why`). */
+inline Method makeDTLearnedMethod(const std::string& file, std::string& why)
+{
+    Method m;
+    m.id = "dt_learned";
+    m.params = "StereoDTMatcher defaults + learned weights " + file;
+    const Ptr<StereoDTMatcher> probe = StereoDTMatcher::create();
+    if (!configureLearnedWeights(probe, file, why)) return m;
+    m.params += " (" + probe->getWeightsInfo() + ")";
+    m.run = [file](const Mat& l, const Mat& r, int ndisp) {
+        Ptr<StereoDTMatcher> s = StereoDTMatcher::create(ndisp, 0);
+        std::string w;
+        configureLearnedWeights(s, file, w);
+        Mat disp;
+        s->compute(l, r, disp);
+        return toFloatDisparity(disp, 0);
+    };
+    return m;
+}
+
+/** OpenCV StereoSGBM (mode MODE_SGBM_3WAY or MODE_SGBM), parameters as in OpenCV's
+samples/cpp/stereo_match.cpp except blockSize 5. */
+inline Method makeSGBMMethod(int mode)
+{
+    const int bs = 5;
+    Method m;
+    m.id = mode == StereoSGBM::MODE_SGBM_3WAY ? "sgbm3way" : "sgbm";
+    m.params = std::string(mode == StereoSGBM::MODE_SGBM_3WAY ? "MODE_SGBM_3WAY" : "MODE_SGBM") +
+               ": blockSize 5, P1 = 8*cn*25, P2 = 32*cn*25, preFilterCap 63, uniquenessRatio 10, "
+               "speckleWindowSize 100, speckleRange 2 (px), disp12MaxDiff 1; numDisparities = "
+               "scene ndisp rounded up to a multiple of 16; BGR input (gray for gray scenes)";
+    m.run = [mode, bs](const Mat& l, const Mat& r, int ndisp) {
+        const int cn = l.channels();
+        Ptr<StereoSGBM> s = StereoSGBM::create(0, roundUp16(ndisp), bs, 8 * cn * bs * bs,
+                                               32 * cn * bs * bs, 1, 63, 10, 100, 2, mode);
+        Mat disp;
+        s->compute(l, r, disp);
+        return toFloatDisparity(disp, 0);
+    };
+    return m;
+}
+
+/** OpenCV StereoBM on grayscale images. */
+inline Method makeBMMethod()
+{
+    Method m;
+    m.id = "bm";
+    m.params = "StereoBM: grayscale input, blockSize 15, preFilter XSOBEL cap 31, textureThreshold 10, "
+               "uniquenessRatio 15, speckleWindowSize 100, speckleRange 32 (= 2 px; BM's range is in "
+               "1/16 px), disp12MaxDiff 1; numDisparities = scene ndisp rounded up to a multiple of 16";
+    m.run = [](const Mat& l, const Mat& r, int ndisp) {
+        Mat gl = l, gr = r;
+        if (l.channels() == 3) { cvtColor(l, gl, COLOR_BGR2GRAY); cvtColor(r, gr, COLOR_BGR2GRAY); }
+        Ptr<StereoBM> s = StereoBM::create(roundUp16(ndisp), 15);
+        s->setPreFilterType(StereoBM::PREFILTER_XSOBEL);
+        s->setPreFilterCap(31);
+        s->setTextureThreshold(10);
+        s->setUniquenessRatio(15);
+        s->setSpeckleWindowSize(100);
+        s->setSpeckleRange(32);
+        s->setDisp12MaxDiff(1);
+        Mat disp;
+        s->compute(gl, gr, disp);
+        return toFloatDisparity(disp, 0);
+    };
+    return m;
+}
+
+/** Methods by id ("dt", "sgbm3way", "sgbm", "bm"; "dt_learned" needs weightsFile). Unknown ids
+throw; an unsupported dt_learned is skipped with a message on `log`. */
+inline std::vector<Method> makeMethods(const std::vector<std::string>& ids,
+                                       const std::string& weightsFile, std::ostream& log)
+{
+    std::vector<Method> out;
+    for (const auto& id : ids)
+    {
+        if (id == "dt") out.push_back(makeDTMethod());
+        else if (id == "sgbm3way") out.push_back(makeSGBMMethod(StereoSGBM::MODE_SGBM_3WAY));
+        else if (id == "sgbm") out.push_back(makeSGBMMethod(StereoSGBM::MODE_SGBM));
+        else if (id == "bm") out.push_back(makeBMMethod());
+        else if (id == "dt_learned")
+        {
+            std::string why;
+            Method m = makeDTLearnedMethod(weightsFile, why);
+            if (m.run) out.push_back(m);
+            else log << "--weights=" << weightsFile << ": cannot load, dt_learned skipped: " << why << "\n";
+        }
+        else CV_Error(Error::StsBadArg, "unknown method: " + id);
+    }
+    return out;
+}
+
+struct RegionResult
+{
+    std::string region;   //!< "all" (every pixel with GT) or "noc" (non-occluded)
+    ErrorStats raw;       //!< INVALID_AS_ERROR
+    ErrorStats filled;    //!< INVALID_FILLED
+    int scenes = 1;       //!< scenes averaged (> 1 only in per-dataset means)
+};
+
+struct SceneResult
+{
+    std::string dataset, scene, method;
+    int width = 0, height = 0, ndisp = 0;  //!< ndisp: the scene's range (before rounding)
+    int scenes = 1;                        //!< scenes averaged (per-dataset means)
+    double timeMs = 0;                     //!< wall time of run() (first call includes setup)
+    std::vector<RegionResult> regions;
+    Mat disparity;                         //!< kept when EvalOptions::keepDisparities
+};
+
+struct EvalOptions
+{
+    int ndispOverride = 0;             //!< > 0: every scene gets this range
+    std::vector<std::string> sceneFilter;  //!< non-empty: only these scene names
+    std::string outDir;                //!< non-empty: write colourized disparity + error images
+    bool keepDisparities = false;
+    std::ostream* log = nullptr;       //!< progress messages
+};
+
+struct EvalResult
+{
+    std::vector<SceneResult> scenes;  //!< one per (scene, method), in run order
+    std::vector<SceneResult> means;   //!< one per (dataset, method): mean of per-scene numbers
+};
+
+/** Mean of the per-scene percentages / EPE (each scene weighs the same, like the Middlebury
+tables); count and validPred are summed. Regions missing in a scene are averaged over the
+scenes that have them. */
+inline std::vector<SceneResult> datasetMeans(const std::vector<SceneResult>& scenes)
+{
+    std::vector<SceneResult> out;
+    std::map<std::pair<std::string, std::string>, size_t> at;
+    auto add = [](ErrorStats& a, const ErrorStats& b) {
+        a.count += b.count; a.validPred += b.validPred;
+        a.bad1 += b.bad1; a.bad2 += b.bad2; a.bad3 += b.bad3; a.d1 += b.d1; a.epe += b.epe;
+        a.density += b.density;
+    };
+    for (const auto& s : scenes)
+    {
+        auto key = std::make_pair(s.dataset, s.method);
+        if (!at.count(key))
+        {
+            at[key] = out.size();
+            SceneResult m;
+            m.dataset = s.dataset; m.scene = "mean"; m.method = s.method; m.scenes = 0;
+            out.push_back(m);
+        }
+        SceneResult& m = out[at[key]];
+        ++m.scenes;
+        m.timeMs += s.timeMs;
+        for (const auto& r : s.regions)
+        {
+            auto it = std::find_if(m.regions.begin(), m.regions.end(),
+                                   [&](const RegionResult& x) { return x.region == r.region; });
+            if (it == m.regions.end()) { m.regions.push_back(RegionResult{r.region, {}, {}, 0}); it = m.regions.end() - 1; }
+            add(it->raw, r.raw);
+            add(it->filled, r.filled);
+            ++it->scenes;
+        }
+    }
+    for (size_t i = 0; i < out.size(); ++i)
+    {
+        out[i].timeMs /= out[i].scenes;
+        for (auto& r : out[i].regions)
+        {
+            const double k = 1.0 / r.scenes;
+            for (ErrorStats* e : {&r.raw, &r.filled})
+            {
+                e->bad1 *= k; e->bad2 *= k; e->bad3 *= k; e->d1 *= k; e->epe *= k; e->density *= k;
+            }
+        }
+    }
+    return out;
+}
+
+/** Evaluates one prediction on a loaded scene: region "all", plus "noc" when the scene has a
+non-occlusion mask / noc GT. */
+inline std::vector<RegionResult> evaluatePrediction(const Mat& pred, const SceneData& d)
+{
+    std::vector<RegionResult> out;
+    out.push_back({"all", computeErrorStats(pred, d.gt, Mat(), INVALID_AS_ERROR),
+                   computeErrorStats(pred, d.gt, Mat(), INVALID_FILLED)});
+    if (!d.noc.empty())
+        out.push_back({"noc", computeErrorStats(pred, d.gt, d.noc, INVALID_AS_ERROR),
+                       computeErrorStats(pred, d.gt, d.noc, INVALID_FILLED)});
+    return out;
+}
+
+inline EvalResult evaluateDataset(const std::vector<SceneInfo>& scenes,
+                                  const std::vector<Method>& methods, const EvalOptions& opt)
+{
+    namespace fs = std::filesystem;
+    EvalResult res;
+    if (!opt.outDir.empty()) fs::create_directories(opt.outDir);
+    for (const auto& info : scenes)
+    {
+        if (!opt.sceneFilter.empty() &&
+            std::find(opt.sceneFilter.begin(), opt.sceneFilter.end(), info.scene) == opt.sceneFilter.end())
+            continue;
+        const SceneData d = loadScene(info);
+        const int ndisp = opt.ndispOverride > 0 ? opt.ndispOverride : (info.ndisp > 0 ? info.ndisp : 64);
+        float gtMax = 0;
+        for (int y = 0; y < d.gt.rows; ++y)
+            for (int x = 0; x < d.gt.cols; ++x)
+                if (hasGT(d.gt.at<float>(y, x))) gtMax = std::max(gtMax, d.gt.at<float>(y, x));
+        for (const auto& m : methods)
+        {
+            if (opt.log) *opt.log << info.dataset << "/" << info.scene << " " << m.id << " (ndisp " << ndisp << ")... " << std::flush;
+            const auto t0 = std::chrono::steady_clock::now();
+            const Mat pred = m.run(d.left, d.right, ndisp);
+            const auto t1 = std::chrono::steady_clock::now();
+            SceneResult r;
+            r.dataset = info.dataset; r.scene = info.scene; r.method = m.id;
+            r.width = d.left.cols; r.height = d.left.rows; r.ndisp = ndisp;
+            r.timeMs = std::chrono::duration<double, std::milli>(t1 - t0).count();
+            r.regions = evaluatePrediction(pred, d);
+            if (opt.keepDisparities) r.disparity = pred;
+            if (opt.log) *opt.log << r.timeMs << " ms\n";
+            if (!opt.outDir.empty())
+            {
+                const std::string base = (fs::path(opt.outDir) / (info.dataset + "_" + info.scene + "_" + m.id)).string();
+                imwrite(base + "_disp.png", colorizeDisparity(pred, gtMax * 1.1f));
+                imwrite(base + "_err.png", kittiErrorImage(pred, d.gt, d.noc));
+            }
+            res.scenes.push_back(std::move(r));
+        }
+    }
+    res.means = datasetMeans(res.scenes);
+    return res;
+}
+
+inline std::string fmt2(double v) { return cv::format("%.2f", v); }
+
+/** One markdown row: | dataset | scene | method | region | density | bad-1 | bad-2 | bad-3 | D1 | EPE | */
+inline std::string markdownRow(const SceneResult& s, const RegionResult& r, InvalidPolicy p)
+{
+    const ErrorStats& e = p == INVALID_FILLED ? r.filled : r.raw;
+    return "| " + s.dataset + " | " + (s.scene == "mean" ? "mean of " + std::to_string(r.scenes) : s.scene) +
+           " | " + s.method + " | " + r.region + " | " + fmt2(e.density) + " | " + fmt2(e.bad1) + " | " +
+           fmt2(e.bad2) + " | " + fmt2(e.bad3) + " | " + fmt2(e.d1) + " | " + fmt2(e.epe) + " |";
+}
+
+inline std::string markdownTables(const EvalResult& res, const std::vector<Method>& methods)
+{
+    std::ostringstream o;
+    const char* head = "| dataset | scene | method | region | density % | bad-1 % | bad-2 % | bad-3 % | D1 % | EPE px |\n"
+                       "|---|---|---|---|---:|---:|---:|---:|---:|---:|\n";
+    const char* policyName[2] = {
+        "invalid pixels counted as errors (bad-t and D1 count them as outliers; EPE over valid pixels only)",
+        "invalid pixels filled first (KITTI background interpolation: smaller of the nearest valid disparities left/right on the row)"};
+    for (int part = 0; part < 2; ++part)
+    {
+        const auto& rows = part == 0 ? res.means : res.scenes;
+        o << (part == 0 ? "## Mean per dataset (each scene weighs the same)\n\n" : "## Per scene\n\n");
+        for (int p = 0; p < 2; ++p)
+        {
+            o << "### " << policyName[p] << "\n\n" << head;
+            for (const auto& s : rows)
+                for (const auto& r : s.regions) o << markdownRow(s, r, InvalidPolicy(p)) << "\n";
+            o << "\n";
+        }
+    }
+    o << "Regions: `all` = every pixel with ground truth; `noc` = non-occluded pixels (Middlebury "
+         "mask_nonocc / KITTI disp_noc), only where the data has them. bad-t: % of pixels with "
+         "|d - gt| > t px; D1: % with |d - gt| > 3 px and > 5 % of gt; density: % of pixels the "
+         "method gave a disparity (before filling).\n\nMethods:\n\n";
+    for (const auto& m : methods) o << "- `" << m.id << "`: " << m.params << "\n";
+    return o.str();
+}
+
+inline std::string csvTable(const EvalResult& res)
+{
+    std::ostringstream o;
+    o << "dataset,scene,method,region,policy,scenes,width,height,ndisp,count,valid,density,bad1,bad2,bad3,d1,epe,time_ms\n";
+    for (const auto* rows : {&res.scenes, &res.means})
+        for (const auto& s : *rows)
+            for (const auto& r : s.regions)
+                for (int p = 0; p < 2; ++p)
+                {
+                    const ErrorStats& e = p ? r.filled : r.raw;
+                    o << s.dataset << "," << s.scene << "," << s.method << "," << r.region << ","
+                      << (p ? "filled" : "invalid_as_error") << "," << r.scenes << "," << s.width << ","
+                      << s.height << "," << s.ndisp << "," << e.count << "," << e.validPred << ","
+                      << cv::format("%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f", e.density, e.bad1, e.bad2,
+                                    e.bad3, e.d1, e.epe, s.timeMs)
+                      << "\n";
+                }
+    return o.str();
+}
+
+inline nlohmann::json toJson(const EvalResult& res, const std::vector<Method>& methods)
+{
+    auto stats = [](const ErrorStats& e) {
+        return nlohmann::json{{"count", e.count}, {"valid", e.validPred}, {"density", e.density},
+                              {"bad1", e.bad1}, {"bad2", e.bad2}, {"bad3", e.bad3},
+                              {"d1", e.d1}, {"epe", e.epe}};
+    };
+    auto rows = [&](const std::vector<SceneResult>& v) {
+        nlohmann::json a = nlohmann::json::array();
+        for (const auto& s : v)
+        {
+            nlohmann::json j{{"dataset", s.dataset}, {"scene", s.scene}, {"method", s.method},
+                             {"scenes", s.scenes}, {"width", s.width}, {"height", s.height},
+                             {"ndisp", s.ndisp}, {"time_ms", s.timeMs}};
+            for (const auto& r : s.regions)
+                j["regions"][r.region] = {{"scenes", r.scenes}, {"invalid_as_error", stats(r.raw)}, {"filled", stats(r.filled)}};
+            a.push_back(j);
+        }
+        return a;
+    };
+    nlohmann::json m = nlohmann::json::array();
+    for (const auto& x : methods) m.push_back({{"id", x.id}, {"params", x.params}});
+    return {{"methods", m}, {"scenes", rows(res.scenes)}, {"means", rows(res.means)}};
+}
+
+}  // namespace eval
+}  // namespace dt
+}  // namespace cv
+
+#endif

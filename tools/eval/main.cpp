@@ -1,0 +1,95 @@
+// stereo_dt_eval: accuracy of cv::dt::StereoDTMatcher next to OpenCV's StereoSGBM / StereoBM.
+// See tools/eval/README.md.
+#include "evaluation.hpp"
+
+#include <opencv2/core/utility.hpp>
+
+#include <fstream>
+#include <iostream>
+
+using namespace cv::dt::eval;
+
+static std::vector<std::string> splitList(const std::string& s)
+{
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ','))
+        if (!item.empty()) out.push_back(item);
+    return out;
+}
+
+int main(int argc, char** argv)
+{
+    const char* keys =
+        "{help h usage ? |      | print this help }"
+        "{@dataset       |      | index.json (or its folder), a KITTI 2015/2012 training folder or a Middlebury 2014 folder; several: comma-separated }"
+        "{methods        | dt,sgbm3way,sgbm,bm | comma-separated: dt, sgbm3way, sgbm, bm (dt_learned is added by --weights) }"
+        "{weights        |      | learned edge-weight model for a second StereoDTMatcher row (dt_learned) }"
+        "{scenes         |      | comma-separated scene names to keep (default: all) }"
+        "{ndisp          | 0    | > 0: disparity range for every scene (default: from the data) }"
+        "{kitti-ndisp    | 192  | disparity range for KITTI-layout scenes }"
+        "{csv            |      | write every number as CSV }"
+        "{json           |      | write every number as JSON }"
+        "{out-dir        |      | write per scene and method a colourized disparity and a KITTI error image }"
+        "{quiet q        |      | no progress on stderr }";
+    cv::CommandLineParser parser(argc, argv, keys);
+    parser.about("stereo_dt_eval: bad-1/2/3, D1, EPE and density of StereoDTMatcher and OpenCV's matchers");
+    if (parser.has("help") || !parser.has("@dataset"))
+    {
+        parser.printMessage();
+        return parser.has("help") ? 0 : 1;
+    }
+    const std::string datasets = parser.get<std::string>("@dataset");
+    std::vector<std::string> ids = splitList(parser.get<std::string>("methods"));
+    const std::string weights = parser.has("weights") ? parser.get<std::string>("weights") : "";
+    if (!weights.empty() && std::find(ids.begin(), ids.end(), "dt_learned") == ids.end())
+    {
+        auto it = std::find(ids.begin(), ids.end(), "dt");
+        ids.insert(it == ids.end() ? ids.end() : it + 1, "dt_learned");
+    }
+    EvalOptions opt;
+    opt.ndispOverride = parser.get<int>("ndisp");
+    if (parser.has("scenes")) opt.sceneFilter = splitList(parser.get<std::string>("scenes"));
+    if (parser.has("out-dir")) opt.outDir = parser.get<std::string>("out-dir");
+    if (!parser.has("quiet")) opt.log = &std::cerr;
+    const int kittiNdisp = parser.get<int>("kitti-ndisp");
+    if (!parser.check())
+    {
+        parser.printErrors();
+        return 1;
+    }
+    try
+    {
+        std::vector<SceneInfo> scenes;
+        for (const auto& d : splitList(datasets))
+        {
+            auto s = listScenes(d, kittiNdisp);
+            scenes.insert(scenes.end(), s.begin(), s.end());
+        }
+        const std::vector<Method> methods = makeMethods(ids, weights, std::cerr);
+        const EvalResult res = evaluateDataset(scenes, methods, opt);
+        std::cout << markdownTables(res, methods);
+        if (parser.has("csv"))
+        {
+            std::ofstream f(parser.get<std::string>("csv"));
+            f << csvTable(res);
+        }
+        if (parser.has("json"))
+        {
+            std::ofstream f(parser.get<std::string>("json"));
+            f << toJson(res, methods).dump(1) << "\n";
+        }
+        if (opt.log)
+        {
+            cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create();
+            std::cerr << "StereoDTMatcher device: " << m->getDeviceInfo() << "\n";
+        }
+    }
+    catch (const std::exception& e)
+    {
+        std::cerr << "stereo_dt_eval: " << e.what() << "\n";
+        return 2;
+    }
+    return 0;
+}
