@@ -64,14 +64,44 @@ struct TensorEntry
     int64_t numel = 1;
 };
 
+/** The layers' weights as one kind of matrix: Mat headers on the host, UMats on a device. */
+template <class M>
+struct NetWeights
+{
+    std::vector<std::vector<std::pair<M, M>>> convs;  //!< per stage, per layer: weight, bias
+    std::vector<std::pair<M, M>> sides;
+    std::pair<M, M> fuse;
+};
+
+inline void assignWeight(const Mat& src, Mat& dst) { dst = src; }         // a header, no copy
+inline void assignWeight(const Mat& src, UMat& dst) { src.copyTo(dst); }  // the one upload
+
+template <class M>
+void collectWeights(const std::vector<EdgeCnn::Stage>& stages, const EdgeCnn::Layer& fuse,
+                    NetWeights<M>& nw)
+{
+    auto take = [](const EdgeCnn::Layer& l) {
+        std::pair<M, M> p;
+        assignWeight(l.weight, p.first);
+        assignWeight(l.bias, p.second);
+        return p;
+    };
+    for (const EdgeCnn::Stage& s : stages)
+    {
+        nw.convs.emplace_back();
+        for (const EdgeCnn::Layer& l : s.convs) nw.convs.back().push_back(take(l));
+        nw.sides.push_back(take(s.side));
+    }
+    nw.fuse = take(fuse);
+}
+
 }  // namespace
 
-struct EdgeCnn::DeviceWeights
+struct EdgeCnn::HostWeights : NetWeights<Mat> {};
+
+struct EdgeCnn::DeviceWeights : NetWeights<UMat>
 {
     cv::ocl::Context context;  // keeps the context (and so the cache key) alive
-    std::vector<std::vector<std::pair<UMat, UMat>>> convs;
-    std::vector<std::pair<UMat, UMat>> sides;
-    std::pair<UMat, UMat> fuse;
 };
 
 struct EdgeCnnLoader
@@ -330,6 +360,9 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
             failTensor(src, kv.first, cv::format("unexpected tensor (a network of %d stages has stage{s}.conv{l}"
                                                  ".weight/bias, side{s}.weight/bias, fuse.weight/bias only)", S));
     for (const auto& kv : tensors) net->parameterCount_ += kv.second.numel;
+    auto host = std::make_shared<EdgeCnn::HostWeights>();
+    collectWeights(net->stages_, net->fuse_, *host);
+    net->hostWeights_ = host;
     return net;
 }
 
@@ -389,16 +422,25 @@ void checkImage(const EdgeCnn& net, int type, Size size)
 
 }  // namespace
 
-void EdgeCnn::edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const
+namespace {
+
+// A buffer for the next layer's output. On the device a fresh one: the previous buffer may still
+// be read by a queued kernel. On the host the old one is reused.
+inline void freshBuffer(Mat&) {}
+inline void freshBuffer(UMat& m) { m = UMat(); }
+
+/** The forward pass, written once for both paths (the layers are overloaded on Mat/UMat):
+input, stages with their side outputs, fuse + sigmoid + exp, upsampling to the image size. */
+template <class M>
+void forward(const std::vector<EdgeCnn::Stage>& stages, const NetWeights<M>& nw, const M& img,
+             const int map[3], const float mean[3], float inputScale, float sigma, M& wHor,
+             M& wVert)
 {
-    checkImage(*this, img.type(), img.size());
-    int map[3];
-    srcChannels(img.channels(), map);
-    Mat x, t;
-    cnn::inputLayer(img, map, mean_, inputScale_, x);
+    M x, t;
+    cnn::inputLayer(img, map, mean, inputScale, x);
     const Size half((img.cols + 1) / 2, (img.rows + 1) / 2);
-    const int S = numStages();
-    Mat concat(kSideMaps * S * half.height, half.width, CV_32F);
+    const int S = int(stages.size());
+    M concat(kSideMaps * S * half.height, half.width, CV_32F);
     int C = 3;
     for (int s = 0; s < S; ++s)
     {
@@ -407,28 +449,42 @@ void EdgeCnn::edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const
             cnn::maxPool2(x, C, t);
             std::swap(x, t);
         }
-        for (const Layer& l : stages_[size_t(s)].convs)
+        for (size_t l = 0; l < stages[size_t(s)].convs.size(); ++l)
         {
-            cnn::conv3x3Relu(x, C, l.weight, l.bias, t);
+            const auto& wb = nw.convs[size_t(s)][l];
+            freshBuffer(t);
+            cnn::conv3x3Relu(x, C, wb.first, wb.second, t);
             std::swap(x, t);
-            C = l.cout;
+            C = stages[size_t(s)].convs[l].cout;
         }
-        const Layer& side = stages_[size_t(s)].side;
-        Mat dst = concat.rowRange(s * kSideMaps * half.height, (s + 1) * kSideMaps * half.height);
+        const auto& side = nw.sides[size_t(s)];
+        M dst = concat.rowRange(s * kSideMaps * half.height, (s + 1) * kSideMaps * half.height);
         if (s == 0)  // already at half resolution: the resize would be the identity
-            cnn::conv1x1(x, C, side.weight, side.bias, cnn::ACT_NONE, 0.0f, dst);
+            cnn::conv1x1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, dst);
         else
         {
-            cnn::conv1x1(x, C, side.weight, side.bias, cnn::ACT_NONE, 0.0f, t);
-            cnn::resizeBilinear(t, kSideMaps, half, dst);
+            M sm;
+            cnn::conv1x1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, sm);
+            cnn::resizeBilinear(sm, kSideMaps, half, dst);
         }
+        freshBuffer(t);
     }
-    Mat w;
-    cnn::conv1x1(concat, kSideMaps * S, fuse_.weight, fuse_.bias, cnn::ACT_SIGMOID_EXP, sigma_, w);
+    M w;
+    cnn::conv1x1(concat, kSideMaps * S, nw.fuse.first, nw.fuse.second, cnn::ACT_SIGMOID_EXP, sigma, w);
     wHor.create(img.size(), CV_32F);
     wVert.create(img.size(), CV_32F);
     cnn::resizeBilinear(w.rowRange(0, half.height), 1, img.size(), wHor);
     cnn::resizeBilinear(w.rowRange(half.height, 2 * half.height), 1, img.size(), wVert);
+}
+
+}  // namespace
+
+void EdgeCnn::edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const
+{
+    checkImage(*this, img.type(), img.size());
+    int map[3];
+    srcChannels(img.channels(), map);
+    forward(stages_, *hostWeights_, img, map, mean_, inputScale_, sigma_, wHor, wVert);
 }
 
 std::shared_ptr<EdgeCnn::DeviceWeights> EdgeCnn::deviceWeights() const
@@ -439,19 +495,7 @@ std::shared_ptr<EdgeCnn::DeviceWeights> EdgeCnn::deviceWeights() const
     if (it != device_.end()) return it->second;
     auto d = std::make_shared<DeviceWeights>();
     d->context = ctx;
-    auto up = [](const Layer& l) {
-        std::pair<UMat, UMat> p;
-        l.weight.copyTo(p.first);
-        l.bias.copyTo(p.second);
-        return p;
-    };
-    for (const Stage& s : stages_)
-    {
-        d->convs.emplace_back();
-        for (const Layer& l : s.convs) d->convs.back().push_back(up(l));
-        d->sides.push_back(up(s.side));
-    }
-    d->fuse = up(fuse_);
+    collectWeights(stages_, fuse_, *d);
     device_[ctx.ptr()] = d;
     return d;
 }
@@ -462,45 +506,7 @@ void EdgeCnn::edgeWeights(const UMat& img, UMat& wHor, UMat& wVert) const
     const std::shared_ptr<DeviceWeights> dw = deviceWeights();
     int map[3];
     srcChannels(img.channels(), map);
-    UMat x, t;
-    cnn::inputLayer(img, map, mean_, inputScale_, x);
-    const Size half((img.cols + 1) / 2, (img.rows + 1) / 2);
-    const int S = numStages();
-    UMat concat(kSideMaps * S * half.height, half.width, CV_32F);
-    int C = 3;
-    for (int s = 0; s < S; ++s)
-    {
-        if (s > 0)
-        {
-            cnn::maxPool2(x, C, t);
-            std::swap(x, t);
-        }
-        for (size_t l = 0; l < stages_[size_t(s)].convs.size(); ++l)
-        {
-            const auto& wb = dw->convs[size_t(s)][l];
-            t = UMat();  // a fresh buffer: the previous one may still be read by a queued kernel
-            cnn::conv3x3Relu(x, C, wb.first, wb.second, t);
-            std::swap(x, t);
-            C = stages_[size_t(s)].convs[l].cout;
-        }
-        const auto& side = dw->sides[size_t(s)];
-        UMat dst = concat.rowRange(s * kSideMaps * half.height, (s + 1) * kSideMaps * half.height);
-        if (s == 0)
-            cnn::conv1x1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, dst);
-        else
-        {
-            UMat sm;
-            cnn::conv1x1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, sm);
-            cnn::resizeBilinear(sm, kSideMaps, half, dst);
-        }
-        t = UMat();
-    }
-    UMat w;
-    cnn::conv1x1(concat, kSideMaps * S, dw->fuse.first, dw->fuse.second, cnn::ACT_SIGMOID_EXP, sigma_, w);
-    wHor.create(img.size(), CV_32F);
-    wVert.create(img.size(), CV_32F);
-    cnn::resizeBilinear(w.rowRange(0, half.height), 1, img.size(), wHor);
-    cnn::resizeBilinear(w.rowRange(half.height, 2 * half.height), 1, img.size(), wVert);
+    forward(stages_, *dw, img, map, mean_, inputScale_, sigma_, wHor, wVert);
 }
 
 }}  // namespace cv::dt

@@ -92,6 +92,7 @@ public:
     EdgeCnn() = default;  // use load(); public only for std::make_shared
 
 private:
+    struct HostWeights;
     struct DeviceWeights;
     std::shared_ptr<DeviceWeights> deviceWeights() const;
     void srcChannels(int imgChannels, int map[3]) const;
@@ -104,6 +105,7 @@ private:
     float inputScale_ = 1.0f, sigma_ = 1.0f;
     bool rgb_ = true;
     int64_t parameterCount_ = 0;
+    std::shared_ptr<const HostWeights> hostWeights_;  //!< the layers' Mats, grouped for forward()
 
     mutable std::mutex mutex_;
     mutable std::map<void*, std::shared_ptr<DeviceWeights>> device_;  //!< per OpenCL context
