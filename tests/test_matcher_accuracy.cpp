@@ -1,8 +1,10 @@
 // Accuracy of StereoDTMatcher (classical weights, default parameters) on the real pairs bundled
 // in data/, against OpenCV's StereoSGBM (MODE_SGBM_3WAY, invalid pixels filled) in the same test.
 // Metrics: bad-1 / bad-2 = % of pixels with GT whose error exceeds 1 / 2 px; KITTI D1 = % whose
-// error exceeds 3 px and 5% of the true disparity. Thresholds: the numbers measured when the
-// defaults were chosen (docs/results.md) plus a small margin.
+// error exceeds 3 px and 5% of the true disparity. Thresholds: the numbers this test measured
+// (CV_32F output) plus a small margin; docs/results.md has the evaluation tool's tables, which
+// score the CV_16S output and so differ in the second decimal.
+#include "../tools/eval/evaluation.hpp"
 #include "scenes.hpp"
 #include "test_common.hpp"
 
@@ -22,32 +24,13 @@ Mat dtDisparity(const dttest::Scene& s)
     return d;
 }
 
-// StereoSGBM with common settings; invalid pixels take the smaller of the nearest valid
-// disparities on their row (KITTI's background fill), so that every pixel counts.
+// StereoSGBM as the evaluation tool runs it (tools/eval: blockSize 5, P1/P2 = 8/32*cn*25, ...);
+// invalid pixels take the smaller of the nearest valid disparities on their row (KITTI's
+// background fill), so that every pixel counts.
 Mat sgbmDisparity(const dttest::Scene& s)
 {
-    const int bs = 5, nd = (s.ndisp + 15) / 16 * 16;
-    Ptr<StereoSGBM> m = StereoSGBM::create(0, nd, bs, 8 * 3 * bs * bs, 32 * 3 * bs * bs, 1, 63, 10,
-                                           100, 2, StereoSGBM::MODE_SGBM_3WAY);
-    Mat d16, d;
-    m->compute(s.left, s.right, d16);
-    d16.convertTo(d, CV_32F, 1.0 / 16);
-    for (int y = 0; y < d.rows; ++y)
-    {
-        float* row = d.ptr<float>(y);
-        std::vector<float> leftValid(d.cols), rightValid(d.cols);
-        float last = -1;
-        for (int x = 0; x < d.cols; ++x) leftValid[x] = last = row[x] >= 0 ? row[x] : last;
-        last = -1;
-        for (int x = d.cols - 1; x >= 0; --x) rightValid[x] = last = row[x] >= 0 ? row[x] : last;
-        for (int x = 0; x < d.cols; ++x)
-            if (row[x] < 0)
-            {
-                const float a = leftValid[x], b = rightValid[x];
-                row[x] = a < 0 ? std::max(b, 0.0f) : b < 0 ? a : std::min(a, b);
-            }
-    }
-    return d;
+    const eval::Method sgbm = eval::makeSGBMMethod(StereoSGBM::MODE_SGBM_3WAY);
+    return eval::fillInvalidKitti(sgbm.run(s.left, s.right, s.ndisp));
 }
 
 struct Result { double dt, sgbm; };
@@ -73,7 +56,7 @@ TEST(Accuracy, Middlebury2001MeanBad1)
         sgbm += r.sgbm / 8;
     }
     std::printf("[          ] Middlebury 2001 mean bad-1: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n", dt, sgbm);
-    EXPECT_LE(dt, 2.6);  // measured 2.39
+    EXPECT_LE(dt, 2.6);  // measured 2.36
     EXPECT_LT(dt, sgbm);
 }
 
@@ -83,13 +66,13 @@ TEST(Accuracy, Middlebury2003TeddyConesMeanBad2)
     Result cones = evaluate(dttest::loadScene("middlebury2003", "cones"), 2.0f, false);
     const double dt = (teddy.dt + cones.dt) / 2, sgbm = (teddy.sgbm + cones.sgbm) / 2;
     std::printf("[          ] teddy/cones mean bad-2: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n", dt, sgbm);
-    EXPECT_LE(dt, 8.9);  // measured 8.44
+    EXPECT_LE(dt, 8.9);  // measured 8.48
     EXPECT_LT(dt, sgbm);
 }
 
 TEST(Accuracy, Kitti2015Frame46D1)
 {
     Result r = evaluate(dttest::loadScene("kitti2015", "000046_10"), 3.0f, true);
-    EXPECT_LE(r.dt, 4.1);  // measured 3.75
+    EXPECT_LE(r.dt, 4.1);  // measured 3.76
     EXPECT_LT(r.dt, r.sgbm);
 }
