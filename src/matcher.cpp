@@ -59,12 +59,10 @@ public:
         {
             const bool device = target.kind != ocl::Target::REFERENCE;
             clock.start();
-            p.mark = [this, device, &clock, &seen](const char* stage) {
+            p.mark = [this, device, &clock, &seen](const char* stage, bool perView) {
                 if (device) cv::ocl::finish();
                 clock.stop();
-                const int n = seen[stage]++;
-                const bool perView = std::string(stage) != "left-right check + fill" &&
-                                     std::string(stage) != "median";
+                const int n = seen[stage]++;  // per-view stages run for the left view first
                 stageTimes_.emplace_back(perView ? String(n == 0 ? "left view: " : "right view: ") + stage
                                                  : String(stage),
                                          clock.getTimeMilli());

@@ -25,13 +25,14 @@ struct PipelineParams
     float maxDiff;
     int medianSize; // 0 = off, 3 or 5
     const EdgeCnn* cnn = nullptr;  // learned edge weights, or null for the classical ones
-    // Called after each stage with its name (profiling); null: run the stages back to back.
-    std::function<void(const char*)> mark;
+    // Called after each stage with its name and whether it runs once per view (profiling);
+    // null: run the stages back to back.
+    std::function<void(const char* stage, bool perView)> mark;
 };
 
-inline void markStage(const PipelineParams& p, const char* name)
+inline void markStage(const PipelineParams& p, const char* name, bool perView = true)
 {
-    if (p.mark) p.mark(name);
+    if (p.mark) p.mark(name, perView);
 }
 
 template <class M>
@@ -81,13 +82,13 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
         stages::lrCheck(buf.dispLeft, buf.dispRight, p.range, p.maxDiff, buf.labels);
         stages::fillInvalid(buf.dispLeft, buf.labels, buf.filled);
         result = &buf.filled;
-        markStage(p, "left-right check + fill");
+        markStage(p, "left-right check + fill", false);
     }
     if (p.medianSize >= 3)
     {
         stages::medianFilter(*result, p.medianSize, p.range, buf.median);
         result = &buf.median;
-        markStage(p, "median");
+        markStage(p, "median", false);
     }
     return *result;
 }
