@@ -10,6 +10,8 @@
 // numDisparities/time/1e6.
 #include <opencv_dt/stereo_dt_matcher.hpp>
 
+#include "../tools/eval/opencv_matchers.hpp"
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/ocl.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -140,13 +142,12 @@ void BM_DT_UMat(benchmark::State& st, cv::Size sz, int ndisp)
     st.SetLabel(shortDevice(m->getDeviceInfo()));
 }
 
-// Same parameters as tools/eval (blockSize 5, P1 = 8*cn*25, P2 = 32*cn*25, ...).
+// The parameters of tools/eval (see opencv_matchers.hpp).
 void BM_SGBM3Way(benchmark::State& st, cv::Size sz, int ndisp)
 {
     const Pair p = makePair(sz, ndisp);
-    const int bs = 5, cn = 3;
-    cv::Ptr<cv::StereoSGBM> m = cv::StereoSGBM::create(0, ndisp, bs, 8 * cn * bs * bs, 32 * cn * bs * bs,
-                                                       1, 63, 10, 100, 2, cv::StereoSGBM::MODE_SGBM_3WAY);
+    cv::Ptr<cv::StereoSGBM> m =
+        cv::dt::eval::createSGBM(cv::StereoSGBM::MODE_SGBM_3WAY, ndisp, p.l.channels());
     cv::Mat disp;
     m->compute(p.l, p.r, disp);
     for (auto _ : st)
@@ -158,17 +159,11 @@ void BM_SGBM3Way(benchmark::State& st, cv::Size sz, int ndisp)
     st.SetLabel("OpenCV CPU, " + std::to_string(cv::getNumThreads()) + " threads");
 }
 
-// Same parameters as tools/eval (grayscale, blockSize 15, ...), Mat input (CPU path).
+// The parameters of tools/eval (see opencv_matchers.hpp), grayscale Mat input (CPU path).
 void BM_StereoBM(benchmark::State& st, cv::Size sz, int ndisp)
 {
     const Pair p = makePair(sz, ndisp);
-    cv::Ptr<cv::StereoBM> m = cv::StereoBM::create(ndisp, 15);
-    m->setPreFilterCap(31);
-    m->setTextureThreshold(10);
-    m->setUniquenessRatio(15);
-    m->setSpeckleWindowSize(100);
-    m->setSpeckleRange(32);
-    m->setDisp12MaxDiff(1);
+    cv::Ptr<cv::StereoBM> m = cv::dt::eval::createBM(ndisp);
     cv::Mat disp;
     m->compute(p.lg, p.rg, disp);
     for (auto _ : st)

@@ -5,6 +5,7 @@
 
 #include "dataset.hpp"
 #include "metrics.hpp"
+#include "opencv_matchers.hpp"
 
 #include <opencv_dt/stereo_dt_matcher.hpp>
 
@@ -36,8 +37,6 @@ struct Method
     std::string params;  //!< human-readable parameter description
     std::function<Mat(const Mat& left, const Mat& right, int ndisp)> run;
 };
-
-inline int roundUp16(int n) { return std::max(16, (n + 15) / 16 * 16); }
 
 /** Loads the learned edge-weight model (--weights) into `m` with StereoDTMatcher::setWeights();
 returns false with the reason when the file cannot be used. */
@@ -99,21 +98,17 @@ inline Method makeDTLearnedMethod(const std::string& file, std::string& why)
     return m;
 }
 
-/** OpenCV StereoSGBM (mode MODE_SGBM_3WAY or MODE_SGBM), parameters as in OpenCV's
-samples/cpp/stereo_match.cpp except blockSize 5. */
+/** OpenCV StereoSGBM (mode MODE_SGBM_3WAY or MODE_SGBM), parameters of createSGBM(). */
 inline Method makeSGBMMethod(int mode)
 {
-    const int bs = 5;
     Method m;
     m.id = mode == StereoSGBM::MODE_SGBM_3WAY ? "sgbm3way" : "sgbm";
     m.params = std::string(mode == StereoSGBM::MODE_SGBM_3WAY ? "MODE_SGBM_3WAY" : "MODE_SGBM") +
                ": blockSize 5, P1 = 8*cn*25, P2 = 32*cn*25, preFilterCap 63, uniquenessRatio 10, "
                "speckleWindowSize 100, speckleRange 2 (px), disp12MaxDiff 1; numDisparities = "
                "scene ndisp rounded up to a multiple of 16; BGR input (gray for gray scenes)";
-    m.run = [mode, bs](const Mat& l, const Mat& r, int ndisp) {
-        const int cn = l.channels();
-        Ptr<StereoSGBM> s = StereoSGBM::create(0, roundUp16(ndisp), bs, 8 * cn * bs * bs,
-                                               32 * cn * bs * bs, 1, 63, 10, 100, 2, mode);
+    m.run = [mode](const Mat& l, const Mat& r, int ndisp) {
+        Ptr<StereoSGBM> s = createSGBM(mode, ndisp, l.channels());
         Mat disp;
         s->compute(l, r, disp);
         return toFloatDisparity(disp, 0);
@@ -132,14 +127,7 @@ inline Method makeBMMethod()
     m.run = [](const Mat& l, const Mat& r, int ndisp) {
         Mat gl = l, gr = r;
         if (l.channels() == 3) { cvtColor(l, gl, COLOR_BGR2GRAY); cvtColor(r, gr, COLOR_BGR2GRAY); }
-        Ptr<StereoBM> s = StereoBM::create(roundUp16(ndisp), 15);
-        s->setPreFilterType(StereoBM::PREFILTER_XSOBEL);
-        s->setPreFilterCap(31);
-        s->setTextureThreshold(10);
-        s->setUniquenessRatio(15);
-        s->setSpeckleWindowSize(100);
-        s->setSpeckleRange(32);
-        s->setDisp12MaxDiff(1);
+        Ptr<StereoBM> s = createBM(ndisp);
         Mat disp;
         s->compute(gl, gr, disp);
         return toFloatDisparity(disp, 0);
