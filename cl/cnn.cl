@@ -6,9 +6,11 @@
 // Bilinear resampling is PyTorch's align_corners=False: src = (dst + 0.5) * in/out - 0.5,
 // clamped to [0, in-1]; the C++ reference computes it with the same float operations.
 //
-// Options (-D): TW, TH  tile of the 3x3 convolution (work-group TW x TH), default 16 x 8;
-//               KO      output channels per work-item of the convolutions, default 8;
-//               KI      input planes staged per barrier by the 3x3 convolution, default 4.
+// Options (-D): TW, TH  tile of the tiled 3x3 convolution (work-group TW x TH), default 16 x 8;
+//               KO      output channels per work-item of the convolutions, default 16;
+//               KI      input planes staged per barrier by the tiled 3x3 convolution, default 1;
+//               PX      pixels per work-item of cnn_conv3x3_relu_vec (2, 3, 4, 8 or 16), default 8.
+// The host picks them per device in one place (conv3x3Plan, src/stages/edge_cnn_layers.cpp).
 #pragma OPENCL FP_CONTRACT OFF
 
 #ifndef TW
@@ -128,6 +130,84 @@ void cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset,
     }
 }
 
+// 3x3 convolution (zero padding 1) + bias + ReLU for CPU devices: no local memory and no
+// barriers (on a CPU both are copies and loop splits, the caches do the reuse); each work-item
+// computes PX consecutive pixels of one row as one floatPX vector, for KO output channels
+// (dimension 2 enumerates the groups of KO), so that the compiler keeps KO vector accumulators
+// in registers and every weight is one broadcast. Same summation order as cnn_conv3x3_relu.
+#ifndef PX
+#define PX 8
+#endif
+#define VCAT_(a, b) a##b
+#define VCAT(a, b) VCAT_(a, b)
+#define floatPX VCAT(float, PX)
+#define vloadPX VCAT(vload, PX)
+#define vstorePX VCAT(vstore, PX)
+
+__kernel void cnn_conv3x3_relu_vec(__global const uchar* src, int src_step, int src_offset,
+                                   __global uchar* dst, int dst_step, int dst_offset,
+                                   __global const float* weight, __global const float* bias,
+                                   int cin, int cout, int rows, int cols)
+{
+    const int x0 = get_global_id(0) * PX, y = get_global_id(1), co0 = get_global_id(2) * KO;
+    if (x0 >= cols || y >= rows || co0 >= cout) return;
+    // Inside: the PX + 2 inputs x0-1 .. x0+PX are all in the row (no zero padding to apply).
+    const bool inside = x0 >= 1 && x0 + PX + 1 <= cols;
+    floatPX acc[KO];
+    for (int k = 0; k < KO; ++k) acc[k] = (floatPX)(0.0f);
+    for (int ci = 0; ci < cin; ++ci)
+        for (int dy = 0; dy < 3; ++dy)
+        {
+            const int sy = y + dy - 1;
+            if (sy < 0 || sy >= rows) continue;  // zero padding: no contribution
+            __global const float* r = CROW(src, src_step, src_offset, ci * rows + sy);
+            floatPX a, b, c;  // the row at x0 - 1, x0, x0 + 1
+            if (inside)
+            {
+                a = vloadPX(0, r + x0 - 1);
+                b = vloadPX(0, r + x0);
+                c = vloadPX(0, r + x0 + 1);
+            }
+            else
+            {
+                float v[PX + 2];
+                for (int i = 0; i < PX + 2; ++i)
+                {
+                    const int sx = x0 - 1 + i;
+                    v[i] = sx >= 0 && sx < cols ? r[sx] : 0.0f;
+                }
+                a = vloadPX(0, v);
+                b = vloadPX(0, v + 1);
+                c = vloadPX(0, v + 2);
+            }
+            for (int k = 0; k < KO; ++k)
+            {
+                const int co = min(co0 + k, cout - 1);
+                __global const float* w = weight + (co * cin + ci) * 9 + dy * 3;
+                floatPX s = acc[k];
+                s += w[0] * a;
+                s += w[1] * b;
+                s += w[2] * c;
+                acc[k] = s;
+            }
+        }
+    for (int k = 0; k < KO; ++k)
+    {
+        const int co = co0 + k;
+        if (co >= cout) break;
+        const floatPX o = fmax(acc[k] + bias[co], (floatPX)(0.0f));
+        __global float* d = ROW(dst, dst_step, dst_offset, co * rows + y);
+        if (x0 + PX <= cols)
+            vstorePX(o, 0, d + x0);
+        else
+        {
+            float v[PX];
+            vstorePX(o, 0, v);
+            for (int i = 0; i < cols - x0; ++i) d[x0 + i] = v[i];
+        }
+    }
+}
+
 // 2x2 max-pool, stride 2, floor (out = in/2). Dimension 2: the channel.
 __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offset, int in_rows,
                            __global uchar* dst, int dst_step, int dst_offset, int out_rows,
@@ -190,4 +270,39 @@ __kernel void cnn_resize(__global const uchar* src, int src_step, int src_offset
     __global const float* r0 = CROW(src, src_step, src_offset, c * in_rows + y0);
     __global const float* r1 = CROW(src, src_step, src_offset, c * in_rows + y1);
     ROW(dst, dst_step, dst_offset, c * out_rows + y)[x] = lerp2(r0[x0], r0[x1], r1[x0], r1[x1], lx, ly);
+}
+
+// Learned side upsampling: ConvTranspose2d(channels, cout, kernel 2f, stride f, padding f/2,
+// no bias) at output size out_rows x out_cols (docs/weights-format.md). Output pixel y is
+// reached by input rows iy1 = (y + f/2) / f (kernel row ky1 = y + f/2 - f*iy1 in [0, f)) and
+// iy1 - 1 (kernel row ky1 + f); the same for columns. weight: [channels][cout][2f][2f].
+// Dimension 2: the output channel.
+__kernel void cnn_up_convt(__global const uchar* src, int src_step, int src_offset, int in_rows,
+                           int in_cols, __global uchar* dst, int dst_step, int dst_offset,
+                           int out_rows, int out_cols, __global const float* weight, int channels,
+                           int cout, int f)
+{
+    const int x = get_global_id(0), y = get_global_id(1), co = get_global_id(2);
+    if (x >= out_cols || y >= out_rows || co >= cout) return;
+    const int p = f / 2, k = 2 * f;
+    const int iy1 = (y + p) / f, ky1 = y + p - f * iy1;
+    const int ix1 = (x + p) / f, kx1 = x + p - f * ix1;
+    float s = 0.0f;
+    for (int ci = 0; ci < channels; ++ci)
+    {
+        __global const float* wk = weight + (ci * cout + co) * k * k;
+        for (int j = 0; j < 2; ++j)
+        {
+            const int iy = iy1 - 1 + j, ky = ky1 + f - j * f;
+            if (iy < 0 || iy >= in_rows) continue;
+            __global const float* r = CROW(src, src_step, src_offset, ci * in_rows + iy);
+            for (int i = 0; i < 2; ++i)
+            {
+                const int ix = ix1 - 1 + i, kx = kx1 + f - i * f;
+                if (ix < 0 || ix >= in_cols) continue;
+                s += wk[ky * k + kx] * r[ix];
+            }
+        }
+    }
+    ROW(dst, dst_step, dst_offset, co * out_rows + y)[x] = s;
 }

@@ -70,6 +70,7 @@ struct NetWeights
 {
     std::vector<std::vector<std::pair<M, M>>> convs;  //!< per stage, per layer: weight, bias
     std::vector<std::pair<M, M>> sides;
+    std::vector<M> ups;  //!< per stage: learned upsampling, or empty (bilinear)
     std::pair<M, M> fuse;
 };
 
@@ -91,6 +92,8 @@ void collectWeights(const std::vector<EdgeCnn::Stage>& stages, const EdgeCnn::La
         nw.convs.emplace_back();
         for (const EdgeCnn::Layer& l : s.convs) nw.convs.back().push_back(take(l));
         nw.sides.push_back(take(s.side));
+        nw.ups.emplace_back();
+        if (!s.up.empty()) assignWeight(s.up, nw.ups.back());
     }
     nw.fuse = take(fuse);
 }
@@ -267,11 +270,10 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
     if (S > kMaxStages)
         failTensor(src, cv::format("stage%d.conv1.weight", S),
                    cv::format("%d stages: expected 1 to 5", S));
-    for (int s = 1; s <= S; ++s)
-        if (has(cv::format("side%d.up.weight", s)))
-            failTensor(src, cv::format("side%d.up.weight", s),
-                       "learned transposed-convolution upsampling of side outputs is unsupported "
-                       "(side outputs are upsampled bilinearly, align_corners=False)");
+    if (has("side1.up.weight"))
+        failTensor(src, "side1.up.weight",
+                   "stage 1's side output is at the half resolution already and is not upsampled: "
+                   "expected side{s}.up.weight only for stages s = 2..5");
 
     std::set<std::string> expectedNames;
     auto take = [&](const std::string& name, const std::vector<int64_t>& shape, int wildcardDim,
@@ -344,6 +346,15 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
         stage.side.cout = kSideMaps;
         stage.side.weight = load(w, kSideMaps, channels);
         stage.side.bias = load(b, 1, kSideMaps);
+        const std::string un = cv::format("side%d.up.weight", s);
+        if (s > 1 && has(un))
+        {
+            const int f = 1 << (s - 1);  // the stage's map is 1/f of the half resolution
+            const TensorEntry& u = take(un, { kSideMaps, kSideMaps, 2 * f, 2 * f }, -1,
+                                        cv::format(" (ConvTranspose2d 8->8, kernel 2f = %d, stride "
+                                                   "f = %d for stage %d)", 2 * f, f, s));
+            stage.up = load(u, kSideMaps, kSideMaps * 4 * f * f);
+        }
         net->stages_.push_back(stage);
     }
     {
@@ -358,7 +369,8 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
     for (const auto& kv : tensors)
         if (!expectedNames.count(kv.first))
             failTensor(src, kv.first, cv::format("unexpected tensor (a network of %d stages has stage{s}.conv{l}"
-                                                 ".weight/bias, side{s}.weight/bias, fuse.weight/bias only)", S));
+                                                 ".weight/bias, side{s}.weight/bias, side{s}.up.weight (s >= 2), "
+                                                 "fuse.weight/bias only)", S));
     for (const auto& kv : tensors) net->parameterCount_ += kv.second.numel;
     auto host = std::make_shared<EdgeCnn::HostWeights>();
     collectWeights(net->stages_, net->fuse_, *host);
@@ -391,15 +403,19 @@ int EdgeCnn::minImageSize() const { return (1 << numStages()) - 1; }
 
 std::string EdgeCnn::info() const
 {
-    std::string widths, layers;
+    std::string widths, layers, learned;
     for (size_t s = 0; s < stages_.size(); ++s)
     {
         widths += (s ? "/" : "") + std::to_string(stages_[s].convs.back().cout);
         layers += (s ? "/" : "") + std::to_string(stages_[s].convs.size());
+        if (!stages_[s].up.empty()) learned += (learned.empty() ? "" : ",") + std::to_string(s + 1);
     }
-    return cv::format("edge CNN '%s': %d stages, widths %s, layers %s, %lld parameters, %s, from '%s'",
-                      architecture().c_str(), numStages(), widths.c_str(), layers.c_str(),
-                      (long long)parameterCount_, rgb_ ? "RGB" : "BGR", source_.c_str());
+    const std::string up = learned.empty() ? "bilinear side upsampling"
+                                           : "learned side upsampling (sides " + learned + ")";
+    return cv::format("edge CNN '%s': %d stages, widths %s, layers %s, %lld parameters, %s, %s, "
+                      "from '%s'", architecture().c_str(), numStages(), widths.c_str(),
+                      layers.c_str(), (long long)parameterCount_, rgb_ ? "RGB" : "BGR", up.c_str(),
+                      source_.c_str());
 }
 
 void EdgeCnn::srcChannels(int imgChannels, int map[3]) const
@@ -465,7 +481,10 @@ void forward(const std::vector<EdgeCnn::Stage>& stages, const NetWeights<M>& nw,
         {
             M sm;
             cnn::conv1x1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, sm);
-            cnn::resizeBilinear(sm, kSideMaps, half, dst);
+            if (nw.ups[size_t(s)].empty())
+                cnn::resizeBilinear(sm, kSideMaps, half, dst);
+            else
+                cnn::upConvTranspose(sm, kSideMaps, nw.ups[size_t(s)], 1 << s, half, dst);
         }
         freshBuffer(t);
     }

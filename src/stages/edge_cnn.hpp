@@ -32,7 +32,14 @@ void inputLayer(const UMat& img, const int srcChannel[3], const float mean[3], f
 /** 3x3 convolution, zero padding 1, + bias, ReLU. `weight`: CV_32F, cout x (cin*9) (PyTorch's
 [out, in, 3, 3] flattened); `bias`: CV_32F, 1 x cout. */
 void conv3x3Relu(const Mat& in, int cin, const Mat& weight, const Mat& bias, Mat& out);
-void conv3x3Relu(const UMat& in, int cin, const UMat& weight, const UMat& bias, UMat& out);
+enum Conv3x3Kernel
+{
+    CONV3X3_AUTO = 0,    //!< the device's choice: CONV3X3_VECTOR on CPUs, else CONV3X3_TILED
+    CONV3X3_TILED = 1,   //!< work-groups share an input tile in local memory (GPUs)
+    CONV3X3_VECTOR = 2   //!< vector of pixels per work-item, no local memory (CPUs)
+};
+void conv3x3Relu(const UMat& in, int cin, const UMat& weight, const UMat& bias, UMat& out,
+                 int kernel = CONV3X3_AUTO);
 
 /** 2x2 max-pool, stride 2, floor: out = in/2 in each dimension. */
 void maxPool2(const Mat& in, int channels, Mat& out);
@@ -50,6 +57,16 @@ void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int 
 view of rows = channels * size.height. */
 void resizeBilinear(const Mat& in, int channels, Size size, Mat& out);
 void resizeBilinear(const UMat& in, int channels, Size size, UMat& out);
+
+/** Learned side upsampling (docs/weights-format.md): PyTorch's ConvTranspose2d(C, cout,
+kernel 2f, stride f, padding f/2, no bias) evaluated at output_size = `size`, i.e.
+out[co](y, x) = sum over ci, iy, ix with ky = y + f/2 - f*iy and kx = x + f/2 - f*ix in
+[0, 2f) of w[ci][co][ky][kx] * in[ci](iy, ix). `weight`: CV_32F, C x (cout*2f*2f) (PyTorch's
+[in, out, 2f, 2f] flattened); `factor` f: a power of two >= 2; `size` must satisfy
+in*f <= size < (in+1)*f in each dimension (PyTorch's output_size range). `out` may be a
+preallocated view of rows = cout * size.height. */
+void upConvTranspose(const Mat& in, int channels, const Mat& weight, int factor, Size size, Mat& out);
+void upConvTranspose(const UMat& in, int channels, const UMat& weight, int factor, Size size, UMat& out);
 
 }  // namespace cnn
 
@@ -87,6 +104,7 @@ public:
     {
         std::vector<Layer> convs;  //!< 3x3 + ReLU
         Layer side;                //!< 1x1 to 8 maps
+        Mat up;                    //!< learned upsampling 8 x (8*2f*2f), or empty: bilinear
     };
 
     EdgeCnn() = default;  // use load(); public only for std::make_shared

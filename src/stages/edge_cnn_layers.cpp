@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace cv { namespace dt { namespace cnn {
 
@@ -23,6 +24,34 @@ using ConstStridedMap = Eigen::Map<const RowMat, 0, Eigen::OuterStride<>>;
 constexpr int TW = 16, TH = 8, KO = 16;
 
 size_t roundUp(size_t v, size_t m) { return (v + m - 1) / m * m; }
+
+// How the 3x3 convolution runs on a device: the one place for its per-device tuning.
+struct Conv3x3Plan
+{
+    bool vec;        // cnn_conv3x3_relu_vec, else the local-memory tiled cnn_conv3x3_relu
+    int px, ko;      // vec: pixels per work-item; both: output channels per work-item
+    int tw, th, ki;  // tiled: work-group TW x TH, input planes staged per barrier
+    std::string options;
+};
+
+Conv3x3Plan makePlan(bool vec, int px, int ko, int tw, int th, int ki)
+{
+    Conv3x3Plan p{ vec, px, ko, tw, th, ki, ocl::define("KO", ko) };
+    p.options += vec ? ocl::define("PX", px)
+                     : ocl::define("TW", tw) + ocl::define("TH", th) + ocl::define("KI", ki);
+    return p;
+}
+
+// CPU (measured on PoCL, 2 cores, AVX-512; docs/results.md): local memory and barriers are pure
+// overhead there, so the vector kernel, 16 pixels x 8 channels per work-item (about 12x faster
+// than the tiled kernel on the paper network). Other devices (GPUs): the tiled kernel, whose
+// local-memory tile serves the 9 taps of TW x TH work-items (not yet measured on a GPU).
+Conv3x3Plan conv3x3Plan(const cv::ocl::Device& dev, int kernel)
+{
+    const bool vec = kernel == CONV3X3_VECTOR ||
+                     (kernel == CONV3X3_AUTO && (dev.type() & cv::ocl::Device::TYPE_CPU) != 0);
+    return vec ? makePlan(true, 16, 8, 0, 0, 0) : makePlan(false, 0, KO, TW, TH, 1);
+}
 
 // Same operations as bilinear_coord() of cl/cnn.cl.
 struct Coord
@@ -182,19 +211,30 @@ void conv3x3Relu(const Mat& in_, int cin, const Mat& weight, const Mat& bias, Ma
     out = dst;
 }
 
-void conv3x3Relu(const UMat& in, int cin, const UMat& weight, const UMat& bias, UMat& out)
+void conv3x3Relu(const UMat& in, int cin, const UMat& weight, const UMat& bias, UMat& out,
+                 int kernel)
 {
     CV_Assert(in.type() == CV_32F);
     checkLayer(weight, bias, cin, 3);
     const int H = planeRows(in.rows, cin, "conv3x3 input"), W = in.cols, cout = weight.rows;
     out.create(cout * H, W, CV_32F);
-    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_conv3x3_relu");
+    CV_Assert(kernel == CONV3X3_AUTO || kernel == CONV3X3_TILED || kernel == CONV3X3_VECTOR);
+    const Conv3x3Plan plan = conv3x3Plan(cv::ocl::Device::getDefault(), kernel);
+    const char* name = plan.vec ? "cnn_conv3x3_relu_vec" : "cnn_conv3x3_relu";
+    cv::ocl::Kernel k = ocl::getKernel("cnn", name, plan.options);
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), cv::ocl::KernelArg::WriteOnlyNoSize(out),
            cv::ocl::KernelArg::PtrReadOnly(weight), cv::ocl::KernelArg::PtrReadOnly(bias), cin,
            cout, H, W);
-    size_t global[3] = { roundUp(size_t(W), TW), roundUp(size_t(H), TH), size_t((cout + KO - 1) / KO) };
-    size_t local[3] = { TW, TH, 1 };
-    ocl::launch(k, "cnn_conv3x3_relu", 3, global, local);
+    const size_t groups = size_t((cout + plan.ko - 1) / plan.ko);
+    if (plan.vec)
+    {
+        size_t global[3] = { size_t((W + plan.px - 1) / plan.px), size_t(H), groups };
+        ocl::launch(k, name, 3, global);
+        return;
+    }
+    size_t global[3] = { roundUp(size_t(W), size_t(plan.tw)), roundUp(size_t(H), size_t(plan.th)), groups };
+    size_t local[3] = { size_t(plan.tw), size_t(plan.th), 1 };
+    ocl::launch(k, name, 3, global, local);
 }
 
 // ---- 2x2 max-pool ------------------------------------------------------------------------------
@@ -316,6 +356,94 @@ void resizeBilinear(const UMat& in, int channels, Size size, UMat& out)
            cv::ocl::KernelArg::WriteOnlyNoSize(out), size.height, size.width, channels);
     size_t global[3] = { size_t(size.width), size_t(size.height), size_t(channels) };
     ocl::launch(k, "cnn_resize", 3, global);
+}
+
+// ---- learned transposed-convolution upsampling -------------------------------------------------
+namespace {
+
+// Output channels of the transposed convolution; checks the arguments against the definition.
+int checkUpConv(int inRows, int inCols, int channels, int wType, int wRows, int wCols, bool wCont,
+                int factor, Size size)
+{
+    CV_Assert(wType == CV_32F && wCont);
+    if (factor < 2 || (factor & (factor - 1)) != 0)
+        CV_Error(Error::StsBadArg, cv::format("opencv_dt: edge CNN transposed convolution: factor %d; "
+                                              "expected a power of two >= 2", factor));
+    const int k2 = 4 * factor * factor;
+    if (wRows != channels || wCols % k2 != 0 || wCols == 0)
+        CV_Error(Error::StsBadSize, cv::format("opencv_dt: edge CNN transposed convolution: weight "
+                                               "%dx%d; expected %d rows (input channels) and a "
+                                               "multiple of %d = (2*%d)^2 columns", wRows, wCols,
+                                               channels, k2, factor));
+    const int H = planeRows(inRows, channels, "transposed convolution input");
+    auto fits = [&](int in, int out) { return out >= in * factor && out < (in + 1) * factor; };
+    if (!fits(H, size.height) || !fits(inCols, size.width))
+        CV_Error(Error::StsBadSize,
+                 cv::format("opencv_dt: edge CNN transposed convolution: %dx%d upsampled by %d "
+                            "cannot give %dx%d; expected [%d, %d] x [%d, %d]", inCols, H, factor,
+                            size.width, size.height, inCols * factor, (inCols + 1) * factor - 1,
+                            H * factor, (H + 1) * factor - 1));
+    return wCols / k2;
+}
+
+}  // namespace
+
+void upConvTranspose(const Mat& in_, int channels, const Mat& weight, int factor, Size size, Mat& out)
+{
+    CV_Assert(in_.type() == CV_32F);
+    const int cout = checkUpConv(in_.rows, in_.cols, channels, weight.type(), weight.rows,
+                                 weight.cols, weight.isContinuous(), factor, size);
+    const Mat in = continuous(in_);
+    const int H = in.rows / channels, W = in.cols, f = factor, p = factor / 2, k = 2 * factor;
+    out.create(cout * size.height, size.width, CV_32F);
+    const float* w = weight.ptr<float>();
+    // Same operations, in the same order, as cnn_up_convt of cl/cnn.cl: for each input channel
+    // the two input rows and the two input columns that reach the output pixel.
+    parallel_for_(Range(0, cout * size.height), [&](const Range& r) {
+        for (int row = r.start; row < r.end; ++row)
+        {
+            const int co = row / size.height, y = row % size.height;
+            const int iy1 = (y + p) / f, ky1 = y + p - f * iy1;
+            float* o = out.ptr<float>(row);
+            for (int x = 0; x < size.width; ++x)
+            {
+                const int ix1 = (x + p) / f, kx1 = x + p - f * ix1;
+                float s = 0.0f;
+                for (int ci = 0; ci < channels; ++ci)
+                {
+                    const float* wk = w + size_t(ci * cout + co) * size_t(k * k);
+                    for (int j = 0; j < 2; ++j)
+                    {
+                        const int iy = iy1 - 1 + j, ky = ky1 + f - j * f;
+                        if (iy < 0 || iy >= H) continue;
+                        const float* src = in.ptr<float>(ci * H + iy);
+                        for (int i = 0; i < 2; ++i)
+                        {
+                            const int ix = ix1 - 1 + i, kx = kx1 + f - i * f;
+                            if (ix < 0 || ix >= W) continue;
+                            s += wk[ky * k + kx] * src[ix];
+                        }
+                    }
+                }
+                o[x] = s;
+            }
+        }
+    });
+}
+
+void upConvTranspose(const UMat& in, int channels, const UMat& weight, int factor, Size size, UMat& out)
+{
+    CV_Assert(in.type() == CV_32F);
+    const int cout = checkUpConv(in.rows, in.cols, channels, weight.type(), weight.rows,
+                                 weight.cols, weight.isContinuous(), factor, size);
+    const int H = in.rows / channels;
+    out.create(cout * size.height, size.width, CV_32F);
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_up_convt");
+    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), H, in.cols,
+           cv::ocl::KernelArg::WriteOnlyNoSize(out), size.height, size.width,
+           cv::ocl::KernelArg::PtrReadOnly(weight), channels, cout, factor);
+    size_t global[3] = { size_t(size.width), size_t(size.height), size_t(cout) };
+    ocl::launch(k, "cnn_up_convt", 3, global);
 }
 
 }}}  // namespace cv::dt::cnn
