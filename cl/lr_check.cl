@@ -106,6 +106,41 @@ __kernel void fill(__global const float* disp, __global const uchar* label, __gl
 
 // Median of the valid values of the (2R+1)^2 window, clipped at the image border (lower median
 // for an even count). A pixel without a disparity keeps none.
+// Branch-free, so that the work-items vectorize on CPUs and do not diverge on GPUs: the values
+// outside the image or invalid become +inf, a fixed sorting network (Batcher's odd-even merge
+// sort, the comparators of the unused top lanes dropped: +inf stays on top) sorts the window,
+// and the n valid values are its first n: element (n - 1) / 2 is the same value the insertion
+// sort of the C++ reference picks. tests/test_median_network.cpp proves that both networks
+// sort every input (the 0-1 principle, all 2^9 and 2^25 inputs of zeros and ones).
+#define MEDIAN_NET_9 \
+    CS(0,1) CS(2,3) CS(4,5) CS(6,7) CS(0,2) CS(1,3) CS(4,6) CS(5,7) CS(1,2) CS(5,6) CS(0,4) \
+    CS(1,5) CS(2,6) CS(3,7) CS(2,4) CS(3,5) CS(1,2) CS(3,4) CS(5,6) CS(0,8) CS(4,8) CS(2,4) \
+    CS(3,5) CS(6,8) CS(1,2) CS(3,4) CS(5,6) CS(7,8)
+#define MEDIAN_NET_25 \
+    CS(0,1) CS(2,3) CS(4,5) CS(6,7) CS(8,9) CS(10,11) CS(12,13) CS(14,15) CS(16,17) \
+    CS(18,19) CS(20,21) CS(22,23) CS(0,2) CS(1,3) CS(4,6) CS(5,7) CS(8,10) CS(9,11) \
+    CS(12,14) CS(13,15) CS(16,18) CS(17,19) CS(20,22) CS(21,23) CS(1,2) CS(5,6) CS(9,10) \
+    CS(13,14) CS(17,18) CS(21,22) CS(0,4) CS(1,5) CS(2,6) CS(3,7) CS(8,12) CS(9,13) \
+    CS(10,14) CS(11,15) CS(16,20) CS(17,21) CS(18,22) CS(19,23) CS(2,4) CS(3,5) CS(10,12) \
+    CS(11,13) CS(18,20) CS(19,21) CS(1,2) CS(3,4) CS(5,6) CS(9,10) CS(11,12) CS(13,14) \
+    CS(17,18) CS(19,20) CS(21,22) CS(0,8) CS(1,9) CS(2,10) CS(3,11) CS(4,12) CS(5,13) \
+    CS(6,14) CS(7,15) CS(16,24) CS(4,8) CS(5,9) CS(6,10) CS(7,11) CS(20,24) CS(2,4) CS(3,5) \
+    CS(6,8) CS(7,9) CS(10,12) CS(11,13) CS(18,20) CS(19,21) CS(22,24) CS(1,2) CS(3,4) \
+    CS(5,6) CS(7,8) CS(9,10) CS(11,12) CS(13,14) CS(17,18) CS(19,20) CS(21,22) CS(23,24) \
+    CS(0,16) CS(1,17) CS(2,18) CS(3,19) CS(4,20) CS(5,21) CS(6,22) CS(7,23) CS(8,24) \
+    CS(8,16) CS(9,17) CS(10,18) CS(11,19) CS(12,20) CS(13,21) CS(14,22) CS(15,23) CS(4,8) \
+    CS(5,9) CS(6,10) CS(7,11) CS(12,16) CS(13,17) CS(14,18) CS(15,19) CS(20,24) CS(2,4) \
+    CS(3,5) CS(6,8) CS(7,9) CS(10,12) CS(11,13) CS(14,16) CS(15,17) CS(18,20) CS(19,21) \
+    CS(22,24) CS(1,2) CS(3,4) CS(5,6) CS(7,8) CS(9,10) CS(11,12) CS(13,14) CS(15,16) \
+    CS(17,18) CS(19,20) CS(21,22) CS(23,24)
+#define MEDIAN_N ((2 * MEDIAN_R + 1) * (2 * MEDIAN_R + 1))
+#define CS(i, j)                                                                              \
+    {                                                                                         \
+        float a_ = v[i], b_ = v[j];                                                           \
+        v[i] = a_ < b_ ? a_ : b_;                                                             \
+        v[j] = a_ < b_ ? b_ : a_;                                                             \
+    }
+
 __kernel void median(__global const float* src, __global float* dst, int rows, int cols,
                      int min_disp)
 {
@@ -113,19 +148,24 @@ __kernel void median(__global const float* src, __global float* dst, int rows, i
     if (x >= cols || y >= rows) return;
     float invalid_below = (float)min_disp - 0.5f;
     float c = src[y * cols + x];
-    if (c < invalid_below) { dst[y * cols + x] = c; return; }
-    float v[(2 * MEDIAN_R + 1) * (2 * MEDIAN_R + 1)];
+    float v[MEDIAN_N];
     int n = 0;
-    for (int yy = max(0, y - MEDIAN_R); yy <= min(rows - 1, y + MEDIAN_R); ++yy)
-        for (int xx = max(0, x - MEDIAN_R); xx <= min(cols - 1, x + MEDIAN_R); ++xx)
+    for (int dy = -MEDIAN_R; dy <= MEDIAN_R; ++dy)
+        for (int dx = -MEDIAN_R; dx <= MEDIAN_R; ++dx)
         {
-            float val = src[yy * cols + xx];
-            if (val < invalid_below) continue;
-            int j = n++;
-            while (j > 0 && v[j - 1] > val) { v[j] = v[j - 1]; --j; }
-            v[j] = val;
+            int yy = y + dy, xx = x + dx;
+            bool inside = yy >= 0 && yy < rows && xx >= 0 && xx < cols;
+            float val = src[clamp(yy, 0, rows - 1) * cols + clamp(xx, 0, cols - 1)];
+            bool valid = inside && val >= invalid_below;
+            v[(dy + MEDIAN_R) * (2 * MEDIAN_R + 1) + dx + MEDIAN_R] = valid ? val : INFINITY;
+            n += valid ? 1 : 0;
         }
-    dst[y * cols + x] = v[(n - 1) / 2];
+#if MEDIAN_R == 1
+    MEDIAN_NET_9
+#else
+    MEDIAN_NET_25
+#endif
+    dst[y * cols + x] = c < invalid_below ? c : v[(n - 1) / 2];
 }
 
 // Float pixels -> CV_16S (x16, rounded to nearest even) or CV_32F, into a possibly ROI output.
