@@ -3,12 +3,15 @@
 #include "opencv_dt/stereo_dt_matcher.hpp"
 
 #include "ocl/device.hpp"
+#include "ocl/program.hpp"
 #include "pipeline.hpp"
 
 #include <opencv2/core/utility.hpp>
 
 #include <cmath>
 #include <map>
+#include <memory>
+#include <set>
 
 namespace cv { namespace dt {
 
@@ -18,6 +21,16 @@ const char* const kName = "StereoDTMatcher";
 
 // The 16-bit output holds disparity * 16, so every disparity must fit in [-2048, 2047].
 const int kMaxAbsDisparity = 2047;
+
+// Bytes of the allocations behind `mats`, each counted once (views share their parent's).
+size_t umatBytes(const std::vector<const UMat*>& mats)
+{
+    std::set<const UMatData*> seen;
+    size_t bytes = 0;
+    for (const UMat* m : mats)
+        if (m->u && seen.insert(m->u).second) bytes += m->u->size;
+    return bytes;
+}
 
 }  // namespace
 
@@ -53,19 +66,25 @@ public:
         ocl::Target target = ocl::selectTarget(executionMode_);
         deviceInfo_ = target.info;
         stageTimes_.clear();
+        stageDeviceTimes_.clear();
         TickMeter clock;
         std::map<std::string, int> seen;
+        // Profiling only: kernels then run one at a time, timed by profiling events.
+        std::unique_ptr<ocl::KernelTimer> kernelTimer;
         if (profiling_)
         {
             const bool device = target.kind != ocl::Target::REFERENCE;
+            if (device) kernelTimer.reset(new ocl::KernelTimer);
+            ocl::KernelTimer* timer = kernelTimer.get();
             clock.start();
-            p.mark = [this, device, &clock, &seen](const char* stage, bool perView) {
+            p.mark = [this, device, timer, &clock, &seen](const char* stage, bool perView) {
                 if (device) cv::ocl::finish();
                 clock.stop();
                 const int n = seen[stage]++;  // per-view stages run for the left view first
-                stageTimes_.emplace_back(perView ? String(n == 0 ? "left view: " : "right view: ") + stage
-                                                 : String(stage),
-                                         clock.getTimeMilli());
+                const String name = perView ? String(n == 0 ? "left view: " : "right view: ") + stage
+                                            : String(stage);
+                stageTimes_.emplace_back(name, clock.getTimeMilli());
+                if (timer) stageDeviceTimes_.emplace_back(name, timer->take());
                 clock.reset();
                 clock.start();
             };
@@ -251,6 +270,18 @@ public:
     void setProfiling(bool v) CV_OVERRIDE { profiling_ = v; }
     bool getProfiling() const CV_OVERRIDE { return profiling_; }
     std::vector<std::pair<String, double> > getStageTimes() const CV_OVERRIDE { return stageTimes_; }
+    std::vector<std::pair<String, double> > getStageDeviceTimes() const CV_OVERRIDE
+    {
+        return stageDeviceTimes_;
+    }
+
+    size_t getDeviceMemoryUsage() const CV_OVERRIDE
+    {
+        if (!bufferContext_) return 0;  // no OpenCL compute() yet
+        std::vector<const UMat*> held = oclBuffers_.all();
+        held.insert(held.end(), { &oclLeft_, &oclRight_, &oclOut_ });
+        return umatBytes(held) + (cnn_ ? cnn_->deviceMemoryUsage(bufferContext_) : 0);
+    }
 
     // ---- cv::Algorithm ----
     String getDefaultName() const CV_OVERRIDE { return kName; }
@@ -495,7 +526,7 @@ private:
     bool profiling_ = false;
     std::shared_ptr<const EdgeCnn> cnn_;
     String weightsPath_;
-    std::vector<std::pair<String, double> > stageTimes_;
+    std::vector<std::pair<String, double> > stageTimes_, stageDeviceTimes_;
 
     String deviceInfo_;
     Buffers<Mat> refBuffers_;

@@ -9,6 +9,7 @@
 #include "stages/stages.hpp"
 
 #include <functional>
+#include <vector>
 
 namespace cv { namespace dt {
 
@@ -40,6 +41,15 @@ struct Buffers
 {
     M grayA, grayB, censusA, censusB, volume, wHor, wVert;  // per view, reused by both views
     M flipA, flipB, dispView, dispLeft, dispRight, labels, filled, median;
+
+    /** Every buffer above, for counting the memory held (getDeviceMemoryUsage): a new buffer
+    belongs in this list too. */
+    std::vector<const M*> all() const
+    {
+        return { &grayA,    &grayB,    &censusA,  &censusB,   &volume,    &wHor,   &wVert,
+                 &flipA,    &flipB,    &dispView, &dispLeft,  &dispRight, &labels, &filled,
+                 &median };
+    }
 };
 
 /** Disparity of reference image `a` against `b` (stages 1-4). */

@@ -122,6 +122,18 @@ public:
     CV_WRAP virtual void setProfiling(bool profiling) = 0;
     CV_WRAP virtual bool getProfiling() const = 0;
     virtual std::vector<std::pair<String, double> > getStageTimes() const = 0;
+    /** With profiling on and OpenCL in use: the device time (ms) of each stage of the last
+    compute(), the sum of its kernels' OpenCL profiling events (end - start), with the names
+    and order of getStageTimes(). The kernels then run one at a time, so profiling costs more
+    speed on the device. Copies and OpenCV's own kernels (flips, conversions) are not counted.
+    Empty after a compute() on the C++ reference path or without profiling. */
+    virtual std::vector<std::pair<String, double> > getStageDeviceTimes() const = 0;
+
+    /** Bytes of device memory the matcher holds now: the buffers kept for the last size (cost
+    volume, weights, disparities, images, ...) and, with learned weights, the CNN's weights on
+    that device. 0 before the first compute() on OpenCL; the C++ reference path holds host
+    memory only and adds nothing. Grows with width x height x numDisparities (the volume). */
+    CV_WRAP virtual size_t getDeviceMemoryUsage() const = 0;
 };
 
 }  // namespace dt

@@ -23,7 +23,19 @@ const cv::ocl::ProgramSource& programSource(const char* file)
     CV_Error(Error::StsInternal, cv::format("opencv_dt: no embedded OpenCL source cl/%s.cl", file));
 }
 
+thread_local KernelTimer* currentTimer = nullptr;
+
 }  // namespace
+
+KernelTimer::KernelTimer() : previous_(currentTimer) { currentTimer = this; }
+KernelTimer::~KernelTimer() { currentTimer = previous_; }
+
+double KernelTimer::take()
+{
+    const double ms = double(ns_) * 1e-6;
+    ns_ = 0;
+    return ms;
+}
 
 cv::ocl::Kernel getKernel(const char* file, const char* name, const std::string& options)
 {
@@ -47,6 +59,18 @@ void launch(cv::ocl::Kernel& k, const char* name, int dims, const size_t* global
         if (local) l[i] = local[i];
     }
     if (g[0] * g[1] * g[2] == 0) return;  // nothing to do (cannot happen for validated sizes)
+    if (KernelTimer* timer = currentTimer)
+    {
+        // Finishes the default queue first, so the order of the stream is kept.
+        const int64 ns = k.runProfiling(dims, g, local ? l : nullptr);
+        if (ns < 0)
+            CV_Error(Error::OpenCLApiCallError,
+                     cv::format("opencv_dt: launching kernel '%s' over %zux%zux%zu work-items with "
+                                "profiling failed", name, g[0], g[1], g[2]));
+        timer->ns_ += ns;
+        ++timer->kernels_;
+        return;
+    }
     if (!k.run(dims, g, local ? l : nullptr, false))
         CV_Error(Error::OpenCLApiCallError,
                  cv::format("opencv_dt: launching kernel '%s' over %zux%zux%zu work-items failed",

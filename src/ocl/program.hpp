@@ -5,6 +5,8 @@
 #define OPENCV_DT_OCL_PROGRAM_HPP
 
 #include <opencv2/core/ocl.hpp>
+
+#include <cstdint>
 #include <string>
 
 namespace cv { namespace dt { namespace ocl {
@@ -17,6 +19,31 @@ cv::ocl::Kernel getKernel(const char* file, const char* name, const std::string&
 work-group size); throws cv::Exception naming the kernel when the launch fails. */
 void launch(cv::ocl::Kernel& k, const char* name, int dims, const size_t* global,
             const size_t* local = nullptr);
+
+/** Device time of the kernels this thread launches while the timer lives, from OpenCL
+profiling events: launch() then finishes the queue, runs the kernel on the queue's profiling
+twin (CL_QUEUE_PROFILING_ENABLE) and waits for it, adding CL_PROFILING_COMMAND_END - START.
+That serialises the queue, so it is for profiling only; with no timer alive launch() just
+enqueues (the fast path pays one thread-local read). Timers nest: the innermost one counts. */
+class KernelTimer
+{
+public:
+    KernelTimer();
+    ~KernelTimer();
+    KernelTimer(const KernelTimer&) = delete;
+    KernelTimer& operator=(const KernelTimer&) = delete;
+
+    /** Device milliseconds of the kernels since construction or the last take(); restarts. */
+    double take();
+    /** Kernels timed since construction. */
+    int kernels() const { return kernels_; }
+
+private:
+    friend void launch(cv::ocl::Kernel&, const char*, int, const size_t*, const size_t*);
+    KernelTimer* previous_;
+    int64_t ns_ = 0;
+    int kernels_ = 0;
+};
 
 /** `-D NAME=VALUE` for building. */
 std::string define(const char* name, int value);

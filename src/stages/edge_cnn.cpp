@@ -519,6 +519,31 @@ std::shared_ptr<EdgeCnn::DeviceWeights> EdgeCnn::deviceWeights() const
     return d;
 }
 
+size_t EdgeCnn::deviceMemoryUsage(void* context) const
+{
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = device_.find(context);
+    if (it == device_.end()) return 0;
+    const DeviceWeights& d = *it->second;
+    size_t bytes = 0;
+    auto add = [&](const UMat& m) { bytes += m.total() * m.elemSize(); };
+    for (const auto& stage : d.convs)
+        for (const auto& wb : stage)
+        {
+            add(wb.first);
+            add(wb.second);
+        }
+    for (const auto& wb : d.sides)
+    {
+        add(wb.first);
+        add(wb.second);
+    }
+    for (const UMat& u : d.ups) add(u);
+    add(d.fuse.first);
+    add(d.fuse.second);
+    return bytes;
+}
+
 void EdgeCnn::edgeWeights(const UMat& img, UMat& wHor, UMat& wVert) const
 {
     checkImage(*this, img.type(), img.size());

@@ -90,6 +90,10 @@ public:
     /** Smallest image width/height the network accepts (each stage's map must be at least 1x1). */
     int minImageSize() const;
 
+    /** Bytes of this network's weights uploaded to the OpenCL context `context` (a
+    cv::ocl::Context::ptr()); 0 when they are not there. */
+    size_t deviceMemoryUsage(void* context) const;
+
     /** Full-resolution W_hor, W_vert (CV_32F, the size of `img`, 8UC1 or 8UC3 BGR). */
     void edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const;     // C++ reference (Eigen)
     void edgeWeights(const UMat& img, UMat& wHor, UMat& wVert) const;  // OpenCL, no host sync
