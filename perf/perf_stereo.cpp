@@ -1,16 +1,25 @@
 // opencv_dt_perf: whole StereoDTMatcher::compute() (cost volume of both views, DT aggregation,
-// WTA, left-right check, fill; the matcher's defaults) for Mat and UMat inputs, with OpenCV's
-// StereoSGBM MODE_SGBM_3WAY and StereoBM on the same images and disparity range.
+// WTA, left-right check, fill; the matcher's defaults) for Mat and UMat inputs, with classical
+// and learned edge weights, and OpenCV's StereoSGBM MODE_SGBM_3WAY and StereoBM on the same
+// images and disparity range.
+//
+// Learned weights ("_CNN" rows): the file OPENCV_DT_PERF_WEIGHTS names, else a paper-sized
+// network (widths 32/64/128/256/256, layers 2/2/3/3/3) with random weights written to a
+// temporary file: the speed does not depend on the values.
 //
 // Input: data/kitti2015/000046_10 (left/right.png), scaled to cover each size and centre-cropped;
 // OPENCV_DT_PERF_SYNTHETIC=1 (or a missing file) uses synthetic textured images instead.
 // OPENCV_DT_DATA_DIR overrides the data folder. OPENCV_DT_PERF_TINY=1 registers only small sizes
 // with one iteration (CI smoke test `perf.smoke`, not a timing).
 // Counters (rates, printed with "/s"): Mpix = width*height/time/1e6, Mpix*disp = width*height*
-// numDisparities/time/1e6.
+// numDisparities/time/1e6. DT rows on OpenCL also report, from one more compute() with
+// profiling on, the device time per stage in ms (both views summed; OpenCL profiling events,
+// see getStageDeviceTimes) as "ms:<stage>", their sum "ms:device", and the device memory the
+// matcher holds ("devmem", bytes).
 #include <opencv_dt/stereo_dt_matcher.hpp>
 
 #include "../tools/eval/opencv_matchers.hpp"
+#include "edge_cnn_cases.hpp"  // tests/: random paper-sized weights
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/ocl.hpp>
@@ -20,7 +29,9 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <string>
 
@@ -108,10 +119,65 @@ void setCounters(benchmark::State& st, cv::Size sz, int ndisp)
         benchmark::Counter(mpix * ndisp, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-void BM_DT_Mat(benchmark::State& st, cv::Size sz, int ndisp)
+// The learned model of the "_CNN" rows (see the top of the file), written once.
+const std::string& learnedWeights()
+{
+    static const std::string path = [] {
+        const char* env = std::getenv("OPENCV_DT_PERF_WEIGHTS");
+        if (env && *env) return std::string(env);
+        const std::string tmp = cv::tempfile("_perf_edge_cnn.safetensors");
+        dttest::StMetadata md = dttest::edgeCnnMetadata();
+        md["architecture"] = "random paper-sized (perf)";
+        dttest::writeSafetensors(tmp, dttest::randomEdgeCnn({ 32, 64, 128, 256, 256 }, { 2, 2, 3, 3, 3 }, 7), md);
+        std::atexit([] { std::remove(learnedWeights().c_str()); });
+        return tmp;
+    }();
+    return path;
+}
+
+// "left view: domain transform" -> "dt": short counter names, both views summed.
+std::string stageKey(std::string name)
+{
+    for (const char* view : { "left view: ", "right view: " })
+        if (name.rfind(view, 0) == 0) name = name.substr(std::strlen(view));
+    const std::pair<const char*, const char*> keys[] = {
+        { "fused", "cost+dt+wta" }, { "census", "census+cost" }, { "edge weights", "edges" },
+        { "domain transform", "dt" }, { "winner", "wta" },      { "left-right", "lr+fill" },
+        { "median", "median" } };
+    for (const auto& k : keys)
+        if (name.find(k.first) != std::string::npos) return k.second;
+    return name;
+}
+
+// One profiled compute() after the timed ones: device time per stage, and memory held.
+template <class A>
+void deviceCounters(benchmark::State& st, cv::dt::StereoDTMatcher& m, const A& l, const A& r, A& disp)
+{
+    st.counters["devmem"] = benchmark::Counter(double(m.getDeviceMemoryUsage()),
+                                               benchmark::Counter::kDefaults, benchmark::Counter::kIs1024);
+    m.setProfiling(true);
+    m.compute(l, r, disp);
+    m.setProfiling(false);
+    double total = 0;
+    for (const auto& t : m.getStageDeviceTimes())
+    {
+        st.counters["ms:" + stageKey(t.first)].value += t.second;
+        total += t.second;
+    }
+    if (total > 0) st.counters["ms:device"] = total;
+}
+
+cv::Ptr<cv::dt::StereoDTMatcher> dtMatcher(int ndisp, bool learned)
+{
+    cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create(ndisp);
+    m->setWeights(learned ? learnedWeights() : std::string());  // "": the classical weights
+    return m;
+}
+
+void BM_DT_Mat(benchmark::State& st, cv::Size sz, int ndisp, bool learned)
 {
     const Pair p = makePair(sz, ndisp);
-    cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create(ndisp);
+    cv::Ptr<cv::dt::StereoDTMatcher> m = dtMatcher(ndisp, learned);
     cv::Mat disp;
     m->compute(p.l, p.r, disp);  // warm-up: program build, buffers
     for (auto _ : st)
@@ -120,16 +186,17 @@ void BM_DT_Mat(benchmark::State& st, cv::Size sz, int ndisp)
         benchmark::DoNotOptimize(disp.data);
     }
     setCounters(st, sz, ndisp);
+    deviceCounters(st, *m, p.l, p.r, disp);
     st.SetLabel(shortDevice(m->getDeviceInfo()));
 }
 
-void BM_DT_UMat(benchmark::State& st, cv::Size sz, int ndisp)
+void BM_DT_UMat(benchmark::State& st, cv::Size sz, int ndisp, bool learned)
 {
     const Pair p = makePair(sz, ndisp);
     cv::UMat l, r, disp;
     p.l.copyTo(l);
     p.r.copyTo(r);
-    cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create(ndisp);
+    cv::Ptr<cv::dt::StereoDTMatcher> m = dtMatcher(ndisp, learned);
     m->compute(l, r, disp);
     for (auto _ : st)
     {
@@ -139,6 +206,7 @@ void BM_DT_UMat(benchmark::State& st, cv::Size sz, int ndisp)
         benchmark::DoNotOptimize(h.data);
     }
     setCounters(st, sz, ndisp);
+    deviceCounters(st, *m, l, r, disp);
     st.SetLabel(shortDevice(m->getDeviceInfo()));
 }
 
@@ -185,20 +253,23 @@ struct Case
 int main(int argc, char** argv)
 {
     const bool tiny = envOn("OPENCV_DT_PERF_TINY");
-    std::vector<Case> cases;
-    if (tiny)
-        cases = {{160, 96, 16}, {128, 64, 32}};
-    else
-        cases = {{1242, 375, 128}, {1242, 375, 256}, {640, 480, 64}, {1920, 1080, 256}};
+    const std::vector<Case> cases =
+        tiny ? std::vector<Case>{{160, 96, 16}, {128, 64, 32}}
+             : std::vector<Case>{{1242, 375, 128}, {1242, 375, 256}, {640, 480, 64}, {1920, 1080, 256}};
     for (const Case& c : cases)
     {
         const cv::Size sz(c.w, c.h);
         const std::string suffix = "/" + std::to_string(c.w) + "x" + std::to_string(c.h) + "/" + std::to_string(c.ndisp);
-        benchmark::internal::Benchmark* b[] = {
-            benchmark::RegisterBenchmark(("DT_UMat" + suffix).c_str(), BM_DT_UMat, sz, c.ndisp),
-            benchmark::RegisterBenchmark(("DT_Mat" + suffix).c_str(), BM_DT_Mat, sz, c.ndisp),
-            benchmark::RegisterBenchmark(("SGBM3Way" + suffix).c_str(), BM_SGBM3Way, sz, c.ndisp),
-            benchmark::RegisterBenchmark(("StereoBM" + suffix).c_str(), BM_StereoBM, sz, c.ndisp)};
+        std::vector<benchmark::internal::Benchmark*> b = {
+            benchmark::RegisterBenchmark(("DT_UMat" + suffix).c_str(), BM_DT_UMat, sz, c.ndisp, false),
+            benchmark::RegisterBenchmark(("DT_Mat" + suffix).c_str(), BM_DT_Mat, sz, c.ndisp, false)};
+        if (!tiny || &c == &cases.front())  // the smoke run: the CNN at one size is enough
+        {
+            b.push_back(benchmark::RegisterBenchmark(("DT_UMat_CNN" + suffix).c_str(), BM_DT_UMat, sz, c.ndisp, true));
+            b.push_back(benchmark::RegisterBenchmark(("DT_Mat_CNN" + suffix).c_str(), BM_DT_Mat, sz, c.ndisp, true));
+        }
+        b.push_back(benchmark::RegisterBenchmark(("SGBM3Way" + suffix).c_str(), BM_SGBM3Way, sz, c.ndisp));
+        b.push_back(benchmark::RegisterBenchmark(("StereoBM" + suffix).c_str(), BM_StereoBM, sz, c.ndisp));
         for (auto* x : b)
         {
             x->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -214,6 +285,8 @@ int main(int argc, char** argv)
         benchmark::AddCustomContext("opencv.threads", std::to_string(cv::getNumThreads()));
         benchmark::AddCustomContext("opencv.ocl", cv::ocl::useOpenCL() ? cv::ocl::Device::getDefault().name() : "off");
         benchmark::AddCustomContext("input", envOn("OPENCV_DT_PERF_SYNTHETIC") ? "synthetic" : "kitti2015/000046_10 (scaled+cropped)");
+        m->setWeights(learnedWeights());
+        benchmark::AddCustomContext("opencv_dt.learned_weights", m->getWeightsInfo());
     }
     benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
