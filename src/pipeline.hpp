@@ -6,6 +6,7 @@
 #define OPENCV_DT_PIPELINE_HPP
 
 #include "stages/edge_cnn.hpp"
+#include "stages/fused.hpp"
 #include "stages/stages.hpp"
 
 #include <functional>
@@ -25,6 +26,9 @@ struct PipelineParams
     bool lrCheck;   // check + fill
     float maxDiff;
     int medianSize; // 0 = off, 3 or 5
+    // Cost volume, DT and WTA in the fused kernels (stages/fused.hpp); false: the simple ones,
+    // kept as the reference the fused kernels are tested against. The Mat path is the same.
+    bool fused = true;
     const EdgeCnn* cnn = nullptr;  // learned edge weights, or null for the classical ones
     // Called after each stage with its name and whether it runs once per view (profiling);
     // null: run the stages back to back.
@@ -40,6 +44,7 @@ template <class M>
 struct Buffers
 {
     M grayA, grayB, censusA, censusB, volume, wHor, wVert;  // per view, reused by both views
+    stages::FusedScratch<M> fused;                           // likewise (p.fused)
     M flipA, flipB, dispView, dispLeft, dispRight, labels, filled, median;
 
     /** Every buffer above, for counting the memory held (getDeviceMemoryUsage): a new buffer
@@ -47,6 +52,7 @@ struct Buffers
     std::vector<const M*> all() const
     {
         return { &grayA,    &grayB,    &censusA,  &censusB,   &volume,    &wHor,   &wVert,
+                 &fused.volume, &fused.packedLeft, &fused.packedRight,
                  &flipA,    &flipB,    &dispView, &dispLeft,  &dispRight, &labels, &filled,
                  &median };
     }
@@ -60,14 +66,23 @@ void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& 
     stages::grayscale(b, buf.grayB);
     stages::census(buf.grayA, p.censusWindow, buf.censusA);
     stages::census(buf.grayB, p.censusWindow, buf.censusB);
-    stages::costVolume(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range, p.alpha,
-                       buf.volume);
-    markStage(p, "census + cost volume");
+    if (!p.fused)
+        stages::costVolume(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range, p.alpha,
+                           buf.volume);
+    markStage(p, p.fused ? "census" : "census + cost volume");
     if (p.cnn)
         p.cnn->edgeWeights(a, buf.wHor, buf.wVert);
     else
         stages::edgeWeights(a, p.sigmaSpatial, p.sigmaColor, buf.wHor, buf.wVert);
     markStage(p, p.cnn ? "edge weights (CNN)" : "edge weights (classical)");
+    if (p.fused)
+    {
+        stages::costAggregateWta(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range,
+                                 p.alpha, buf.wHor, buf.wVert, p.dtIterations, p.subpixel,
+                                 buf.fused, disp);
+        markStage(p, "cost volume + domain transform + winner-takes-all (fused)");
+        return;
+    }
     stages::domainTransform(buf.volume, buf.wHor, buf.wVert, p.range.numDisparities,
                             p.dtIterations);
     markStage(p, "domain transform");

@@ -1,0 +1,80 @@
+#include "ocl/tuning.hpp"
+
+#include "ocl/program.hpp"
+
+#include <cstdlib>
+#include <sstream>
+
+namespace cv { namespace dt { namespace ocl {
+
+namespace {
+
+int nextPow2(int v)
+{
+    int p = 1;
+    while (p < v) p *= 2;
+    return p;
+}
+
+// "vec=8,lwsk=1,half=1" -> fields of `t`.
+void applyOverride(const char* text, FusedTuning& t)
+{
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ','))
+    {
+        const size_t eq = item.find('=');
+        const std::string key = item.substr(0, eq);
+        char* end = nullptr;
+        const long v = eq == std::string::npos ? 0 : std::strtol(item.c_str() + eq + 1, &end, 10);
+        if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0' ||
+            (key != "vec" && key != "lwsk" && key != "half"))
+            CV_Error(Error::StsBadArg,
+                     cv::format("OPENCV_DT_FUSED_TUNING: cannot read '%s' in '%s'; expected "
+                                "comma-separated vec=N, lwsk=N, half=0|1", item.c_str(), text));
+        if (key == "vec") t.vec = int(v);
+        else if (key == "lwsk") t.lwsK = int(v);
+        else t.halfStorage = v != 0;
+    }
+}
+
+}  // namespace
+
+FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities)
+{
+    FusedTuning t;
+    if (dev.type() & cv::ocl::Device::TYPE_CPU)
+    {
+        t.vec = dev.preferredVectorWidthFloat() >= 16 ? 16 : 8;
+        t.lwsK = 1;
+    }
+    else
+    {
+        t.vec = 1;
+        t.lwsK = std::min(64, nextPow2(numDisparities));
+    }
+    if (const char* env = std::getenv("OPENCV_DT_FUSED_TUNING"))
+        if (*env) applyOverride(env, t);
+    checkTuning(t);
+    return t;
+}
+
+void checkTuning(const FusedTuning& t)
+{
+    if (t.vec != 1 && t.vec != 2 && t.vec != 4 && t.vec != 8 && t.vec != 16)
+        CV_Error(Error::StsOutOfRange,
+                 cv::format("opencv_dt: fused-kernel vector width %d; expected 1, 2, 4, 8 or 16",
+                            t.vec));
+    if (t.lwsK < 1 || t.lwsK > 256 || (t.lwsK & (t.lwsK - 1)) != 0)
+        CV_Error(Error::StsOutOfRange,
+                 cv::format("opencv_dt: fused-kernel work-group size %d; expected a power of two "
+                            "in 1..256", t.lwsK));
+}
+
+std::string tuningOptions(const FusedTuning& t, int numDisparities)
+{
+    return define("NUM_DISP", numDisparities) + define("VEC", t.vec) + define("LWS_K", t.lwsK) +
+           define("HALF_STORAGE", t.halfStorage ? 1 : 0);
+}
+
+}}}  // namespace cv::dt::ocl

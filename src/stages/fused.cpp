@@ -1,0 +1,143 @@
+// Launchers of cl/dt_fused.cl, the Mat overload (the reference stages in sequence) and the
+// bytes the kernels move.
+#include "stages/fused.hpp"
+
+#include "ocl/program.hpp"
+
+namespace cv { namespace dt { namespace stages {
+
+namespace {
+
+int paddedDisparities(int D, int vec) { return (D + vec - 1) / vec * vec; }
+
+void checkInputs(Size size, int type, Size rs, int rtype, Size cl, Size cr, Size wh, Size wv,
+                 int iterations)
+{
+    CV_Assert(type == rtype && size == rs && cl == size && cr == size && wh == size && wv == size);
+    if (iterations < 1)
+        CV_Error(Error::StsOutOfRange,
+                 cv::format("costAggregateWta: iterations = %d; expected >= 1", iterations));
+}
+
+}  // namespace
+
+void costAggregateWta(const Mat& left, const Mat& right, const Mat& censusLeft,
+                      const Mat& censusRight, int window, const DisparityRange& range,
+                      float alpha, const Mat& wHor, const Mat& wVert, int iterations,
+                      bool subpixel, FusedScratch<Mat>& scratch, Mat& disp)
+{
+    checkInputs(left.size(), left.type(), right.size(), right.type(), censusLeft.size(),
+                censusRight.size(), wHor.size(), wVert.size(), iterations);
+    costVolume(left, right, censusLeft, censusRight, window, range, alpha, scratch.volume);
+    domainTransform(scratch.volume, wHor, wVert, range.numDisparities, iterations);
+    wta(scratch.volume, left.size(), range, subpixel, disp);
+}
+
+void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
+                      const UMat& censusRight, int window, const DisparityRange& range,
+                      float alpha, const UMat& wHor, const UMat& wVert, int iterations,
+                      bool subpixel, FusedScratch<UMat>& scratch, UMat& disp)
+{
+    costAggregateWta(left, right, censusLeft, censusRight, window, range, alpha, wHor, wVert,
+                     iterations, subpixel,
+                     ocl::fusedTuning(cv::ocl::Device::getDefault(), range.numDisparities),
+                     scratch, disp);
+}
+
+void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
+                      const UMat& censusRight, int window, const DisparityRange& range,
+                      float alpha, const UMat& wHor, const UMat& wVert, int iterations,
+                      bool subpixel, const ocl::FusedTuning& tuning, FusedScratch<UMat>& scratch,
+                      UMat& disp)
+{
+    checkInputs(left.size(), left.type(), right.size(), right.type(), censusLeft.size(),
+                censusRight.size(), wHor.size(), wVert.size(), iterations);
+    CV_Assert(left.depth() == CV_8U && (left.channels() == 1 || left.channels() == 3));
+    CV_Assert(censusLeft.type() == CV_32SC2 && censusRight.type() == CV_32SC2 &&
+              censusLeft.isContinuous() && censusRight.isContinuous());
+    CV_Assert(wHor.type() == CV_32F && wVert.type() == CV_32F && wHor.isContinuous() &&
+              wVert.isContinuous());
+    ocl::checkTuning(tuning);
+    const int rows = left.rows, cols = left.cols, D = range.numDisparities;
+    const int DP = paddedDisparities(D, tuning.vec);
+    // The stored volume: float, or half floats in a CV_16S buffer of the same cell count.
+    UMat& volume = scratch.volume;
+    volume.create(rows, cols * DP, tuning.halfStorage ? CV_16S : CV_32F);
+    disp.create(left.size(), CV_32F);
+    const std::string opts = ocl::tuningOptions(tuning, D) +
+                             ocl::define("CN", left.channels()) +
+                             ocl::define("CENSUS_R", window / 2) +
+                             ocl::define("SUBPIXEL", subpixel ? 1 : 0);
+    using cv::ocl::KernelArg;
+    const size_t pixels[2] = { size_t(cols), size_t(rows) };
+    for (int i = 0; i < 2; ++i)
+    {
+        const UMat& src = i == 0 ? left : right;
+        UMat& packed = i == 0 ? scratch.packedLeft : scratch.packedRight;
+        packed.create(left.size(), CV_32S);
+        cv::ocl::Kernel k = ocl::getKernel("dt_fused", "pack_color", opts);
+        k.args(KernelArg::ReadOnlyNoSize(src), KernelArg::PtrWriteOnly(packed), rows, cols);
+        ocl::launch(k, "pack_color", 2, pixels);
+    }
+    // One work-group per row (horizontal kernels) or column (vertical ones).
+    const size_t perRow[2] = { size_t(tuning.lwsK), size_t(rows) };
+    const size_t perCol[2] = { size_t(tuning.lwsK), size_t(cols) };
+    const size_t local[2] = { size_t(tuning.lwsK), 1 };
+    {
+        // The volume is write-only for the host's bookkeeping: the kernel reads back only
+        // cells it has written itself.
+        cv::ocl::Kernel k = ocl::getKernel("dt_fused", "cost_dt_horizontal", opts);
+        k.args(KernelArg::PtrReadOnly(scratch.packedLeft), KernelArg::PtrReadOnly(scratch.packedRight),
+               KernelArg::PtrReadOnly(censusLeft), KernelArg::PtrReadOnly(censusRight),
+               KernelArg::PtrReadOnly(wHor), KernelArg::PtrWriteOnly(volume), rows, cols,
+               range.minDisparity, alpha);
+        ocl::launch(k, "cost_dt_horizontal", 2, perRow, local);
+    }
+    // dtIterations > 1: finish the first iteration's vertical passes and run the middle ones on
+    // the stored volume; only the last iteration's vertical passes are fused with the WTA.
+    for (int it = 1; it < iterations; ++it)
+    {
+        cv::ocl::Kernel kv = ocl::getKernel("dt_fused", "dt_vertical_stored", opts);
+        kv.args(KernelArg::PtrReadWrite(volume), KernelArg::PtrReadOnly(wVert), rows, cols);
+        ocl::launch(kv, "dt_vertical_stored", 2, perCol, local);
+        cv::ocl::Kernel kh = ocl::getKernel("dt_fused", "dt_horizontal_stored", opts);
+        kh.args(KernelArg::PtrReadWrite(volume), KernelArg::PtrReadOnly(wHor), rows, cols);
+        ocl::launch(kh, "dt_horizontal_stored", 2, perRow, local);
+    }
+    cv::ocl::Kernel k = ocl::getKernel("dt_fused", "dt_vertical_wta", opts);
+    k.args(KernelArg::PtrReadWrite(volume), KernelArg::PtrReadOnly(wVert),
+           KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity);
+    ocl::launch(k, "dt_vertical_wta", 2, perCol, local);
+}
+
+Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations,
+                     const ocl::FusedTuning& tuning)
+{
+    const double px = double(size.area());
+    const double V = px * paddedDisparities(numDisparities, tuning.vec) *
+                     (tuning.halfStorage ? 2.0 : 4.0);
+    const double img = 2.0 * px * channels, census = 2.0 * px * 8, w = px * 4, disp = px * 4;
+    const double packed = 2.0 * px * 4;
+    Traffic t;
+    // pack_color reads the images and writes them packed. cost_dt_horizontal: LR writes, RL
+    // reads and writes. dt_vertical_wta: TB reads and writes, BT reads. Each extra iteration:
+    // dt_vertical_stored + dt_horizontal_stored, two passes of reads and writes each.
+    t.volumeBytes = 3 * V + 3 * V + (iterations - 1) * 8 * V;
+    t.otherBytes = (img + packed) + (packed + census + w) + (w + disp) + (iterations - 1) * 2 * w;
+    return t;
+}
+
+Traffic simpleTraffic(Size size, int channels, int numDisparities, int iterations)
+{
+    const double px = double(size.area());
+    const double V = px * numDisparities * 4.0;
+    const double img = 2.0 * px * channels, census = 2.0 * px * 8, w = px * 4, disp = px * 4;
+    Traffic t;
+    // cost_volume writes; dt_horizontal and dt_vertical read and write in each of their two
+    // passes; wta reads.
+    t.volumeBytes = V + iterations * 8 * V + V;
+    t.otherBytes = img + census + iterations * 2 * w + disp;
+    return t;
+}
+
+}}}  // namespace cv::dt::stages

@@ -1,0 +1,267 @@
+// The fused kernels (cl/dt_fused.cl: cost + DT + WTA) against the simple stages: the C++
+// reference on random inputs of awkward sizes and ranges, in every work-group shape (the GPU
+// shapes run on the CPU device too), and the simple OpenCL pipeline on real pairs.
+//
+// Tolerance: none with float storage. The fused kernels perform per cell the operations of the
+// simple kernels in the same order with contraction off, and the WTA picks the same first
+// minimum, so the disparities are bit-identical; any difference is a bug, not rounding.
+// Half storage rounds the stored volume, so it is held to agreement rates instead.
+#include "pipeline.hpp"
+#include "scenes.hpp"
+#include "stage_cases.hpp"
+#include "stages/fused.hpp"
+#include "test_common.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cstdlib>
+
+using namespace cv;
+using namespace cv::dt;
+using dttest::StageCase;
+
+namespace {
+
+struct Inputs
+{
+    Mat left, right, censusLeft, censusRight, wHor, wVert;
+    Mat storage[2];
+};
+
+// Random images and random weights in [0, 1] (random images alone would give weights near 0,
+// leaving little for the aggregation to do).
+Inputs makeInputs(const StageCase& c, uint64_t seed)
+{
+    Inputs in;
+    in.left = dttest::caseImage(c, seed, in.storage[0]);
+    in.right = dttest::caseImage(c, seed + 1, in.storage[1]);
+    Mat gl, gr;
+    stages::grayscale(in.left, gl);
+    stages::grayscale(in.right, gr);
+    stages::census(gl, 7, in.censusLeft);
+    stages::census(gr, 7, in.censusRight);
+    in.wHor.create(c.size, CV_32F);
+    in.wVert.create(c.size, CV_32F);
+    RNG(seed + 2).fill(in.wHor, RNG::UNIFORM, 0.0f, 1.0f);
+    RNG(seed + 3).fill(in.wVert, RNG::UNIFORM, 0.0f, 1.0f);
+    return in;
+}
+
+Mat referenceDisparity(const Inputs& in, const stages::DisparityRange& range, int iterations,
+                       bool subpixel)
+{
+    stages::FusedScratch<Mat> scratch;
+    Mat disp;
+    stages::costAggregateWta(in.left, in.right, in.censusLeft, in.censusRight, 7, range, 0.43f,
+                             in.wHor, in.wVert, iterations, subpixel, scratch, disp);
+    return disp;
+}
+
+Mat fusedDisparity(const Inputs& in, const stages::DisparityRange& range, int iterations,
+                   bool subpixel, const dt::ocl::FusedTuning& tuning)
+{
+    UMat l = in.left.getUMat(ACCESS_READ), r = in.right.getUMat(ACCESS_READ);
+    UMat cl = in.censusLeft.getUMat(ACCESS_READ), cr = in.censusRight.getUMat(ACCESS_READ);
+    UMat wh = in.wHor.getUMat(ACCESS_READ), wv = in.wVert.getUMat(ACCESS_READ), disp;
+    stages::FusedScratch<UMat> scratch;
+    stages::costAggregateWta(l, r, cl, cr, 7, range, 0.43f, wh, wv, iterations, subpixel, tuning,
+                             scratch, disp);
+    return disp.getMat(ACCESS_READ).clone();
+}
+
+dt::ocl::FusedTuning tuning(int vec, int lwsK, bool half = false)
+{
+    dt::ocl::FusedTuning t;
+    t.vec = vec;
+    t.lwsK = lwsK;
+    t.halfStorage = half;
+    return t;
+}
+
+// The device's own choice, the GPU shape (one disparity per work-item, 64 per column), and
+// shapes where groups do not divide the range or a work-item owns several groups.
+std::vector<dt::ocl::FusedTuning> allTunings(int numDisparities)
+{
+    return { dt::ocl::fusedTuning(cv::ocl::Device::getDefault(), numDisparities), tuning(1, 64),
+             tuning(4, 4), tuning(16, 1), tuning(8, 2) };
+}
+
+std::string describe(const dt::ocl::FusedTuning& t)
+{
+    return cv::format("vec %d lwsK %d half %d", t.vec, t.lwsK, int(t.halfStorage));
+}
+
+double agreeing(const Mat& a, const Mat& b, float tol)
+{
+    Mat diff;
+    absdiff(a, b, diff);
+    return double(countNonZero(diff <= tol)) / double(a.total());
+}
+
+}  // namespace
+
+class FusedStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase> {};
+using FusedOcl = dttest::OclStageTest;
+
+TEST_P(FusedStage, IdenticalToReferenceInEveryShape)
+{
+    const StageCase c = GetParam();
+    const Inputs in = makeInputs(c, 40);
+    stages::DisparityRange range;
+    range.minDisparity = c.minDisparity;
+    range.numDisparities = c.numDisparities;
+    // Every shape on the small cases; on the large (slow) ones the device's own and the GPU
+    // shape, and the second iteration with the device's own only. Integer disparities with the
+    // device's shape: each further combination is one more program to build.
+    const bool big = c.size.area() > 100000;
+    const std::vector<dt::ocl::FusedTuning> shapes = allTunings(c.numDisparities);
+    for (int iterations : { 1, 2 })
+        for (bool subpixel : { true, false })
+        {
+            if (big && !subpixel) continue;
+            const Mat ref = referenceDisparity(in, range, iterations, subpixel);
+            const size_t n = !subpixel || (big && iterations > 1) ? 1 : big ? 2 : shapes.size();
+            for (size_t i = 0; i < n; ++i)
+                EXPECT_EQ(dttest::maxAbsDiff(ref, fusedDisparity(in, range, iterations, subpixel, shapes[i])), 0)
+                    << c << " it " << iterations << " subpixel " << subpixel << " " << describe(shapes[i]);
+        }
+}
+
+INSTANTIATE_TEST_SUITE_P(AwkwardSizes, FusedStage, ::testing::ValuesIn(dttest::stageCases()));
+
+TEST_F(FusedOcl, TiesGoToTheSmallestDisparityInEveryShape)
+{
+    // Constant images tie every disparity; two-level images tie many: the WTA's order of
+    // reduction must still pick the first minimum, like wta.cl (random costs almost never tie).
+    const StageCase c{ { 61, 17 }, -3, 20, 3, false };
+    stages::DisparityRange range;
+    range.minDisparity = c.minDisparity;
+    range.numDisparities = c.numDisparities;
+    for (int levels : { 1, 2 })
+    {
+        Inputs in = makeInputs(c, 70);
+        for (Mat* img : { &in.left, &in.right })
+        {
+            Mat noise(c.size, CV_8UC1);
+            RNG(levels + (img == &in.right ? 10 : 0)).fill(noise, RNG::UNIFORM, 0, levels);
+            cvtColor(noise * 200, *img, COLOR_GRAY2BGR);
+        }
+        Mat gl, gr;
+        stages::grayscale(in.left, gl);
+        stages::grayscale(in.right, gr);
+        stages::census(gl, 7, in.censusLeft);
+        stages::census(gr, 7, in.censusRight);
+        const Mat ref = referenceDisparity(in, range, 1, true);
+        for (const dt::ocl::FusedTuning& t : allTunings(c.numDisparities))
+            EXPECT_EQ(dttest::maxAbsDiff(ref, fusedDisparity(in, range, 1, true, t)), 0)
+                << levels << " levels, " << describe(t);
+        if (levels == 1)  // every valid disparity ties: the smallest valid one wins
+            for (int x = 0; x < c.size.width; ++x)
+                EXPECT_EQ(ref.at<float>(3, x), float(std::max(range.minDisparity, x - (c.size.width - 1))));
+    }
+}
+
+TEST_F(FusedOcl, HalfStorageStaysCloseToReference)
+{
+    const StageCase c{ { 631, 479 }, -5, 64, 3, false };
+    const Inputs in = makeInputs(c, 50);
+    stages::DisparityRange range;
+    range.minDisparity = c.minDisparity;
+    range.numDisparities = c.numDisparities;
+    const Mat ref = referenceDisparity(in, range, 1, true);
+    for (const dt::ocl::FusedTuning& t : { tuning(16, 1, true), tuning(1, 64, true) })
+    {
+        const Mat half = fusedDisparity(in, range, 1, true, t);
+        // Measured on PoCL: ~99% within 0.5 px; random costs have many near-ties, so this is a
+        // worst case for rounding (the bundled scenes are in docs/results.md).
+        EXPECT_GE(agreeing(ref, half, 0.5f), 0.95) << describe(t);
+        EXPECT_LT(agreeing(ref, half, 0.0f), 1.0) << describe(t) << ": the volume was not rounded";
+    }
+}
+
+TEST_F(FusedOcl, SameAsSimpleKernelsOnRealPairs)
+{
+    for (const auto& id : { std::make_pair("middlebury2001", "tsukuba"), std::make_pair("kitti2015", "000046_10") })
+    {
+        dttest::Scene s = dttest::loadScene(id.first, id.second);
+        if (s.left.cols > 640)  // the KITTI pair, halved: the test stays fast
+        {
+            resize(s.left, s.left, Size(), 0.5, 0.5, INTER_AREA);
+            resize(s.right, s.right, Size(), 0.5, 0.5, INTER_AREA);
+            s.ndisp /= 2;
+        }
+        PipelineParams p;
+        p.range.minDisparity = 0;
+        p.range.numDisparities = s.ndisp;
+        p.censusWindow = 7;
+        p.alpha = 0.43f;
+        p.sigmaSpatial = p.sigmaColor = 60.0f;
+        p.dtIterations = 1;
+        p.subpixel = true;
+        p.lrCheck = true;
+        p.maxDiff = 1.0f;
+        p.medianSize = 5;
+        UMat l = s.left.getUMat(ACCESS_READ), r = s.right.getUMat(ACCESS_READ);
+        Buffers<UMat> simpleBuf, fusedBuf;
+        p.fused = false;
+        const Mat simple = frameDisparity(l, r, p, simpleBuf).getMat(ACCESS_READ).clone();
+        p.fused = true;
+        const Mat fused = frameDisparity(l, r, p, fusedBuf).getMat(ACCESS_READ).clone();
+        EXPECT_EQ(dttest::maxAbsDiff(simple, fused), 0) << id.second;
+        EXPECT_TRUE(simpleBuf.fused.volume.empty() && !fusedBuf.fused.volume.empty());
+    }
+}
+
+TEST_F(FusedOcl, BadTuningAndIterationsThrow)
+{
+    const StageCase c{ { 37, 23 }, 0, 7, 3, false };
+    const Inputs in = makeInputs(c, 60);
+    stages::DisparityRange range;
+    range.numDisparities = 7;
+    EXPECT_THROW(fusedDisparity(in, range, 1, true, tuning(3, 1)), cv::Exception);
+    EXPECT_THROW(fusedDisparity(in, range, 1, true, tuning(4, 6)), cv::Exception);
+    EXPECT_THROW(fusedDisparity(in, range, 0, true, tuning(4, 1)), cv::Exception);
+    try
+    {
+        dt::ocl::checkTuning(tuning(4, 0));
+        ADD_FAILURE() << "lwsK 0 accepted";
+    }
+    catch (const cv::Exception& e)
+    {
+        EXPECT_NE(e.msg.find("power of two"), std::string::npos) << e.msg;
+    }
+}
+
+TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
+{
+    const cv::ocl::Device& dev = cv::ocl::Device::getDefault();
+    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vec=2,lwsk=8,half=1", 1), 0);
+    const dt::ocl::FusedTuning t = dt::ocl::fusedTuning(dev, 64);
+    EXPECT_EQ(t.vec, 2);
+    EXPECT_EQ(t.lwsK, 8);
+    EXPECT_TRUE(t.halfStorage);
+    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vec=2,lanes=8", 1), 0);
+    EXPECT_THROW(dt::ocl::fusedTuning(dev, 64), cv::Exception);
+    ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
+    const dt::ocl::FusedTuning d = dt::ocl::fusedTuning(dev, 64);
+    EXPECT_FALSE(d.halfStorage);
+    // CPUs get whole SIMD registers and no work-group reduction, GPUs coalesced single lanes.
+    if (dev.type() & cv::ocl::Device::TYPE_CPU)
+        EXPECT_TRUE(d.vec >= 8 && d.lwsK == 1);
+    else
+        EXPECT_TRUE(d.vec == 1 && d.lwsK == 64);
+}
+
+TEST(FusedTraffic, FusedMovesFewerVolumeBytesThanSimple)
+{
+    const Size s(100, 50);
+    const double cells = 100.0 * 50;
+    // One iteration: the simple kernels move the volume 10 times (write, 4 + 4, read), the fused
+    // ones 6 times (write, read + write, read + write, read); padded to the vector width.
+    EXPECT_EQ(stages::simpleTraffic(s, 3, 60, 1).volumeBytes, 10 * cells * 60 * 4);
+    EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 1, tuning(16, 1)).volumeBytes, 6 * cells * 64 * 4);
+    EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 1, tuning(1, 64, true)).volumeBytes, 6 * cells * 60 * 2);
+    // Each further iteration: 8 volume passes on both paths.
+    EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 3, tuning(1, 64)).volumeBytes, (6 + 16) * cells * 60 * 4);
+    EXPECT_EQ(stages::simpleTraffic(s, 3, 60, 3).volumeBytes, (2 + 24) * cells * 60 * 4);
+}
