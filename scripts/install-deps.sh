@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages opencv_dt needs to build, test and run on the CPU (PoCL).
+# Installs the Debian 12 packages opencv_dt needs to build, test and run on the CPU (PoCL), and
+# those of the trainer (tools/train: PyTorch on the CPU, whose tests run in the suite).
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -10,4 +11,5 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libopencv-dev \
   opencl-headers ocl-icd-opencl-dev pocl-opencl-icd clinfo \
   libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev \
+  python3 python3-torch python3-numpy python3-pil python3-pytest \
   > /dev/null

@@ -8,6 +8,7 @@ target_link_libraries(opencv_dt_tests PRIVATE opencv_dt opencv_imgcodecs opencv_
                                               nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(opencv_dt_tests PRIVATE
   OPENCV_DT_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  OPENCV_DT_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   OPENCV_DT_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_compile_options(opencv_dt_tests PRIVATE -ffp-contract=off)
 
@@ -27,3 +28,15 @@ set_tests_properties(opencv_context PROPERTIES ENVIRONMENT "OPENCV_OPENCL_DEVICE
 add_test(NAME install_and_consume
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
+
+# The trainer's tests (tools/train/tests, pytest): gradcheck of the DT, training steps, export,
+# and the library loading an export (through the sample). Debian's python3 is the one with
+# python3-torch (scripts/install-deps.sh); a missing torch fails the test, it does not skip.
+find_program(OPENCV_DT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(OPENCV_DT_PYTHON NAMES python3)
+if(TARGET stereo_dt_match)
+add_test(NAME trainer_python
+         COMMAND ${OPENCV_DT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tools/train/tests)
+set_tests_properties(trainer_python PROPERTIES TIMEOUT 600
+                     ENVIRONMENT "OPENCV_DT_SAMPLE=$<TARGET_FILE:stereo_dt_match>;PYTHONDONTWRITEBYTECODE=1")
+endif()

@@ -1,0 +1,274 @@
+#!/usr/bin/env python3
+"""Trains the edge CNN of opencv_dt end to end through the domain transform and exports the
+library's weights file. See tools/train/README.md for the data split and the commands that made
+the shipped models.
+
+  python3 tools/train/train.py --data ../shared/data/stereo --out runs/small
+  python3 tools/train/train.py --data ../shared/data/stereo --out runs/small --resume
+  python3 tools/train/train.py --out runs/small --export models/edge_cnn_small.safetensors
+"""
+
+import argparse
+import json
+import math
+import os
+import random
+import sys
+import time
+
+import numpy as np
+import torch
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from opencv_dt_train import data as ds  # noqa: E402
+from opencv_dt_train import pipeline as pl  # noqa: E402
+from opencv_dt_train.edge_cnn import CnnConfig, EdgeCnn, classical_weights  # noqa: E402
+from opencv_dt_train.export import export_model  # noqa: E402
+
+DEFAULT_TRAIN = ("middlebury2001/sawtooth,middlebury2001/bull,middlebury2001/poster,"
+                 "middlebury2001/barn1,middlebury2001/barn2,middlebury2001/map,sceneflow")
+# Never used for training: the scenes the library's accuracy tests and docs/results.md report.
+# (middlebury2003_half holds the same teddy/cones scenes and is therefore not used at all.)
+DEFAULT_VAL = ("middlebury2001/tsukuba,middlebury2001/venus,middlebury2003/teddy,"
+               "middlebury2003/cones,kitti2015/000046_10")
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--data", action="append", default=[],
+                   help="dataset folder (index.json layout or KITTI 2015 training); repeatable")
+    p.add_argument("--train", default=DEFAULT_TRAIN, help="training scenes/datasets")
+    p.add_argument("--val", default=DEFAULT_VAL, help="validation scenes (never trained on)")
+    p.add_argument("--downscale", default="sceneflow=2",
+                   help="dataset=factor,...: box-downscale these datasets (and their GT)")
+    p.add_argument("--out", required=True, help="run folder: checkpoints, log, config")
+    p.add_argument("--resume", action="store_true", help="continue from OUT/last.pt")
+    p.add_argument("--export", metavar="FILE", help="write the weights file of OUT/best.pt "
+                   "(or --checkpoint) and exit")
+    p.add_argument("--checkpoint", help="checkpoint to export (default OUT/best.pt)")
+    p.add_argument("--layers", default="1,1,2,2", help="3x3 convs per stage")
+    p.add_argument("--widths", default="8,16,32,32", help="channels per stage")
+    p.add_argument("--sigma", type=float, default=4.0, help="W = exp(-sigma * E)")
+    p.add_argument("--alpha", type=float, default=0.43, help="SAD weight of the cost")
+    p.add_argument("--census", type=int, default=7, help="census window")
+    p.add_argument("--temperature", type=float, default=60.0,
+                   help="softmax of -temperature * cost (costs are in [0, 1])")
+    p.add_argument("--lr", type=float, default=5e-4)
+    p.add_argument("--warmup-steps", type=int, default=400,
+                   help="steps that first fit W to the classical weights (a start better than "
+                        "random, since no pretrained HED weights exist); 0: off")
+    p.add_argument("--warmup-lr", type=float, default=3e-3)
+    p.add_argument("--steps", type=int, default=3000, help="total optimizer steps")
+    p.add_argument("--epoch-steps", type=int, default=200, help="steps between validations")
+    p.add_argument("--batch", type=int, default=2, help="crops per optimizer step")
+    p.add_argument("--crop", default="256x160", help="crop WxH (clipped to the image)")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
+    p.add_argument("--max-seconds", type=float, default=0, help="stop after this long (0: off)")
+    return p.parse_args(argv)
+
+
+def config_from(args):
+    return CnnConfig(layers=[int(v) for v in args.layers.split(",")],
+                     widths=[int(v) for v in args.widths.split(",")], sigma=args.sigma)
+
+
+def load_split(folders, names, factors, mirrored):
+    scenes = [s for f in folders for s in ds.load_scenes(f)]
+    views = []
+    for s in ds.select(scenes, names):
+        views += ds.load_views(s, factors.get(s.dataset, 1), mirrored=mirrored)
+    return views
+
+
+def photometric(img: np.ndarray, rng: random.Random) -> np.ndarray:
+    """Brightness, contrast, gamma and per-channel gain, applied to the CNN's input only (the
+    cost volume stays the library's)."""
+    x = img.astype(np.float32) / 255.0
+    x = x ** rng.uniform(0.8, 1.25)
+    x = (x - 0.5) * rng.uniform(0.8, 1.2) + 0.5 + rng.uniform(-0.08, 0.08)
+    if x.ndim == 3:
+        x = x * np.array([rng.uniform(0.9, 1.1) for _ in range(x.shape[2])], np.float32)
+    return np.clip(np.rint(x * 255.0), 0, 255).astype(np.uint8)
+
+
+class Trainer:
+    def __init__(self, args):
+        self.args = args
+        self.cfg = config_from(args)
+        self.model = EdgeCnn(self.cfg)
+        self.opt = torch.optim.Adam(self.model.parameters(), lr=args.lr)
+        self.step = 0
+        self.best = math.inf
+        self.history = []
+
+    # --- data -------------------------------------------------------------------------------
+    def load_data(self):
+        a = self.args
+        factors = {k: int(v) for k, v in (kv.split("=") for kv in a.downscale.split(",") if kv)}
+        t0 = time.time()
+        self.train_views = load_split(a.data, a.train, factors, mirrored=True)
+        self.val_views = load_split(a.data, a.val, factors, mirrored=False)
+        overlap = {v.name.split("#")[0] for v in self.train_views} & {v.name for v in self.val_views}
+        if overlap:
+            raise SystemExit(f"scenes in both the training and the validation split: {overlap}")
+        for v in self.train_views + self.val_views:
+            v.volume = pl.volume_for(v, a.alpha, a.census)
+        for v in self.val_views:
+            v.classical = self.evaluate_view(v, classical_weights(v.left))
+        print(f"data: {len(self.train_views)} training views, {len(self.val_views)} validation "
+              f"views, volumes in {time.time() - t0:.1f} s", flush=True)
+        for v in self.val_views:
+            print(f"  val {v.name}: classical weights {v.classical:.2f} %", flush=True)
+
+    def crop(self, rng):
+        v = rng.choice(self.train_views)
+        cw, ch = (int(t) for t in self.args.crop.split("x"))
+        h, w = v.gt.shape
+        cw, ch = min(cw, w), min(ch, h)
+        x0, y0 = rng.randrange(0, w - cw + 1), rng.randrange(0, h - ch + 1)
+        img = v.left[y0:y0 + ch, x0:x0 + cw]
+        vol = v.volume[:, y0:y0 + ch, x0:x0 + cw]
+        gt = v.gt[y0:y0 + ch, x0:x0 + cw]
+        # Cells of x < d have no match inside the crop; they keep the whole image's costs, which
+        # is what the library computes for those pixels.
+        if rng.random() < 0.5:  # a vertically flipped rectified pair is still rectified
+            img, vol, gt = img[::-1], torch.flip(vol, dims=[1]), gt[::-1]
+        img = photometric(img, rng)
+        return pl.to_tensor(img), vol.contiguous(), pl.to_tensor(gt.copy())
+
+    # --- training ---------------------------------------------------------------------------
+    def warmup(self):
+        """Regresses the CNN's W onto the classical weights of the (augmented) training crops:
+        edges where the image has edges, before the end-to-end loss decides which ones matter."""
+        a = self.args
+        if self.step > 0 or a.warmup_steps <= 0:
+            return
+        rng = random.Random(a.seed - 1)
+        opt = torch.optim.Adam(self.model.parameters(), lr=a.warmup_lr)
+        t0 = time.time()
+        for i in range(a.warmup_steps):
+            opt.zero_grad()
+            total = 0.0
+            for _ in range(a.batch):
+                img, _, _ = self.crop(rng)
+                ch, cv_ = classical_weights(img.numpy())
+                wh, wv = self.model(img.unsqueeze(0))
+                l = ((wh[0, :, 1:] - ch[:, 1:]) ** 2).mean() + ((wv[0, 1:] - cv_[1:]) ** 2).mean()
+                (l / a.batch).backward()
+                total += float(l) / a.batch
+            opt.step()
+            if (i + 1) % 100 == 0:
+                print(f"warmup {i + 1:5d}  mse {total:.5f}  ({time.time() - t0:.0f} s)", flush=True)
+        val = self.validate()
+        print("after warmup: " + "  ".join(f"{k.split('/')[-1]} {v:.2f}" for k, v in val.items()) +
+              f"  mean {float(np.mean(list(val.values()))):.2f} %", flush=True)
+
+    def train(self):
+        a = self.args
+        rng = random.Random(a.seed + self.step)
+        torch.manual_seed(a.seed + self.step)
+        t_start = time.time()
+        log = open(os.path.join(a.out, "log.jsonl"), "a")
+        while self.step < a.steps:
+            t0 = time.time()
+            running, n = 0.0, 0
+            self.model.train()
+            for _ in range(a.epoch_steps):
+                if self.step >= a.steps:
+                    break
+                self.opt.zero_grad()
+                total = 0.0
+                for _ in range(a.batch):
+                    img, vol, gt = self.crop(rng)
+                    agg, _, _ = pl.aggregate(self.model, img, vol)
+                    l, npx = pl.loss(agg, gt, a.temperature)
+                    if npx:
+                        (l / a.batch).backward()
+                        total += float(l) / a.batch
+                self.opt.step()
+                self.step += 1
+                running += total
+                n += 1
+            val = self.validate()
+            mean = float(np.mean(list(val.values())))
+            rec = {"step": self.step, "loss": running / max(1, n), "val": val, "val_mean": mean,
+                   "seconds": time.time() - t0}
+            self.history.append(rec)
+            log.write(json.dumps(rec) + "\n")
+            log.flush()
+            print(f"step {self.step:6d}  loss {rec['loss']:.4f}  val " +
+                  "  ".join(f"{k.split('/')[-1]} {v:.2f}" for k, v in val.items()) +
+                  f"  mean {mean:.2f} %  ({rec['seconds']:.0f} s)", flush=True)
+            self.save("last.pt")
+            if mean < self.best:
+                self.best = mean
+                self.save("best.pt")
+            if a.max_seconds and time.time() - t_start > a.max_seconds:
+                print("time limit reached", flush=True)
+                break
+
+    @torch.no_grad()
+    def evaluate_view(self, v, weights=None):
+        if weights is None:
+            self.model.eval()
+            agg, _, _ = pl.aggregate(self.model, pl.to_tensor(v.left), v.volume)
+        else:
+            agg = pl.aggregate_with(weights, v.volume)
+        disp = pl.wta(agg)
+        return pl.errors(disp, pl.to_tensor(v.gt), kitti=v.name.startswith("kitti"))
+
+    def validate(self):
+        return {v.name: self.evaluate_view(v) for v in self.val_views}
+
+    # --- checkpoints ------------------------------------------------------------------------
+    def save(self, name):
+        torch.save({"model": self.model.state_dict(), "opt": self.opt.state_dict(),
+                    "step": self.step, "best": self.best, "config": self.cfg.to_dict(),
+                    "args": vars(self.args), "history": self.history},
+                   os.path.join(self.args.out, name))
+
+    def load(self, path):
+        ck = torch.load(path, map_location="cpu")
+        self.model.load_state_dict(ck["model"])
+        self.opt.load_state_dict(ck["opt"])
+        self.step, self.best, self.history = ck["step"], ck["best"], ck.get("history", [])
+        return ck
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    os.makedirs(args.out, exist_ok=True)
+    if args.export:
+        path = args.checkpoint or os.path.join(args.out, "best.pt")
+        ck = torch.load(path, map_location="cpu")
+        model = EdgeCnn(CnnConfig(**ck["config"]))
+        model.load_state_dict(ck["model"])
+        a = ck["args"]
+        last = ck["history"][-1] if ck.get("history") else {}
+        export_model(args.export, model, alpha=a["alpha"], census_window=a["census"],
+                     temperature=a["temperature"],
+                     extra={"trained_steps": ck["step"], "train_split": a["train"],
+                            "val_split": a["val"],
+                            "val_error_percent": json.dumps(last.get("val", {}))})
+        print(f"wrote {args.export} from {path} (step {ck['step']})")
+        return 0
+    if not args.data:
+        raise SystemExit("--data FOLDER is required for training")
+    tr = Trainer(args)
+    if args.resume and os.path.exists(os.path.join(args.out, "last.pt")):
+        tr.load(os.path.join(args.out, "last.pt"))
+        print(f"resumed at step {tr.step}", flush=True)
+    with open(os.path.join(args.out, "args.json"), "w") as f:
+        json.dump(vars(args), f, indent=1)
+    tr.load_data()
+    tr.warmup()
+    tr.train()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
