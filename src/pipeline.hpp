@@ -10,6 +10,7 @@
 #include "stages/stages.hpp"
 
 #include <functional>
+#include <utility>
 #include <vector>
 
 namespace cv { namespace dt {
@@ -44,6 +45,7 @@ template <class M>
 struct Buffers
 {
     M grayA, grayB, censusA, censusB, volume, wHor, wVert;  // per view, reused by both views
+    M censusFlip;                                            // the right view's census, mirrored
     stages::FusedScratch<M> fused;                           // likewise (p.fused)
     M flipA, flipB, dispView, dispLeft, dispRight, labels, filled, median;
 
@@ -52,20 +54,34 @@ struct Buffers
     std::vector<const M*> all() const
     {
         return { &grayA,    &grayB,    &censusA,  &censusB,   &volume,    &wHor,   &wVert,
-                 &fused.volume, &fused.packedLeft, &fused.packedRight,
+                 &fused.volume, &fused.packedLeft, &fused.packedRight, &censusFlip,
                  &flipA,    &flipB,    &dispView, &dispLeft,  &dispRight, &labels, &filled,
                  &median };
     }
 };
 
-/** Disparity of reference image `a` against `b` (stages 1-4). */
+/** Disparity of reference image `a` against `b` (stages 1-4). `mirrored`: (a, b) is the
+mirrored pair of the previous call's (b, a), whose census are still in `buf`. */
 template <class M>
-void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& buf, M& disp)
+void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& buf, M& disp,
+                   bool mirrored = false)
 {
-    stages::grayscale(a, buf.grayA);
-    stages::grayscale(b, buf.grayB);
-    stages::census(buf.grayA, p.censusWindow, buf.censusA);
-    stages::census(buf.grayB, p.censusWindow, buf.censusB);
+    if (mirrored)
+    {
+        // Mirroring an image permutes the bits of every census descriptor alike (dx -> -dx), and
+        // the costs only use Hamming distances between two descriptors: the previous view's
+        // census, mirrored, give exactly the costs of census(flip(.)), for two flips.
+        cv::flip(buf.censusB, buf.censusFlip, 1);
+        cv::flip(buf.censusA, buf.censusB, 1);
+        std::swap(buf.censusA, buf.censusFlip);
+    }
+    else
+    {
+        stages::grayscale(a, buf.grayA);
+        stages::grayscale(b, buf.grayB);
+        stages::census(buf.grayA, p.censusWindow, buf.censusA);
+        stages::census(buf.grayB, p.censusWindow, buf.censusB);
+    }
     if (!p.fused)
         stages::costVolume(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range, p.alpha,
                            buf.volume);
@@ -102,7 +118,7 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
         // The right view is the left-view pipeline on the mirrored pair: flip(R) against flip(L).
         cv::flip(right, buf.flipA, 1);
         cv::flip(left, buf.flipB, 1);
-        viewDisparity(buf.flipA, buf.flipB, p, buf, buf.dispView);
+        viewDisparity(buf.flipA, buf.flipB, p, buf, buf.dispView, true);
         cv::flip(buf.dispView, buf.dispRight, 1);
         stages::lrCheck(buf.dispLeft, buf.dispRight, p.range, p.maxDiff, buf.labels);
         stages::fillInvalid(buf.dispLeft, buf.labels, buf.filled);

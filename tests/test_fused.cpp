@@ -265,3 +265,34 @@ TEST(FusedTraffic, FusedMovesFewerVolumeBytesThanSimple)
     EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 3, tuning(1, 64)).volumeBytes, (6 + 16) * cells * 60 * 4);
     EXPECT_EQ(stages::simpleTraffic(s, 3, 60, 3).volumeBytes, (2 + 24) * cells * 60 * 4);
 }
+
+TEST(MirroredCensus, GivesTheCostsOfTheMirroredImages)
+{
+    // The right view reuses the left view's census, mirrored (pipeline.hpp): the cost volume of
+    // (flip(R), flip(L)) from census(flip(.)) and from flip(census(.)) must be identical.
+    for (int window : { 3, 7 })
+    {
+        Mat l = dttest::randomImage(Size(45, 19), CV_8UC3, 80), r = dttest::randomImage(Size(45, 19), CV_8UC3, 81);
+        Mat fl, fr, gl, gr, gfl, gfr, cl, cr, cfl, cfr, mcl, mcr;
+        flip(l, fl, 1);
+        flip(r, fr, 1);
+        stages::grayscale(l, gl);
+        stages::grayscale(r, gr);
+        stages::grayscale(fl, gfl);
+        stages::grayscale(fr, gfr);
+        stages::census(gl, window, cl);
+        stages::census(gr, window, cr);
+        stages::census(gfl, window, cfl);
+        stages::census(gfr, window, cfr);
+        flip(cl, mcl, 1);
+        flip(cr, mcr, 1);
+        EXPECT_GT(norm(mcl, cfl, NORM_INF), 0) << "the bits are permuted, not equal";
+        stages::DisparityRange range;
+        range.minDisparity = -2;
+        range.numDisparities = 9;
+        Mat direct, reused;
+        stages::costVolume(fr, fl, cfr, cfl, window, range, 0.43f, direct);
+        stages::costVolume(fr, fl, mcr, mcl, window, range, 0.43f, reused);
+        EXPECT_EQ(dttest::maxAbsDiff(direct, reused), 0) << window;
+    }
+}
