@@ -19,6 +19,7 @@
 #include <opencv_dt/stereo_dt_matcher.hpp>
 
 #include "../tools/eval/opencv_matchers.hpp"
+#include "perf_bandwidth.hpp"  // DeviceCopy, DTStage_* rows
 #include "edge_cnn_cases.hpp"  // tests/: random paper-sized weights
 
 #include <opencv2/calib3d.hpp>
@@ -275,6 +276,12 @@ int main(int argc, char** argv)
             x->Unit(benchmark::kMillisecond)->UseRealTime();
             if (tiny) x->Iterations(1);
         }
+    }
+    {
+        std::vector<cv::Vec3i> sizes;
+        for (const Case& c : cases)
+            if (tiny || c.ndisp == 128 || c.w == 640) sizes.emplace_back(c.w, c.h, c.ndisp);
+        registerBandwidthBenchmarks(sizes, tiny);
     }
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
