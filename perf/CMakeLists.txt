@@ -3,13 +3,13 @@
 find_package(benchmark REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 
-add_executable(opencv_dt_perf perf_stereo.cpp perf_bandwidth.cpp)
+add_executable(opencv_dt_perf perf_stereo.cpp perf_bandwidth.cpp perf_cnn.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(opencv_dt_perf PRIVATE opencv_dt opencv_imgcodecs opencv_imgproc opencv_calib3d
                                              nlohmann_json::nlohmann_json benchmark::benchmark)
 # The "_CNN" rows write their random model with the tests' safetensors writer.
 target_include_directories(opencv_dt_perf PRIVATE ${PROJECT_SOURCE_DIR}/tests
-                                                  ${PROJECT_SOURCE_DIR}/src)  # the bandwidth rows time stages
+                                                  ${PROJECT_SOURCE_DIR}/src)  # the bandwidth and CNN rows time stages
 target_compile_definitions(opencv_dt_perf PRIVATE OPENCV_DT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_compile_options(opencv_dt_perf PRIVATE -Wall -Wextra)
 

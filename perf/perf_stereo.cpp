@@ -20,6 +20,7 @@
 
 #include "../tools/eval/opencv_matchers.hpp"
 #include "perf_bandwidth.hpp"  // DeviceCopy, DTStage_* rows
+#include "perf_cnn.hpp"        // Conv3x3_*, EdgeCnn_* rows
 #include "edge_cnn_cases.hpp"  // tests/: random paper-sized weights
 
 #include <opencv2/calib3d.hpp>
@@ -142,7 +143,8 @@ std::string stageKey(std::string name)
     for (const char* view : { "left view: ", "right view: " })
         if (name.rfind(view, 0) == 0) name = name.substr(std::strlen(view));
     const std::pair<const char*, const char*> keys[] = {
-        { "fused", "cost+dt+wta" }, { "census", "census+cost" }, { "edge weights", "edges" },
+        { "fused", "cost+dt+wta" }, { "census + cost", "census+cost" }, { "census", "census" },
+        { "edge weights", "edges" },
         { "domain transform", "dt" }, { "winner", "wta" },      { "left-right", "lr+fill" },
         { "median", "median" } };
     for (const auto& k : keys)
@@ -283,6 +285,7 @@ int main(int argc, char** argv)
             if (tiny || c.ndisp == 128 || c.w == 640) sizes.emplace_back(c.w, c.h, c.ndisp);
         registerBandwidthBenchmarks(sizes, tiny);
     }
+    registerCnnBenchmarks(learnedWeights(), tiny);
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     {
