@@ -4,10 +4,22 @@
 // Disparities are float pixels; a value below min_disp - 0.5 means "no disparity" (the stages
 // write exactly min_disp - 1). Labels: 0 = correct, 1 = mismatch, 2 = occlusion (or no value).
 // Options (-D): MEDIAN_R  radius of the median window (1 or 2), default 1.
+//               PIX_VEC   pixels per work-item of the median (1, 4, 8 or 16), default 1.
 #pragma OPENCL FP_CONTRACT OFF
 
 #ifndef MEDIAN_R
 #define MEDIAN_R 1
+#endif
+#ifndef PIX_VEC
+#define PIX_VEC 1
+#endif
+#if PIX_VEC > 1
+#define PIX_CAT_(a, b) a##b
+#define PIX_CAT(a, b) PIX_CAT_(a, b)
+#define PIX_FLOAT PIX_CAT(float, PIX_VEC)
+#define PIX_INT PIX_CAT(int, PIX_VEC)
+#define PIX_LOAD PIX_CAT(vload, PIX_VEC)
+#define PIX_STORE PIX_CAT(vstore, PIX_VEC)
 #endif
 #define LABEL_CORRECT 0
 #define LABEL_MISMATCH 1
@@ -134,20 +146,23 @@ __kernel void fill(__global const float* disp, __global const uchar* label, __gl
     CS(22,24) CS(1,2) CS(3,4) CS(5,6) CS(7,8) CS(9,10) CS(11,12) CS(13,14) CS(15,16) \
     CS(17,18) CS(19,20) CS(21,22) CS(23,24)
 #define MEDIAN_N ((2 * MEDIAN_R + 1) * (2 * MEDIAN_R + 1))
+#if MEDIAN_R == 1
+#define MEDIAN_NET MEDIAN_NET_9
+#else
+#define MEDIAN_NET MEDIAN_NET_25
+#endif
 #define CS(i, j)                                                                              \
     {                                                                                         \
-        float a_ = v[i], b_ = v[j];                                                           \
+        MEDIAN_T a_ = v[i], b_ = v[j];                                                        \
         v[i] = a_ < b_ ? a_ : b_;                                                             \
         v[j] = a_ < b_ ? b_ : a_;                                                             \
     }
 
-__kernel void median(__global const float* src, __global float* dst, int rows, int cols,
-                     int min_disp)
+// The median of the window of (x, y), one pixel; the CS network of MEDIAN_R on `v`.
+#define MEDIAN_T float
+inline float median_at(__global const float* src, int x, int y, int rows, int cols,
+                       float invalid_below)
 {
-    int x = get_global_id(0), y = get_global_id(1);
-    if (x >= cols || y >= rows) return;
-    float invalid_below = (float)min_disp - 0.5f;
-    float c = src[y * cols + x];
     float v[MEDIAN_N];
     int n = 0;
     for (int dy = -MEDIAN_R; dy <= MEDIAN_R; ++dy)
@@ -160,12 +175,50 @@ __kernel void median(__global const float* src, __global float* dst, int rows, i
             v[(dy + MEDIAN_R) * (2 * MEDIAN_R + 1) + dx + MEDIAN_R] = valid ? val : INFINITY;
             n += valid ? 1 : 0;
         }
-#if MEDIAN_R == 1
-    MEDIAN_NET_9
-#else
-    MEDIAN_NET_25
+    MEDIAN_NET
+    return v[(n - 1) / 2];
+}
+
+// One work-item per PIX_VEC pixels of a row (PIX_VEC > 1: CPUs, where PoCL vectorizes only
+// explicit vectors; the same network on vectors, `?:` selecting per lane). Windows that reach
+// the border take the one-pixel path.
+__kernel void median(__global const float* src, __global float* dst, int rows, int cols,
+                     int min_disp)
+{
+    int x0 = get_global_id(0) * PIX_VEC, y = get_global_id(1);
+    if (x0 >= cols || y >= rows) return;
+    float invalid_below = (float)min_disp - 0.5f;
+#if PIX_VEC > 1
+    if (x0 >= MEDIAN_R && x0 + PIX_VEC - 1 + MEDIAN_R < cols && y >= MEDIAN_R &&
+        y + MEDIAN_R < rows)
+    {
+        PIX_FLOAT v[MEDIAN_N];
+        PIX_INT n = 0;
+        for (int dy = -MEDIAN_R; dy <= MEDIAN_R; ++dy)
+            for (int dx = -MEDIAN_R; dx <= MEDIAN_R; ++dx)
+            {
+                PIX_FLOAT val = PIX_LOAD(0, src + (y + dy) * cols + x0 + dx);
+                PIX_INT valid = val >= invalid_below;  // -1 or 0 per lane
+                v[(dy + MEDIAN_R) * (2 * MEDIAN_R + 1) + dx + MEDIAN_R] =
+                    valid ? val : (PIX_FLOAT)INFINITY;
+                n -= valid;
+            }
+#undef MEDIAN_T
+#define MEDIAN_T PIX_FLOAT
+        MEDIAN_NET
+        PIX_INT mid = (n - 1) / 2;
+        PIX_FLOAT m = v[0];
+        for (int i = 1; i < MEDIAN_N; ++i) m = mid == i ? v[i] : m;
+        PIX_FLOAT c = PIX_LOAD(0, src + y * cols + x0);
+        PIX_STORE(c < invalid_below ? c : m, 0, dst + y * cols + x0);
+        return;
+    }
 #endif
-    dst[y * cols + x] = c < invalid_below ? c : v[(n - 1) / 2];
+    for (int x = x0; x < min(x0 + PIX_VEC, cols); ++x)
+    {
+        float c = src[y * cols + x];
+        dst[y * cols + x] = c < invalid_below ? c : median_at(src, x, y, rows, cols, invalid_below);
+    }
 }
 
 // Float pixels -> CV_16S (x16, rounded to nearest even) or CV_32F, into a possibly ROI output.

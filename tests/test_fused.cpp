@@ -235,8 +235,9 @@ TEST_F(FusedOcl, BadTuningAndIterationsThrow)
 TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
 {
     const cv::ocl::Device& dev = cv::ocl::Device::getDefault();
-    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vec=2,lwsk=8,half=1", 1), 0);
+    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vec=2,lwsk=8,half=1,pixvec=4", 1), 0);
     const dt::ocl::FusedTuning t = dt::ocl::fusedTuning(dev, 64);
+    EXPECT_EQ(t.pixelVec, 4);
     EXPECT_EQ(t.vec, 2);
     EXPECT_EQ(t.lwsK, 8);
     EXPECT_TRUE(t.halfStorage);
@@ -247,9 +248,9 @@ TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
     EXPECT_FALSE(d.halfStorage);
     // CPUs get whole SIMD registers and no work-group reduction, GPUs coalesced single lanes.
     if (dev.type() & cv::ocl::Device::TYPE_CPU)
-        EXPECT_TRUE(d.vec >= 8 && d.lwsK == 1);
+        EXPECT_TRUE(d.vec >= 8 && d.lwsK == 1 && d.pixelVec == d.vec);
     else
-        EXPECT_TRUE(d.vec == 1 && d.lwsK == 64);
+        EXPECT_TRUE(d.vec == 1 && d.lwsK == 64 && d.pixelVec == 1);
 }
 
 TEST(FusedTraffic, FusedMovesFewerVolumeBytesThanSimple)
@@ -294,5 +295,29 @@ TEST(MirroredCensus, GivesTheCostsOfTheMirroredImages)
         stages::costVolume(fr, fl, cfr, cfl, window, range, 0.43f, direct);
         stages::costVolume(fr, fl, mcr, mcl, window, range, 0.43f, reused);
         EXPECT_EQ(dttest::maxAbsDiff(direct, reused), 0) << window;
+    }
+}
+
+TEST_F(FusedOcl, MedianIdenticalInEveryPixelWidth)
+{
+    // The median's vector path (PIX_VEC pixels per work-item, CPUs) and its one-pixel path
+    // (GPUs, and windows at the border) against the C++ insertion sort, invalid pixels included.
+    Mat d(29, 67, CV_32F);
+    RNG(90).fill(d, RNG::UNIFORM, -3.0f, 20.0f);  // below -2.5: invalid for minDisparity -2
+    stages::DisparityRange range;
+    range.minDisparity = -2;
+    range.numDisparities = 22;
+    for (int ksize : { 3, 5 })
+    {
+        Mat ref;
+        stages::medianFilter(d, ksize, range, ref);
+        for (const char* pixvec : { "pixvec=1", "pixvec=4", "pixvec=16" })
+        {
+            ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", pixvec, 1), 0);
+            UMat out;
+            stages::medianFilter(d.getUMat(ACCESS_READ), ksize, range, out);
+            EXPECT_EQ(dttest::maxAbsDiff(ref, out.getMat(ACCESS_READ)), 0) << ksize << " " << pixvec;
+        }
+        ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
     }
 }

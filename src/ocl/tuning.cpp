@@ -28,12 +28,13 @@ void applyOverride(const char* text, FusedTuning& t)
         char* end = nullptr;
         const long v = eq == std::string::npos ? 0 : std::strtol(item.c_str() + eq + 1, &end, 10);
         if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0' ||
-            (key != "vec" && key != "lwsk" && key != "half"))
+            (key != "vec" && key != "lwsk" && key != "half" && key != "pixvec"))
             CV_Error(Error::StsBadArg,
                      cv::format("OPENCV_DT_FUSED_TUNING: cannot read '%s' in '%s'; expected "
-                                "comma-separated vec=N, lwsk=N, half=0|1", item.c_str(), text));
+                                "comma-separated vec=N, lwsk=N, half=0|1, pixvec=N", item.c_str(), text));
         if (key == "vec") t.vec = int(v);
         else if (key == "lwsk") t.lwsK = int(v);
+        else if (key == "pixvec") t.pixelVec = int(v);
         else t.halfStorage = v != 0;
     }
 }
@@ -47,6 +48,7 @@ FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities)
     {
         t.vec = dev.preferredVectorWidthFloat() >= 16 ? 16 : 8;
         t.lwsK = 1;
+        t.pixelVec = t.vec;
     }
     else
     {
@@ -61,10 +63,11 @@ FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities)
 
 void checkTuning(const FusedTuning& t)
 {
-    if (t.vec != 1 && t.vec != 2 && t.vec != 4 && t.vec != 8 && t.vec != 16)
-        CV_Error(Error::StsOutOfRange,
-                 cv::format("opencv_dt: fused-kernel vector width %d; expected 1, 2, 4, 8 or 16",
-                            t.vec));
+    for (int v : { t.vec, t.pixelVec })
+        if (v != 1 && v != 2 && v != 4 && v != 8 && v != 16)
+            CV_Error(Error::StsOutOfRange,
+                     cv::format("opencv_dt: kernel vector width %d (vec %d, pixvec %d); expected "
+                                "1, 2, 4, 8 or 16", v, t.vec, t.pixelVec));
     if (t.lwsK < 1 || t.lwsK > 256 || (t.lwsK & (t.lwsK - 1)) != 0)
         CV_Error(Error::StsOutOfRange,
                  cv::format("opencv_dt: fused-kernel work-group size %d; expected a power of two "

@@ -3,6 +3,7 @@
 #include "stages/stages.hpp"
 
 #include "ocl/program.hpp"
+#include "ocl/tuning.hpp"
 
 #include <opencv2/core/utility.hpp>
 
@@ -176,11 +177,14 @@ void medianFilter(const UMat& disp, int ksize, const DisparityRange& range, UMat
 {
     CV_Assert(disp.type() == CV_32F && (ksize == 3 || ksize == 5));
     out.create(disp.size(), CV_32F);
-    cv::ocl::Kernel k = ocl::getKernel("lr_check", "median", ocl::define("MEDIAN_R", ksize / 2));
+    // PIX_VEC pixels of a row per work-item (the device's tuning, see ocl/tuning.hpp).
+    const int pixVec = ocl::fusedTuning(cv::ocl::Device::getDefault(), range.numDisparities).pixelVec;
+    cv::ocl::Kernel k = ocl::getKernel("lr_check", "median",
+                                       ocl::define("MEDIAN_R", ksize / 2) + ocl::define("PIX_VEC", pixVec));
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrWriteOnly(out),
            disp.rows, disp.cols, range.minDisparity);
-    size_t g[2];
-    ocl::launch(k, "median", 2, globalSize2D(disp.size(), g));
+    size_t g[2] = { size_t((disp.cols + pixVec - 1) / pixVec), size_t(disp.rows) };
+    ocl::launch(k, "median", 2, g);
 }
 
 void toOutput(const Mat& disp, const DisparityRange& range, Mat& out)
