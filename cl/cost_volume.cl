@@ -7,6 +7,7 @@
 // Options (-D), each with a default so the file compiles standalone:
 //   CN            channels of the input images (1 or 3, BGR)            default 3
 //   CENSUS_R      census window radius (window 2R+1, 1..3)               default 3
+//   PIX_VEC       pixels per work-item of the census (1, 2, 4, 8, 16)    default 1
 #pragma OPENCL FP_CONTRACT OFF
 
 #ifndef CN
@@ -15,7 +16,17 @@
 #ifndef CENSUS_R
 #define CENSUS_R 3
 #endif
+#ifndef PIX_VEC
+#define PIX_VEC 1
+#endif
 #define CENSUS_BITS ((2 * CENSUS_R + 1) * (2 * CENSUS_R + 1) - 1)
+#if PIX_VEC > 1
+#define PIX_CAT_(a, b) a##b
+#define PIX_CAT(a, b) PIX_CAT_(a, b)
+#define PIX_UCHAR PIX_CAT(uchar, PIX_VEC)
+#define PIX_ULONG PIX_CAT(ulong, PIX_VEC)
+#define PIX_LOAD PIX_CAT(vload, PIX_VEC)
+#endif
 
 // BGR -> gray with OpenCV's fixed-point BT.601 weights (cvtColor's integer path: 14 bits).
 __kernel void grayscale(__global const uchar* src, int src_step, int src_offset,
@@ -35,10 +46,8 @@ __kernel void grayscale(__global const uchar* src, int src_step, int src_offset,
 // Census: one bit per neighbour of the (2R+1)^2 window in row-major order, the centre skipped,
 // set when the neighbour is darker than the centre. Neighbours outside the image are read at the
 // nearest border pixel (replicate), so border pixels still get a full descriptor.
-__kernel void census(__global const uchar* gray, __global ulong* bits, int rows, int cols)
+inline ulong census_at(__global const uchar* gray, int x, int y, int rows, int cols)
 {
-    int x = get_global_id(0), y = get_global_id(1);
-    if (x >= cols || y >= rows) return;
     uchar c = gray[y * cols + x];
     ulong b = 0;
     for (int dy = -CENSUS_R; dy <= CENSUS_R; ++dy)
@@ -51,7 +60,35 @@ __kernel void census(__global const uchar* gray, __global ulong* bits, int rows,
             b = (b << 1) | (ulong)(gray[yy * cols + xx] < c);
         }
     }
-    bits[y * cols + x] = b;
+    return b;
+}
+
+// One work-item per PIX_VEC pixels of a row (PIX_VEC > 1: CPUs, where PoCL vectorizes only
+// explicit vectors): the same bits from vector loads; windows that reach the border take the
+// one-pixel path.
+__kernel void census(__global const uchar* gray, __global ulong* bits, int rows, int cols)
+{
+    int x0 = get_global_id(0) * PIX_VEC, y = get_global_id(1);
+    if (x0 >= cols || y >= rows) return;
+#if PIX_VEC > 1
+    if (x0 >= CENSUS_R && x0 + PIX_VEC - 1 + CENSUS_R < cols && y >= CENSUS_R &&
+        y + CENSUS_R < rows)
+    {
+        PIX_UCHAR c = PIX_LOAD(0, gray + y * cols + x0);
+        PIX_ULONG b = 0;
+        for (int dy = -CENSUS_R; dy <= CENSUS_R; ++dy)
+            for (int dx = -CENSUS_R; dx <= CENSUS_R; ++dx)
+            {
+                if (dx == 0 && dy == 0) continue;
+                PIX_UCHAR n = PIX_LOAD(0, gray + (y + dy) * cols + x0 + dx);
+                // n < c is -1 per true lane: its low bit as the new bit
+                b = (b << 1) | (PIX_CAT(convert_ulong, PIX_VEC)(PIX_CAT(as_uchar, PIX_VEC)(n < c)) & 1);
+            }
+        PIX_CAT(vstore, PIX_VEC)(b, 0, bits + y * cols + x0);
+        return;
+    }
+#endif
+    for (int x = x0; x < min(x0 + PIX_VEC, cols); ++x) bits[y * cols + x] = census_at(gray, x, y, rows, cols);
 }
 
 // Cost of matching left (x, y) with right (x - d, y):

@@ -298,6 +298,25 @@ TEST(MirroredCensus, GivesTheCostsOfTheMirroredImages)
     }
 }
 
+TEST_F(FusedOcl, CensusIdenticalInEveryPixelWidth)
+{
+    // The census' vector path (CPUs) and its one-pixel path (GPUs, border windows).
+    Mat gray = dttest::randomImage(Size(71, 19), CV_8UC1, 95);
+    for (int window : { 3, 5, 7 })
+    {
+        Mat ref;
+        stages::census(gray, window, ref);
+        for (const char* pixvec : { "pixvec=1", "pixvec=8", "pixvec=16" })
+        {
+            ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", pixvec, 1), 0);
+            UMat out;
+            stages::census(gray.getUMat(ACCESS_READ), window, out);
+            EXPECT_EQ(norm(ref, out.getMat(ACCESS_READ), NORM_INF), 0) << window << " " << pixvec;
+        }
+        ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
+    }
+}
+
 TEST_F(FusedOcl, MedianIdenticalInEveryPixelWidth)
 {
     // The median's vector path (PIX_VEC pixels per work-item, CPUs) and its one-pixel path

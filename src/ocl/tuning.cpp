@@ -61,6 +61,11 @@ FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities)
     return t;
 }
 
+int pixelVec(const cv::ocl::Device& dev)
+{
+    return fusedTuning(dev, 1).pixelVec;  // does not depend on the range
+}
+
 void checkTuning(const FusedTuning& t)
 {
     for (int v : { t.vec, t.pixelVec })

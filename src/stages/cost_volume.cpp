@@ -3,6 +3,7 @@
 #include "stages/stages.hpp"
 
 #include "ocl/program.hpp"
+#include "ocl/tuning.hpp"
 
 #include <opencv2/core/utility.hpp>
 
@@ -75,10 +76,13 @@ void census(const UMat& gray, int window, UMat& bits)
     CV_Assert(gray.type() == CV_8UC1 && gray.isContinuous() && window % 2 == 1 && window >= 3 &&
               window <= 7);
     bits.create(gray.size(), CV_32SC2);
-    cv::ocl::Kernel k = ocl::getKernel("cost_volume", "census", costOptions(1, window));
+    // PIX_VEC pixels of a row per work-item (the device's tuning, see ocl/tuning.hpp).
+    const int pixVec = ocl::pixelVec(cv::ocl::Device::getDefault());
+    cv::ocl::Kernel k = ocl::getKernel("cost_volume", "census",
+                                       costOptions(1, window) + ocl::define("PIX_VEC", pixVec));
     k.args(cv::ocl::KernelArg::PtrReadOnly(gray), cv::ocl::KernelArg::PtrWriteOnly(bits),
            gray.rows, gray.cols);
-    size_t global[2] = { size_t(gray.cols), size_t(gray.rows) };
+    size_t global[2] = { size_t((gray.cols + pixVec - 1) / pixVec), size_t(gray.rows) };
     ocl::launch(k, "census", 2, global);
 }
 

@@ -178,7 +178,7 @@ void medianFilter(const UMat& disp, int ksize, const DisparityRange& range, UMat
     CV_Assert(disp.type() == CV_32F && (ksize == 3 || ksize == 5));
     out.create(disp.size(), CV_32F);
     // PIX_VEC pixels of a row per work-item (the device's tuning, see ocl/tuning.hpp).
-    const int pixVec = ocl::fusedTuning(cv::ocl::Device::getDefault(), range.numDisparities).pixelVec;
+    const int pixVec = ocl::pixelVec(cv::ocl::Device::getDefault());
     cv::ocl::Kernel k = ocl::getKernel("lr_check", "median",
                                        ocl::define("MEDIAN_R", ksize / 2) + ocl::define("PIX_VEC", pixVec));
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrWriteOnly(out),
