@@ -4,7 +4,7 @@
 #   tools/eval/make_results.sh [BUILD_DIR]         (default build-eval; must already be built:
 #                                                   cmake -S . -B build-eval && make -C build-eval -j2 stereo_dt_eval opencv_dt_perf)
 # Environment: PERF_FILTER (benchmark regex, default the 1242x375/128 and 640x480/64 rows),
-#              WEIGHTS=FILE (adds the dt_learned rows), PERF_MIN_TIME (default 0.5), PERF_BIG=0 (skip 1242x375/256 and 1920x1080/256, which
+#              WEIGHTS=FILE (adds the dt_learned rows; the model of the benchmarks' _CNN rows too), PERF_MIN_TIME (default 0.5), PERF_BIG=0 (skip 1242x375/256 and 1920x1080/256, which
 #              run one iteration each), SKIP_PERF=1 (accuracy only).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -22,8 +22,11 @@ cd "$ROOT"
 "$EVAL" data/index.json ${WEIGHTS:+--weights="$WEIGHTS"} --csv="$TMP/accuracy.csv" --json="$TMP/accuracy.json" > "$TMP/accuracy.md" 2> "$TMP/eval.log"
 LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo '?')
 if [ "${SKIP_PERF:-0}" != 1 ]; then
+  export OPENCV_DT_PERF_WEIGHTS=${WEIGHTS:-${OPENCV_DT_PERF_WEIGHTS:-}}  # the _CNN rows' model
   "$PERF" --benchmark_filter="$FILTER" --benchmark_min_time="$MINTIME" \
           --benchmark_out="$TMP/perf.json" --benchmark_out_format=json > "$TMP/perf.txt" 2>&1
+  "$PERF" --benchmark_filter='^(Conv3x3|EdgeCnn)_' --benchmark_min_time="$MINTIME" \
+          --benchmark_out="$TMP/perf_cnn.json" --benchmark_out_format=json >> "$TMP/perf.txt" 2>&1
   if [ "${PERF_BIG:-1}" = 1 ]; then  # the slow sizes: one iteration each (plus one warm-up call)
     "$PERF" --benchmark_filter='/(1242x375/256|1920x1080/256)/' --benchmark_min_time=0 \
             --benchmark_out="$TMP/perf_big.json" --benchmark_out_format=json >> "$TMP/perf.txt" 2>&1
@@ -47,6 +50,7 @@ DEVICE=$(sed -n 's/^StereoDTMatcher device: //p' "$TMP/eval.log" | tail -1)
   echo "tools/eval/make_results.sh build-eval        # this whole file; or separately:"
   echo "build-eval/tools/eval/stereo_dt_eval data/index.json --csv=accuracy.csv --json=accuracy.json"
   echo "build-eval/perf/opencv_dt_perf --benchmark_filter='$FILTER' --benchmark_min_time=$MINTIME"
+  echo "build-eval/perf/opencv_dt_perf --benchmark_filter='^(Conv3x3|EdgeCnn)_' --benchmark_min_time=$MINTIME   # the edge CNN alone"
   echo "build-eval/perf/opencv_dt_perf --benchmark_filter='/(1242x375/256|1920x1080/256)/' --benchmark_min_time=0   # one iteration"
   echo '```'
   echo
@@ -61,13 +65,15 @@ DEVICE=$(sed -n 's/^StereoDTMatcher device: //p' "$TMP/eval.log" | tail -1)
     echo
     echo "Load average before the benchmarks: $LOAD_BEFORE (on a machine shared with other jobs the timings are noisy; compare rows of one run only)."
     echo
-    echo "\`opencv_dt_perf\` (Google Benchmark, real time, min_time ${MINTIME}s (the /256 rows: one iteration); input: the KITTI 000046_10 pair scaled to cover each size and centre-cropped). DT = whole StereoDTMatcher::compute() with its defaults (both views' costs, DT aggregation, WTA, LR check, fill, median). ratio = time / DT_UMat time at the same size and range."
+    echo "\`opencv_dt_perf\` (Google Benchmark, real time, min_time ${MINTIME}s (the /256 rows: one iteration); input: the KITTI 000046_10 pair scaled to cover each size and centre-cropped). DT = whole StereoDTMatcher::compute() with its defaults (both views' costs, DT aggregation, WTA, LR check, fill, median) and the classical edge weights; DT_*_CNN = the same with learned weights (\$OPENCV_DT_PERF_WEIGHTS, else a paper-sized network with random weights: widths 32/64/128/256/256, layers 2/2/3/3/3, 3.7 M parameters). ratio = time / DT_UMat time at the same size and range."
     echo
     python3 - "$TMP"/perf*.json <<'PY' || { echo '```'; cat "$TMP/perf.txt"; echo '```'; }
 import json, sys, re
 js = [json.load(open(f)) for f in sys.argv[1:]]
 j = js[0]
-rows = [b for x in js for b in x["benchmarks"] if b.get("run_type", "iteration") == "iteration"]
+allrows = [b for x in js for b in x["benchmarks"] if b.get("run_type", "iteration") == "iteration"]
+cnn = [b for b in allrows if re.match(r"(Conv3x3|EdgeCnn)_", b["name"])]
+rows = [b for b in allrows if b not in cnn]
 ref = {}
 for b in rows:
     m = re.match(r"(\w+)/(\d+x\d+/\d+)", b["name"])
@@ -79,6 +85,34 @@ for b in rows:
     r = ref.get(b["_c"])
     print("| %s | %s | %.1f | %d | %.2f | %.1f | %s | %s |" % (b["_c"], b["_m"], b["real_time"], b["iterations"],
           b.get("Mpix", 0), b.get("Mpix*disp", 0), "%.2f" % (b["real_time"] / r) if r else "-", b.get("label", "")))
+# Device time per stage (OpenCL profiling events, one profiled compute() per row) and memory.
+dev = [b for b in rows if "ms:device" in b]
+if dev:
+    order = ["census+cost", "census", "edges", "dt", "wta", "cost+dt+wta", "lr+fill", "median"]
+    keys = sorted({k[3:] for b in dev for k in b if k.startswith("ms:") and k != "ms:device"},
+                  key=lambda k: (order.index(k) if k in order else len(order), k))
+    print()
+    print("Device time per stage (ms, both views summed; OpenCL profiling events of one extra compute() with "
+          "setProfiling(true), see getStageDeviceTimes) and device memory held (getDeviceMemoryUsage):")
+    print()
+    print("| size/ndisp | method | " + " | ".join(keys) + " | device total | wall time | device memory MiB |")
+    print("|---|---|" + "---:|" * (len(keys) + 3))
+    for b in dev:
+        cells = ["%.1f" % b["ms:" + k] if ("ms:" + k) in b else "-" for k in keys]
+        print("| %s | %s | %s | %.1f | %.1f | %.1f |" % (b["_c"], b["_m"], " | ".join(cells), b["ms:device"],
+              b["real_time"], b.get("devmem", 0) / 2**20))
+if cnn:
+    # The edge CNN alone (perf_cnn.cpp): its 3x3 convolutions per kernel, the network per view.
+    print()
+    print("Edge CNN alone, paper-sized network with random weights, one view (Conv3x3_*: its 13 3x3 convolutions; "
+          "EdgeCnn_*: the whole network; EdgeCnn_UMat/640x960 = two 640x480 views stacked, the work of a batch of two "
+          "with one set of kernel launches):")
+    print()
+    print("| benchmark | time ms | iterations | GFLOP/s | ran on |")
+    print("|---|---:|---:|---:|---|")
+    for b in cnn:
+        print("| %s | %.1f | %d | %s | %s |" % (b["name"].replace("/real_time", ""), b["real_time"], b["iterations"],
+              "%.1f" % b["GFLOP"] if "GFLOP" in b else "-", b.get("label", "")))
 c = j["context"]
 print()
 print("Context: %d CPUs at %s MHz; Google Benchmark library (Debian package) built as %s, which does not affect the timed code; opencv_dt device: %s" % (
