@@ -141,8 +141,16 @@ int main(int argc, char** argv)
             // One more run that waits after every stage, to report where the time goes.
             matcher->setProfiling(true);
             matcher->compute(left, right, disp);
-            for (const auto& t : matcher->getStageTimes())
-                std::printf("  %-40s %8.1f ms\n", t.first.c_str(), t.second);
+            // Host time per stage, and on OpenCL the device time from profiling events.
+            const auto host = matcher->getStageTimes(), device = matcher->getStageDeviceTimes();
+            for (size_t i = 0; i < host.size(); ++i)
+                if (i < device.size())
+                    std::printf("  %-40s %8.1f ms (device %8.1f ms)\n", host[i].first.c_str(),
+                                host[i].second, device[i].second);
+                else
+                    std::printf("  %-40s %8.1f ms\n", host[i].first.c_str(), host[i].second);
+            if (matcher->getDeviceMemoryUsage() > 0)
+                std::printf("  device memory held: %.1f MiB\n", matcher->getDeviceMemoryUsage() / 1048576.0);
         }
 
         if (!dispPath.empty()) writeDisparity(dispPath, disp, minDisparity);
