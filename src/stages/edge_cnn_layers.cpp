@@ -314,11 +314,15 @@ void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int 
     checkLayer(weight, bias, cin, 1);
     const int H = planeRows(in.rows, cin, "conv1x1 input"), W = in.cols, cout = weight.rows;
     out.create(cout * H, W, CV_32F);
-    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_conv1x1");
+    // Output channels per work-item: at most the layer's (the side layers have 8, the fuse 2),
+    // so that no work-item computes clamped duplicates.
+    int ko = KO;
+    while (ko > 1 && ko / 2 >= cout) ko /= 2;
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_conv1x1", ocl::define("KO", ko));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), cv::ocl::KernelArg::WriteOnlyNoSize(out),
            cv::ocl::KernelArg::PtrReadOnly(weight), cv::ocl::KernelArg::PtrReadOnly(bias), cin,
            cout, H, W, act, sigma);
-    size_t global[3] = { size_t(W), size_t(H), size_t((cout + KO - 1) / KO) };
+    size_t global[3] = { size_t(W), size_t(H), size_t((cout + ko - 1) / ko) };
     ocl::launch(k, "cnn_conv1x1", 3, global);
 }
 
