@@ -91,7 +91,8 @@ TEST(EndToEndWeights, LearnedWeightsRunOnARealPairOnBothPaths)
         sawCnn |= t.first == "left view: edge weights (CNN)";
     }
     EXPECT_TRUE(sawCnn);
-    EXPECT_EQ(times.size(), 10u);  // 4 stages x 2 views + check/fill + median
+    // census, edge weights, fused cost + DT + WTA per view, then check/fill and median
+    EXPECT_EQ(times.size(), 8u);
 }
 
 TEST(ApiWeights, ImageTooSmallForTheNetwork)

@@ -23,8 +23,10 @@ struct FusedTuning
 - CPUs: a whole SIMD register of disparities per work-item (16 floats with AVX-512, else 8),
   one work-item per column (lwsK 1: the WTA stays in private memory, no barriers), and as many
   pixels per census / median work-item (PoCL vectorizes explicit vectors only).
-Half storage is off everywhere: on the CPU device it saved 5 +- 7 % (docs/results.md), not
-worth leaving results identical to the reference for; no GPU has been measured.
+Half storage is off everywhere: on the CPU device it saved 7-19 % of the DT stage (medians of
+noisy runs, docs/results.md) and changed the bundled scenes' error rates by at most 0.011
+points, but the disparities then differ from the reference's (about 1 % of them, by 1/16 px);
+no GPU, where the halved traffic should pay most, has been measured yet.
 The environment variable OPENCV_DT_FUSED_TUNING ("vec=8,lwsk=1,half=1,pixvec=4", any subset) overrides
 the fields, for measuring alternatives; a malformed value throws cv::Exception. */
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
