@@ -80,10 +80,12 @@ dt::ocl::FusedTuning tuning(int vec, int lwsK, bool half = false)
 
 // The device's own choice, the GPU shape (one disparity per work-item, 64 per column), and
 // shapes where groups do not divide the range or a work-item owns several groups.
+// (Float storage: the exact comparisons; half storage has its own tests.)
 std::vector<dt::ocl::FusedTuning> allTunings(int numDisparities)
 {
-    return { dt::ocl::fusedTuning(cv::ocl::Device::getDefault(), numDisparities), tuning(1, 64),
-             tuning(4, 4), tuning(16, 1), tuning(8, 2) };
+    dt::ocl::FusedTuning own = dt::ocl::fusedTuning(cv::ocl::Device::getDefault(), numDisparities);
+    own.halfStorage = false;
+    return { own, tuning(1, 64), tuning(4, 4), tuning(16, 1), tuning(8, 2) };
 }
 
 std::string describe(const dt::ocl::FusedTuning& t)
@@ -181,6 +183,10 @@ TEST_F(FusedOcl, HalfStorageStaysCloseToReference)
 
 TEST_F(FusedOcl, SameAsSimpleKernelsOnRealPairs)
 {
+    // Float storage (forced through the documented override): identical to the simple kernels.
+    // The default, half storage: close, by the rates measured on PoCL with a margin. The rounded
+    // costs move almost every subpixel value a little (few are bit-identical), 0.03-0.15 % of
+    // the pixels by more than 1/16 px, ~0.01 % by more than 1 px.
     for (const auto& id : { std::make_pair("middlebury2001", "tsukuba"), std::make_pair("kitti2015", "000046_10") })
     {
         dttest::Scene s = dttest::loadScene(id.first, id.second);
@@ -206,9 +212,18 @@ TEST_F(FusedOcl, SameAsSimpleKernelsOnRealPairs)
         p.fused = false;
         const Mat simple = frameDisparity(l, r, p, simpleBuf).getMat(ACCESS_READ).clone();
         p.fused = true;
+        ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "half=0", 1), 0);
         const Mat fused = frameDisparity(l, r, p, fusedBuf).getMat(ACCESS_READ).clone();
+        ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
         EXPECT_EQ(dttest::maxAbsDiff(simple, fused), 0) << id.second;
-        EXPECT_TRUE(simpleBuf.fused.volume.empty() && !fusedBuf.fused.volume.empty());
+        EXPECT_TRUE(simpleBuf.fused.volume.empty() && fusedBuf.fused.volume.type() == CV_32F);
+        const Mat half = frameDisparity(l, r, p, fusedBuf).getMat(ACCESS_READ).clone();
+        EXPECT_EQ(fusedBuf.fused.volume.type(), CV_16S);  // half floats
+        EXPECT_GE(agreeing(simple, half, 1.0f / 16), 0.995) << id.second;
+        EXPECT_GE(agreeing(simple, half, 1.0f), 0.999) << id.second;
+        EXPECT_LT(agreeing(simple, half, 0.0f), 1.0) << id.second << ": not half storage?";
+        std::cout << "[          ] " << id.second << ", half storage: " << 100 * agreeing(simple, half, 1.0f / 16)
+                  << "% within 1/16 px, " << 100 * agreeing(simple, half, 1.0f) << "% within 1 px\n";
     }
 }
 
@@ -245,7 +260,7 @@ TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
     EXPECT_THROW(dt::ocl::fusedTuning(dev, 64), cv::Exception);
     ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
     const dt::ocl::FusedTuning d = dt::ocl::fusedTuning(dev, 64);
-    EXPECT_FALSE(d.halfStorage);
+    EXPECT_TRUE(d.halfStorage);  // the default (tuning.hpp says why)
     // CPUs get whole SIMD registers and no work-group reduction, GPUs coalesced single lanes.
     if (dev.type() & cv::ocl::Device::TYPE_CPU)
         EXPECT_TRUE(d.vec >= 8 && d.lwsK == 1 && d.pixelVec == d.vec);

@@ -34,9 +34,18 @@ TEST(EndToEnd, OpenCLAndReferenceAgreeOnRealPairs)
         matcher(s.ndisp, StereoDTMatcher::EXEC_OPENCL)->compute(s.left, s.right, dOcl);
         matcher(s.ndisp, StereoDTMatcher::EXEC_REFERENCE)->compute(s.left, s.right, dRef);
         ASSERT_EQ(dOcl.type(), CV_16S);
+        // The device stores the cost volume in half precision (src/ocl/tuning.hpp), the C++
+        // path in float: some disparities differ by rounding (PoCL: 98.8-99.4 % identical in
+        // 1/16 px), few by more than a pixel (99.84-99.96 % within). With float storage both
+        // are identical (tests/test_fused.cpp).
         const double same = identicalFraction(dOcl, dRef);
-        EXPECT_GE(same, 0.995) << id.second;
-        std::cout << "[          ] " << id.second << ": " << 100 * same << "% identical disparities\n";
+        Mat diff;
+        absdiff(dOcl, dRef, diff);
+        const double withinPixel = double(countNonZero(diff <= 16)) / double(diff.total());
+        EXPECT_GE(same, 0.98) << id.second;
+        EXPECT_GE(withinPixel, 0.995) << id.second;
+        std::cout << "[          ] " << id.second << ": " << 100 * same << "% identical disparities, "
+                  << 100 * withinPixel << "% within 1 px\n";
     }
 }
 

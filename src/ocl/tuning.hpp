@@ -12,7 +12,7 @@ struct FusedTuning
 {
     int vec = 1;               //!< disparities per work-item vector: 1, 2, 4, 8 or 16
     int lwsK = 64;             //!< work-items per column of dt_vertical_wta (power of two, 1..256)
-    bool halfStorage = false;  //!< store the volume as half floats (vload_half / vstore_half)
+    bool halfStorage = true;   //!< store the volume as half floats (vload_half / vstore_half)
     int pixelVec = 1;          //!< pixels per work-item of the census and the median: 1..16
 };
 
@@ -23,10 +23,11 @@ struct FusedTuning
 - CPUs: a whole SIMD register of disparities per work-item (16 floats with AVX-512, else 8),
   one work-item per column (lwsK 1: the WTA stays in private memory, no barriers), and as many
   pixels per census / median work-item (PoCL vectorizes explicit vectors only).
-Half storage is off everywhere: on the CPU device it saved 7-19 % of the DT stage (medians of
-noisy runs, docs/results.md) and changed the bundled scenes' error rates by at most 0.011
-points, but the disparities then differ from the reference's (about 1 % of them, by 1/16 px);
-no GPU, where the halved traffic should pay most, has been measured yet.
+Half storage is on everywhere: on the CPU device it made the DT stage 17-19 % faster
+(interleaved medians, docs/results.md) and changed the bundled scenes' error rates by at most
+0.011 points (the budget is 0.1); the disparities then differ from the reference's by rounding
+(about 1 % of them, mostly by 1/16 px). On GPUs, bound by the volume traffic it halves, it should
+pay more (not measured yet).
 The environment variable OPENCV_DT_FUSED_TUNING ("vec=8,lwsk=1,half=1,pixvec=4", any subset) overrides
 the fields, for measuring alternatives; a malformed value throws cv::Exception. */
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
