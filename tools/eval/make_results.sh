@@ -120,6 +120,10 @@ print("Context: %d CPUs at %s MHz; Google Benchmark library (Debian package) bui
       c.get("opencv_dt.device", "?")))
 PY
   fi
+  echo
+  echo "# Bandwidth: fused kernels (issue 6)"
+  echo
+  echo "Bytes moved per frame, achieved against copy bandwidth, before/after and the half-precision accuracy: [bandwidth.md](bandwidth.md) (measured by hand with the \`DeviceCopy|DTStage\` rows of \`opencv_dt_perf\`; see its Reproduce section)."
 } > "$OUT"
 cp "$TMP/accuracy.csv" "$TMP/accuracy.json" "$ROOT/docs/" 2>/dev/null || true
 echo "wrote $OUT (+ docs/accuracy.csv, docs/accuracy.json)"
