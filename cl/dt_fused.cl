@@ -106,6 +106,12 @@
 #define LESS(a, b) isless(a, b)
 #define OUTSIDE(k, lo, hi) (((k) < (lo)) | ((k) > (hi)))
 #define PICK(a, b, c) select(a, b, c)
+// Minimum over the lanes by halving (float or int vectors).
+#define HMIN2(v) min((v).s0, (v).s1)
+#define HMIN4(v) HMIN2(min((v).lo, (v).hi))
+#define HMIN8(v) HMIN4(min((v).lo, (v).hi))
+#define HMIN16(v) HMIN8(min((v).lo, (v).hi))
+#define HMIN CAT(HMIN, VEC)
 #endif
 
 #if HALF_STORAGE
@@ -352,16 +358,9 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
         best_cost = lane_cost;
         best = lane_k;
 #else
-        float lc[VEC];
-        int lk[VEC];
-        CAT(vstore, VEC)(lane_cost, 0, lc);
-        CAT(vstore, VEC)(lane_k, 0, lk);
-        for (int j = 0; j < VEC; ++j)
-            if (lc[j] < best_cost || (lc[j] == best_cost && lk[j] < best))
-            {
-                best_cost = lc[j];
-                best = lk[j];
-            }
+        // the smallest cost over the lanes, then the smallest k among the lanes that have it
+        best_cost = HMIN(lane_cost);
+        best = HMIN(PICK((intV)NUM_DISP, lane_k, lane_cost == best_cost));
 #endif
 #if LWS_K > 1
         red_cost[lid] = best_cost;
