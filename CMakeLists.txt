@@ -29,9 +29,18 @@ if(OPENCV_DT_CHECK_CL)
   opencv_dt_check_kernels(TARGET opencv_dt_check_cl SOURCES ${OPENCV_DT_CL_SOURCES})
 endif()
 
+# ---- the default learned model: embedded, used by StereoDTMatcher::create() ----
+include(cmake/EmbedModel.cmake)
+set(OPENCV_DT_DEFAULT_MODEL ${CMAKE_CURRENT_SOURCE_DIR}/models/edge_cnn_small.safetensors
+    CACHE FILEPATH "edge-CNN weights file embedded as the matcher's default model")
+get_filename_component(_opencv_dt_model_name ${OPENCV_DT_DEFAULT_MODEL} NAME)
+opencv_dt_embed_model(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_model.cpp
+                      MODEL ${OPENCV_DT_DEFAULT_MODEL} NAME ${_opencv_dt_model_name})
+
 # ---- the library ----
 file(GLOB_RECURSE OPENCV_DT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(opencv_dt ${OPENCV_DT_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp)
+add_library(opencv_dt ${OPENCV_DT_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
+                      ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_model.cpp)
 add_library(opencv_dt::opencv_dt ALIAS opencv_dt)
 target_include_directories(opencv_dt
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -28,7 +28,7 @@ const char* const kKeys =
     "{gt-scale      | 1     | divide the ground truth's stored values by this (e.g. 256 for KITTI, 4 for teddy)}"
     "{no-lr         |       | no left-right check and fill}"
     "{cpu           |       | run the C++ reference path instead of OpenCL}"
-    "{weights       |       | learned edge weights (safetensors file, docs/weights-format.md); prints the model and the time per stage}"
+    "{weights       |       | learned edge weights: a safetensors file (docs/weights-format.md) or builtin:<name> (the embedded model, see models/README.md); prints the model and the time per stage}"
     "{help h        |       | print this help}";
 
 bool endsWith(const std::string& s, const std::string& suffix)

@@ -2,6 +2,7 @@
 // C++ path and the per-size buffers. The arithmetic is in the stages (see pipeline.hpp).
 #include "opencv_dt/stereo_dt_matcher.hpp"
 
+#include "builtin_model.hpp"
 #include "ocl/device.hpp"
 #include "ocl/program.hpp"
 #include "pipeline.hpp"
@@ -18,6 +19,18 @@ namespace cv { namespace dt {
 namespace {
 
 const char* const kName = "StereoDTMatcher";
+const char* const kBuiltinPrefix = "builtin:";
+
+// The embedded default model, parsed and validated once per process.
+std::shared_ptr<const EdgeCnn> builtinCnn()
+{
+    static const std::shared_ptr<const EdgeCnn> cnn = [] {
+        const BuiltinModel b = builtinModel();
+        return EdgeCnn::loadFromMemory(std::vector<uchar>(b.data, b.data + b.size),
+                                       std::string(kBuiltinPrefix) + b.name);
+    }();
+    return cnn;
+}
 
 // The 16-bit output holds disparity * 16, so every disparity must fit in [-2048, 2047].
 const int kMaxAbsDisparity = 2047;
@@ -62,6 +75,10 @@ public:
         const Size size = validate(left, right);
         const int dtype = outputType(disparity);
         PipelineParams p = pipelineParams();
+        // The built-in model is not a file the caller vetted: where it cannot run (images
+        // smaller than its stages need; validate() lets only the built-in model through), the
+        // classical weights take over instead of an error.
+        if (p.cnn && std::min(size.width, size.height) < p.cnn->minImageSize()) p.cnn = nullptr;
 
         ocl::Target target = ocl::selectTarget(executionMode_);
         deviceInfo_ = target.info;
@@ -255,6 +272,15 @@ public:
             weightsPath_.clear();
             return;
         }
+        if (path.rfind(kBuiltinPrefix, 0) == 0)
+        {
+            if (path != builtinWeights())
+                CV_Error(Error::StsBadArg,
+                         cv::format("StereoDTMatcher::setWeights: '%s' is not a built-in model; this "
+                                    "library has '%s'", path.c_str(), builtinWeights().c_str()));
+            adopt(builtinCnn(), path);
+            return;
+        }
         adopt(EdgeCnn::load(path), path);
     }
     void setWeights(const std::vector<uchar>& bytes) CV_OVERRIDE
@@ -309,12 +335,11 @@ public:
         StereoDTMatcherImpl t(*this);
         // The model first: its matcher parameters are defaults that the explicit values override.
         const FileNode weights = fn["weights"];
-        if (!weights.empty())
-        {
-            if (!weights.isString())
-                CV_Error(Error::StsParseError, "StereoDTMatcher::read: 'weights' must be a path string");
+        // A missing key keeps the current model; "" is the classical weights.
+        if (weights.isString())
             t.setWeights(String(weights));
-        }
+        else if (!weights.isNone())
+            CV_Error(Error::StsParseError, "StereoDTMatcher::read: 'weights' must be a path string");
         readInt(fn, "minDisparity", [&](int v) { t.setMinDisparity(v); });
         readInt(fn, "numDisparities", [&](int v) { t.setNumDisparities(v); });
         readInt(fn, "blockSize", [&](int v) { t.setBlockSize(v); });
@@ -435,7 +460,8 @@ private:
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher::compute: numDisparities = %d must be smaller than "
                                 "the image width %d", numDisparities_, ls.width));
-        if (cnn_ && std::min(ls.width, ls.height) < cnn_->minImageSize())
+        if (cnn_ && weightsPath_ != builtinWeights() &&
+            std::min(ls.width, ls.height) < cnn_->minImageSize())
             CV_Error(Error::StsBadSize,
                      cv::format("StereoDTMatcher::compute: the images are %dx%d; the edge CNN of %s "
                                 "needs at least %d pixels in each dimension", ls.width, ls.height,
@@ -539,7 +565,14 @@ private:
 
 Ptr<StereoDTMatcher> StereoDTMatcher::create(int numDisparities, int minDisparity, int blockSize)
 {
+    // Classical weights: the built-in model does not beat them yet (models/README.md), so it is
+    // one call away (setWeights(builtinWeights())) rather than the default.
     return makePtr<StereoDTMatcherImpl>(numDisparities, minDisparity, blockSize);
+}
+
+String StereoDTMatcher::builtinWeights()
+{
+    return String(kBuiltinPrefix) + builtinModel().name;
 }
 
 Ptr<StereoDTMatcher> StereoDTMatcher::create(int numDisparities, const String& weightsFile)

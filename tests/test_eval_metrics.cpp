@@ -168,7 +168,7 @@ TEST(EvalTool, TsukubaVenusTableMatchesMetrics)
 {
     const std::vector<SceneInfo> scenes = listScenes(indexPath());
     std::vector<Method> methods = {makeSGBMMethod(cv::StereoSGBM::MODE_SGBM_3WAY), makeBMMethod(),
-                                   makeDTMethod()};
+                                   makeDTMethod("dt", "")};
     EvalOptions opt;
     opt.sceneFilter = {"tsukuba", "venus"};
     opt.keepDisparities = true;

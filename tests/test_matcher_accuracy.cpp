@@ -15,9 +15,9 @@ using namespace cv::dt;
 
 namespace {
 
-Mat dtDisparity(const dttest::Scene& s)
+Mat dtDisparity(const dttest::Scene& s, const String& weights = String())  // "": classical
 {
-    Ptr<StereoDTMatcher> m = StereoDTMatcher::create(s.ndisp);
+    Ptr<StereoDTMatcher> m = StereoDTMatcher::create(s.ndisp, weights);
     m->setExecutionMode(StereoDTMatcher::EXEC_OPENCL);
     Mat_<float> d;
     m->compute(s.left, s.right, d);
@@ -75,4 +75,24 @@ TEST(Accuracy, Kitti2015Frame46D1)
     Result r = evaluate(dttest::loadScene("kitti2015", "000046_10"), 3.0f, true);
     EXPECT_LE(r.dt, 4.1);  // measured 3.76
     EXPECT_LT(r.dt, r.sgbm);
+}
+
+// The built-in model (models/edge_cnn_small.safetensors, trained by tools/train) on pairs it was
+// not trained on. It does not beat the classical weights (models/README.md); the limits are its
+// measured numbers plus a margin, so that a broken embedding or a wrong forward pass fails.
+TEST(Accuracy, BuiltinModelOnHeldOutPairs)
+{
+    double bad2 = 0;
+    for (const char* n : { "teddy", "cones" })
+    {
+        const dttest::Scene s = dttest::loadScene("middlebury2003", n);
+        const double b = dttest::badPercent(dtDisparity(s, StereoDTMatcher::builtinWeights()), s.gt, 2.0f, false);
+        std::printf("[          ] %-10s bad-2: built-in model %.2f%%\n", n, b);
+        bad2 += b / 2;
+    }
+    const dttest::Scene k = dttest::loadScene("kitti2015", "000046_10");
+    const double d1 = dttest::badPercent(dtDisparity(k, StereoDTMatcher::builtinWeights()), k.gt, 3.0f, true);
+    std::printf("[          ] teddy/cones mean bad-2 %.2f%%, KITTI 000046 D1 %.2f%% (built-in model)\n", bad2, d1);
+    EXPECT_LE(bad2, 10.6);  // measured 10.27 (classical: 8.48)
+    EXPECT_LE(d1, 4.4);     // measured 4.06 (classical: 3.76)
 }

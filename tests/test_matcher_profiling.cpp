@@ -13,7 +13,7 @@ namespace {
 
 Ptr<StereoDTMatcher> openclMatcher(int ndisp)
 {
-    Ptr<StereoDTMatcher> m = StereoDTMatcher::create(ndisp);
+    Ptr<StereoDTMatcher> m = StereoDTMatcher::create(ndisp, String());  // classical weights: memory without a CNN
     m->setExecutionMode(StereoDTMatcher::EXEC_OPENCL);  // throws without a device: never skips
     return m;
 }

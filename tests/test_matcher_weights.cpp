@@ -76,7 +76,7 @@ TEST(EndToEndWeights, LearnedWeightsRunOnARealPairOnBothPaths)
     ref->compute(s.left, s.right, dRef);
     EXPECT_GE(countNonZero(dOcl == dRef), int(0.99 * dOcl.total()));
     // the model is used: a random network gives other weights than the classical formula
-    StereoDTMatcher::create(s.ndisp)->compute(s.left, s.right, dClassical);
+    StereoDTMatcher::create(s.ndisp, String())->compute(s.left, s.right, dClassical);
     EXPECT_LT(countNonZero(dOcl == dClassical), int(dOcl.total()));
     // and the result is still a disparity map of the scene (random weights smooth less well)
     Mat_<float> d;
@@ -102,4 +102,44 @@ TEST(ApiWeights, ImageTooSmallForTheNetwork)
     Mat l(5, 40, CV_8UC3, Scalar::all(9)), d;
     try { m->compute(l, l, d); ADD_FAILURE(); }
     catch (const cv::Exception& e) { EXPECT_NE(e.msg.find("needs at least 7 pixels"), std::string::npos) << e.msg; }
+}
+
+// The built-in model (embedded at build time from models/) is one call away from the default
+// classical weights, and save/load keeps the choice.
+TEST(ApiWeights, BuiltinModelIsOneCallAway)
+{
+    const String builtin = StereoDTMatcher::builtinWeights();
+    EXPECT_EQ(builtin.rfind("builtin:", 0), 0u) << builtin;
+    Ptr<StereoDTMatcher> m = StereoDTMatcher::create();
+    EXPECT_EQ(m->getWeightsInfo().rfind("classical", 0), 0u) << m->getWeightsInfo();
+    m->setWeights(builtin);
+    EXPECT_NE(m->getWeightsInfo().find(builtin), std::string::npos) << m->getWeightsInfo();
+    EXPECT_NE(StereoDTMatcher::create(64, builtin)->getWeightsInfo().find(builtin), std::string::npos);
+
+    const std::string yml = std::string(OPENCV_DT_BINARY_DIR) + "/matcher_builtin.yml";
+    m->save(yml);
+    EXPECT_NE(Algorithm::load<StereoDTMatcher>(yml)->getWeightsInfo().find(builtin), std::string::npos);
+    m->setWeights(String());  // classical is recorded as such: a built-in matcher reads it back
+    m->save(yml);
+    Ptr<StereoDTMatcher> r = StereoDTMatcher::create(64, builtin);
+    r->read(FileStorage(yml, FileStorage::READ).getFirstTopLevelNode());
+    EXPECT_EQ(r->getWeightsInfo().rfind("classical", 0), 0u) << r->getWeightsInfo();
+    std::remove(yml.c_str());
+
+    // An unknown built-in name says which one exists and changes nothing.
+    r->setWeights(builtin);
+    try { r->setWeights("builtin:nonexistent.safetensors"); ADD_FAILURE(); }
+    catch (const cv::Exception& e) { EXPECT_NE(e.msg.find(builtin), std::string::npos) << e.msg; }
+    EXPECT_NE(r->getWeightsInfo().find(builtin), std::string::npos);
+}
+
+TEST(ApiWeights, BuiltinModelFallsBackToClassicalOnTinyImages)
+{
+    // 5 rows are fewer than the built-in network needs; the matcher still works and gives
+    // exactly the classical result (an explicitly loaded file throws instead, see above).
+    Mat l, r, dBuiltin, dClassical;
+    dttest::shiftedPair(Size(60, 5), CV_8UC3, 3, 11, l, r);
+    StereoDTMatcher::create(8, StereoDTMatcher::builtinWeights())->compute(l, r, dBuiltin);
+    StereoDTMatcher::create(8)->compute(l, r, dClassical);
+    EXPECT_EQ(countNonZero(dBuiltin != dClassical), 0);
 }

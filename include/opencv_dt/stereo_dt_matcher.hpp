@@ -59,7 +59,10 @@ public:
         EXEC_OPENCL = 2      //!< OpenCL required: compute() throws when no device is found
     };
 
-    /** @brief Creates the matcher. Every argument has a default.
+    /** @brief Creates the matcher, with the classical edge weights. Every argument has a default.
+    A learned model is one call away: setWeights(builtinWeights()) for the model embedded in the
+    library (trained by tools/train; models/README.md has its accuracy, which does not beat the
+    classical weights yet), or setWeights(file).
     @param numDisparities size of the disparity search range (>= 1)
     @param minDisparity smallest disparity searched (may be negative)
     @param blockSize census window size (odd, 3..7)
@@ -67,13 +70,20 @@ public:
     CV_WRAP static Ptr<StereoDTMatcher> create(int numDisparities = 128, int minDisparity = 0,
                                                int blockSize = 7);
 
-    /** @brief Creates the matcher with learned edge weights from a weights file (safetensors,
-    see docs/weights-format.md); same as create(numDisparities) then setWeights(weightsFile). */
+    /** @brief Creates the matcher with the edge weights of `weightsFile`: a weights file
+    (safetensors, see docs/weights-format.md), builtinWeights(), or an empty string for the
+    classical weights; the census window and alpha are the file's. */
     CV_WRAP static Ptr<StereoDTMatcher> create(int numDisparities, const String& weightsFile);
+
+    /** @brief The name of the built-in model ("builtin:<file name>"), accepted by setWeights()
+    and create(), recorded by write(). Where the built-in model cannot run (images smaller than its
+    network needs), compute() uses the classical weights instead of throwing. */
+    CV_WRAP static String builtinWeights();
 
     /** @brief Learned edge weights: the HED-style CNN of the weights file predicts W_hor and
     W_vert instead of the classical formula. The file's matcher parameters (alpha, census window)
-    become this matcher's values. An empty path returns to the classical weights. Throws
+    become this matcher's values. An empty path selects the classical weights (the default),
+builtinWeights() the built-in model. Throws
     cv::Exception naming the file (and tensor) when it is missing or malformed; a failed call
     leaves the matcher exactly as it was. */
     CV_WRAP virtual void setWeights(const String& weightsFile) = 0;

@@ -33,7 +33,7 @@ namespace eval {
 disparity range [0, ndisp) and returns a CV_32F disparity map (non-finite = no disparity). */
 struct Method
 {
-    std::string id;      //!< short name used in the tables: dt, dt_learned, sgbm3way, sgbm, bm
+    std::string id;      //!< short name used in the tables: dt, dt_builtin, dt_learned, sgbm3way, sgbm, bm
     std::string params;  //!< human-readable parameter description
     std::function<Mat(const Mat& left, const Mat& right, int ndisp)> run;
 };
@@ -55,22 +55,23 @@ inline bool configureLearnedWeights(const Ptr<StereoDTMatcher>& m, const std::st
     }
 }
 
-/** cv::dt::StereoDTMatcher with its defaults (numDisparities = the scene's ndisp, any value). */
-inline Method makeDTMethod()
+/** cv::dt::StereoDTMatcher with its default parameters and the edge weights `weights`
+(StereoDTMatcher::create(ndisp, weights): "" = classical, StereoDTMatcher::builtinWeights() = the
+built-in model; numDisparities = the scene's ndisp, any value). */
+inline Method makeDTMethod(const std::string& id, const std::string& weights)
 {
     Method m;
-    m.id = "dt";
-    const Ptr<StereoDTMatcher> d = StereoDTMatcher::create();
+    m.id = id;
+    const Ptr<StereoDTMatcher> d = StereoDTMatcher::create(128, weights);
     std::ostringstream p;
-    p << "StereoDTMatcher defaults: blockSize " << d->getBlockSize() << ", alpha " << d->getAlpha()
-      << ", sigmaSpatial " << d->getSigmaSpatial() << ", sigmaColor " << d->getSigmaColor()
-      << ", DT iterations " << d->getDTIterations() << ", median " << d->getMedianSize()
-      << ", subpixel " << d->getSubpixel() << ", disp12MaxDiff " << d->getDisp12MaxDiff()
-      << " (LR check + fill), speckle " << d->getSpeckleWindowSize() << "/" << d->getSpeckleRange()
-      << "; numDisparities = scene ndisp; BGR input";
+    p << "StereoDTMatcher defaults, " << d->getWeightsInfo() << ": blockSize " << d->getBlockSize()
+      << ", alpha " << d->getAlpha() << ", DT iterations " << d->getDTIterations() << ", median "
+      << d->getMedianSize() << ", subpixel " << d->getSubpixel() << ", disp12MaxDiff "
+      << d->getDisp12MaxDiff() << " (LR check + fill), speckle " << d->getSpeckleWindowSize()
+      << "/" << d->getSpeckleRange() << "; numDisparities = scene ndisp; BGR input";
     m.params = p.str();
-    m.run = [](const Mat& l, const Mat& r, int ndisp) {
-        Ptr<StereoDTMatcher> s = StereoDTMatcher::create(ndisp, 0);
+    m.run = [weights](const Mat& l, const Mat& r, int ndisp) {
+        Ptr<StereoDTMatcher> s = StereoDTMatcher::create(ndisp, weights);
         Mat disp;
         s->compute(l, r, disp);
         return toFloatDisparity(disp, 0);
@@ -143,7 +144,8 @@ inline std::vector<Method> makeMethods(const std::vector<std::string>& ids,
     std::vector<Method> out;
     for (const auto& id : ids)
     {
-        if (id == "dt") out.push_back(makeDTMethod());
+        if (id == "dt") out.push_back(makeDTMethod("dt", ""));
+        else if (id == "dt_builtin") out.push_back(makeDTMethod("dt_builtin", StereoDTMatcher::builtinWeights()));
         else if (id == "sgbm3way") out.push_back(makeSGBMMethod(StereoSGBM::MODE_SGBM_3WAY));
         else if (id == "sgbm") out.push_back(makeSGBMMethod(StereoSGBM::MODE_SGBM));
         else if (id == "bm") out.push_back(makeBMMethod());

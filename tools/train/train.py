@@ -42,6 +42,9 @@ def parse_args(argv=None):
     p.add_argument("--val", default=DEFAULT_VAL, help="validation scenes (never trained on)")
     p.add_argument("--downscale", default="sceneflow=2",
                    help="dataset=factor,...: box-downscale these datasets (and their GT)")
+    p.add_argument("--sample-weight", default="",
+                   help="dataset=w,...: relative probability of drawing a crop from a view of "
+                        "that dataset (default 1 each)")
     p.add_argument("--out", required=True, help="run folder: checkpoints, log, config")
     p.add_argument("--resume", action="store_true", help="continue from OUT/last.pt")
     p.add_argument("--export", metavar="FILE", help="write the weights file of OUT/best.pt "
@@ -54,7 +57,11 @@ def parse_args(argv=None):
     p.add_argument("--census", type=int, default=7, help="census window")
     p.add_argument("--temperature", type=float, default=60.0,
                    help="softmax of -temperature * cost (costs are in [0, 1])")
-    p.add_argument("--lr", type=float, default=5e-4)
+    p.add_argument("--loss", choices=["ce", "soft_error"], default="ce",
+                   help="ce: the paper's softmax cross-entropy; soft_error: a smooth count of "
+                        "winner-takes-all errors (sigmoid of the cost margin / --tau)")
+    p.add_argument("--tau", type=float, default=0.01, help="soft_error: margin scale")
+    p.add_argument("--lr", type=float, default=1e-4)
     p.add_argument("--warmup-steps", type=int, default=400,
                    help="steps that first fit W to the classical weights (a start better than "
                         "random, since no pretrained HED weights exist); 0: off")
@@ -123,7 +130,10 @@ class Trainer:
             print(f"  val {v.name}: classical weights {v.classical:.2f} %", flush=True)
 
     def crop(self, rng):
-        v = rng.choice(self.train_views)
+        if not hasattr(self, "_weights"):
+            w = {k: float(v) for k, v in (kv.split("=") for kv in self.args.sample_weight.split(",") if kv)}
+            self._weights = [w.get(v.name.split("/")[0], 1.0) for v in self.train_views]
+        v = rng.choices(self.train_views, weights=self._weights)[0]
         cw, ch = (int(t) for t in self.args.crop.split("x"))
         h, w = v.gt.shape
         cw, ch = min(cw, w), min(ch, h)
@@ -162,8 +172,12 @@ class Trainer:
             if (i + 1) % 100 == 0:
                 print(f"warmup {i + 1:5d}  mse {total:.5f}  ({time.time() - t0:.0f} s)", flush=True)
         val = self.validate()
+        mean = float(np.mean(list(val.values())))
         print("after warmup: " + "  ".join(f"{k.split('/')[-1]} {v:.2f}" for k, v in val.items()) +
-              f"  mean {float(np.mean(list(val.values()))):.2f} %", flush=True)
+              f"  mean {mean:.2f} %", flush=True)
+        self.history.append({"step": 0, "warmup": a.warmup_steps, "val": val, "val_mean": mean})
+        self.best = mean  # the warm start is a candidate: end-to-end steps must beat it
+        self.save("best.pt")
 
     def train(self):
         a = self.args
@@ -183,7 +197,10 @@ class Trainer:
                 for _ in range(a.batch):
                     img, vol, gt = self.crop(rng)
                     agg, _, _ = pl.aggregate(self.model, img, vol)
-                    l, npx = pl.loss(agg, gt, a.temperature)
+                    if a.loss == "ce":
+                        l, npx = pl.loss(agg, gt, a.temperature)
+                    else:
+                        l, npx = pl.soft_error_loss(agg, gt, a.tau)
                     if npx:
                         (l / a.batch).backward()
                         total += float(l) / a.batch
@@ -251,7 +268,10 @@ def main(argv=None):
         last = ck["history"][-1] if ck.get("history") else {}
         export_model(args.export, model, alpha=a["alpha"], census_window=a["census"],
                      temperature=a["temperature"],
-                     extra={"trained_steps": ck["step"], "train_split": a["train"],
+                     extra={"trained_steps": ck["step"], "warmup_steps": a.get("warmup_steps", 0),
+                            "loss": a.get("loss", "ce") + ("" if a.get("loss", "ce") == "ce" else
+                                                           f" (tau {a.get('tau')})"),
+                            "train_split": a["train"],
                             "val_split": a["val"],
                             "val_error_percent": json.dumps(last.get("val", {}))})
         print(f"wrote {args.export} from {path} (step {ck['step']})")

@@ -51,6 +51,25 @@ def loss(agg, gt, temperature, min_disparity=0):
     return nll[ok].mean(), int(ok.sum())
 
 
+def soft_error_loss(agg, gt, tau, tolerance=1.0, min_disparity=0):
+    """A smooth count of winner-takes-all errors: mean over GT pixels of
+    sigmoid((min cost within `tolerance` of the GT - min cost elsewhere) / tau). Unlike the
+    cross-entropy it saturates, so pixels that are already badly wrong (textureless areas) cannot
+    outweigh the pixels that flip at depth edges when the weights smooth more. Returns (mean loss,
+    number of pixels)."""
+    D, H, W = agg.shape
+    valid = cv.valid_mask(D, W, min_disparity)
+    d = (torch.arange(D, dtype=agg.dtype) + min_disparity).view(-1, 1, 1)
+    near = (d - gt.unsqueeze(0)).abs() <= tolerance
+    inf = torch.full_like(agg, float("inf"))
+    c_near = torch.where(near & valid, agg, inf).amin(dim=0)
+    c_far = torch.where(~near & valid, agg, inf).amin(dim=0)
+    ok = (gt > 0) & torch.isfinite(gt) & torch.isfinite(c_near) & torch.isfinite(c_far)
+    if not bool(ok.any()):
+        return agg.sum() * 0.0, 0
+    return torch.sigmoid((c_near[ok] - c_far[ok]) / tau).mean(), int(ok.sum())
+
+
 def errors(disp, gt, kitti=False):
     """Percentage of GT pixels (gt > 0, finite) in error: > 2 px (Middlebury bad-2) or, when
     `kitti`, > 3 px and > 5 % (D1). Invalid predictions count as errors."""

@@ -59,3 +59,20 @@ def test_wta_respects_the_librarys_valid_cells():
     d = pl.wta(agg)
     assert d[:, 3].tolist() == [1.0, 1.0]
     assert d[:, 0].tolist() == [0.0, 0.0]  # only d = 0 is valid at x = 0
+
+
+def test_soft_error_loss_counts_winner_takes_all_errors():
+    # Two pixels: one whose cheapest cost is at the GT (margin -0.5), one wrong (margin +0.5).
+    agg = torch.ones(6, 1, 8)
+    agg[2, 0, 5] = 0.5          # pixel x=5, GT 2: right
+    agg[4, 0, 6] = 0.5          # pixel x=6, GT 1: the winner d=4 is 3 away: wrong
+    agg[1, 0, 6] = 1.0
+    gt = torch.zeros(1, 8)
+    gt[0, 5], gt[0, 6] = 2.0, 1.0
+    loss, n = pl.soft_error_loss(agg, gt, tau=0.01)
+    assert n == 2
+    assert abs(float(loss) - 0.5) < 1e-6       # ~0 for the right pixel, ~1 for the wrong one
+    # A neighbour within the tolerance of the GT is not an error.
+    agg2 = torch.ones(6, 1, 8)
+    agg2[3, 0, 5] = 0.5
+    assert float(pl.soft_error_loss(agg2, gt * (gt == 2), tau=0.01)[0]) < 1e-6
