@@ -56,6 +56,8 @@ DEVICE=$(sed -n 's/^StereoDTMatcher device: //p' "$TMP/eval.log" | tail -1)
   echo
   echo "# Accuracy on the bundled data (data/index.json: Middlebury 2001 x8, Middlebury 2003 teddy + cones, KITTI 2015 000046_10)"
   echo
+  echo "Methods: \`dt\` = StereoDTMatcher defaults (classical edge weights); \`dt_builtin\` = the same with the model embedded in the library (\`setWeights(builtinWeights())\`, models/edge_cnn_small.safetensors, trained by tools/train). The model was trained on Middlebury 2001 sawtooth, bull, poster, barn1, barn2, map and Scene Flow; tsukuba, venus, teddy, cones and KITTI 000046 were held out. It does not beat the classical weights, on held-out or training scenes: models/README.md has the comparison and what was tried."
+  echo
   echo "numDisparities per scene = index.json \`ndisp_suggested\` (StereoDTMatcher takes it as is; OpenCV's matchers get it rounded up to a multiple of 16). Timings of this run are in the CSV/JSON only (the first call of each method includes one-time setup)."
   echo
   sed 's/^## /### /; s/^### \(invalid\)/#### \1/' "$TMP/accuracy.md"
@@ -65,7 +67,7 @@ DEVICE=$(sed -n 's/^StereoDTMatcher device: //p' "$TMP/eval.log" | tail -1)
     echo
     echo "Load average before the benchmarks: $LOAD_BEFORE (on a machine shared with other jobs the timings are noisy; compare rows of one run only)."
     echo
-    echo "\`opencv_dt_perf\` (Google Benchmark, real time, min_time ${MINTIME}s (the /256 rows: one iteration); input: the KITTI 000046_10 pair scaled to cover each size and centre-cropped). DT = whole StereoDTMatcher::compute() with its defaults (both views' costs, DT aggregation, WTA, LR check, fill, median) and the classical edge weights; DT_*_CNN = the same with learned weights (\$OPENCV_DT_PERF_WEIGHTS, else a paper-sized network with random weights: widths 32/64/128/256/256, layers 2/2/3/3/3, 3.7 M parameters). ratio = time / DT_UMat time at the same size and range."
+    echo "\`opencv_dt_perf\` (Google Benchmark, real time, min_time ${MINTIME}s (the /256 rows: one iteration); input: the KITTI 000046_10 pair scaled to cover each size and centre-cropped). DT = whole StereoDTMatcher::compute() with its defaults (both views' costs, DT aggregation, WTA, LR check, fill, median) and the classical edge weights; DT_*_CNN = the same with learned weights: ${OPENCV_DT_PERF_WEIGHTS:-a paper-sized network with random weights (widths 32/64/128/256/256, layers 2/2/3/3/3, 3.7 M parameters)} (\$OPENCV_DT_PERF_WEIGHTS, else the paper-sized one). ratio = time / DT_UMat time at the same size and range."
     echo
     python3 - "$TMP"/perf*.json <<'PY' || { echo '```'; cat "$TMP/perf.txt"; echo '```'; }
 import json, sys, re
@@ -104,9 +106,10 @@ if dev:
 if cnn:
     # The edge CNN alone (perf_cnn.cpp): its 3x3 convolutions per kernel, the network per view.
     print()
-    print("Edge CNN alone, paper-sized network with random weights, one view (Conv3x3_*: its 13 3x3 convolutions; "
-          "EdgeCnn_*: the whole network; EdgeCnn_UMat/640x960 = two 640x480 views stacked, the work of a batch of two "
-          "with one set of kernel launches):")
+    print("Edge CNN alone, one view (Conv3x3_*: the 13 3x3 convolutions of the paper-sized network with random weights; "
+          "EdgeCnn_*: the whole network of the DT_*_CNN rows; EdgeCnn_UMat/640x960 = two 640x480 views stacked, the work of a batch of two "
+          "with one set of kernel launches; EdgeCnn_UMat_Pair/640x480 = both views as one batch of two, "
+          "EdgeCnn::edgeWeightsPair as compute() runs it):")
     print()
     print("| benchmark | time ms | iterations | GFLOP/s | ran on |")
     print("|---|---:|---:|---:|---|")
