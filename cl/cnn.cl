@@ -3,6 +3,11 @@
 // Every kernel checks every global id against its range (OpenCV rounds global sizes up).
 // Feature maps are CV_32F CHW: plane c of a map with H rows is rows [c*H, (c+1)*H); every map
 // is passed as (pointer, step in bytes, offset in bytes) so that views into larger maps work.
+// A batch of N images is NCHW: plane c of image n is rows [(n*C + c)*H, (n*C + c + 1)*H) of
+// the inputs; the kernels that take `batch` enumerate (image, group of channels) in dimension
+// 2 and the ones that also take `dst_image_rows` write image n from row n * dst_image_rows of
+// their output (a view into a larger map, e.g. the side maps' concatenation). Every output
+// value is computed with the same float operations whatever the batch.
 // Bilinear resampling is PyTorch's align_corners=False: src = (dst + 0.5) * in/out - 0.5,
 // clamped to [0, in-1]; the C++ reference computes it with the same float operations.
 //
@@ -83,13 +88,18 @@ __kernel __attribute__((reqd_work_group_size(TW, TH, 1)))
 void cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset,
                       __global uchar* dst, int dst_step, int dst_offset,
                       __global const float* weight, __global const float* bias, int cin,
-                      int cout, int rows, int cols)
+                      int cout, int rows, int cols, int batch)
 {
     __local float tile[KI][TH + 2][TW + 2];
     const int lx = get_local_id(0), ly = get_local_id(1);
     const int gx0 = get_group_id(0) * TW, gy0 = get_group_id(1) * TH;
     const int x = gx0 + lx, y = gy0 + ly;
-    const int co0 = get_group_id(2) * KO;  // < cout: dimension 2 is launched exactly
+    // Dimension 2: image n, group of KO output channels (launched exactly: co0 < cout).
+    const int groups = (cout + KO - 1) / KO, n = get_group_id(2) / groups;
+    const int co0 = (get_group_id(2) - n * groups) * KO;
+    if (n >= batch) return;  // the whole work-group: no barrier is left waiting
+    src_offset += n * cin * rows * src_step;
+    dst_offset += n * cout * rows * dst_step;
     float acc[KO];
     for (int k = 0; k < KO; ++k) acc[k] = 0.0f;
     for (int ci0 = 0; ci0 < cin; ci0 += KI)
@@ -147,10 +157,15 @@ void cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset,
 __kernel void cnn_conv3x3_relu_vec(__global const uchar* src, int src_step, int src_offset,
                                    __global uchar* dst, int dst_step, int dst_offset,
                                    __global const float* weight, __global const float* bias,
-                                   int cin, int cout, int rows, int cols)
+                                   int cin, int cout, int rows, int cols, int batch)
 {
-    const int x0 = get_global_id(0) * PX, y = get_global_id(1), co0 = get_global_id(2) * KO;
-    if (x0 >= cols || y >= rows || co0 >= cout) return;
+    // Dimension 2: image n, group of KO output channels.
+    const int groups = (cout + KO - 1) / KO, n = get_global_id(2) / groups;
+    const int x0 = get_global_id(0) * PX, y = get_global_id(1);
+    const int co0 = (get_global_id(2) - n * groups) * KO;
+    if (x0 >= cols || y >= rows || n >= batch) return;
+    src_offset += n * cin * rows * src_step;
+    dst_offset += n * cout * rows * dst_step;
     // Inside: the PX + 2 inputs x0-1 .. x0+PX are all in the row (no zero padding to apply).
     const bool inside = x0 >= 1 && x0 + PX + 1 <= cols;
     floatPX acc[KO];
@@ -208,7 +223,7 @@ __kernel void cnn_conv3x3_relu_vec(__global const uchar* src, int src_step, int 
     }
 }
 
-// 2x2 max-pool, stride 2, floor (out = in/2). Dimension 2: the channel.
+// 2x2 max-pool, stride 2, floor (out = in/2). Dimension 2: the channel (a batch: N*C planes).
 __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offset, int in_rows,
                            __global uchar* dst, int dst_step, int dst_offset, int out_rows,
                            int out_cols, int channels)
@@ -221,16 +236,20 @@ __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offs
     ROW(dst, dst_step, dst_offset, c * out_rows + y)[x] = m;
 }
 
-// 1x1 convolution + bias, KO output channels per work-item (dimension 2). act 1: the fuse
-// layer's W = exp(-sigma * sigmoid(z)).
+// 1x1 convolution + bias, KO output channels per work-item (dimension 2: image, group of KO).
+// act 1: the fuse layer's W = exp(-sigma * sigmoid(z)).
 __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offset,
                           __global uchar* dst, int dst_step, int dst_offset,
                           __global const float* weight, __global const float* bias, int cin,
-                          int cout, int rows, int cols, int act, float sigma)
+                          int cout, int rows, int cols, int act, float sigma, int batch,
+                          int dst_image_rows)
 {
+    const int groups = (cout + KO - 1) / KO, n = get_global_id(2) / groups;
     int x = get_global_id(0), y = get_global_id(1);
-    int co0 = get_global_id(2) * KO;
-    if (x >= cols || y >= rows || co0 >= cout) return;
+    int co0 = (get_global_id(2) - n * groups) * KO;
+    if (x >= cols || y >= rows || n >= batch) return;
+    src_offset += n * cin * rows * src_step;
+    dst_offset += n * dst_image_rows * dst_step;
     float acc[KO];
     for (int k = 0; k < KO; ++k) acc[k] = 0.0f;
     for (int ci = 0; ci < cin; ++ci)
@@ -256,13 +275,16 @@ __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offse
     }
 }
 
-// Bilinear resize of every plane (dimension 2: the channel) from in_rows x in_cols.
+// Bilinear resize of every plane (dimension 2: image, channel) from in_rows x in_cols.
 __kernel void cnn_resize(__global const uchar* src, int src_step, int src_offset, int in_rows,
                          int in_cols, __global uchar* dst, int dst_step, int dst_offset,
-                         int out_rows, int out_cols, int channels)
+                         int out_rows, int out_cols, int channels, int batch, int dst_image_rows)
 {
-    int x = get_global_id(0), y = get_global_id(1), c = get_global_id(2);
-    if (x >= out_cols || y >= out_rows || c >= channels) return;
+    const int n = get_global_id(2) / channels;
+    int x = get_global_id(0), y = get_global_id(1), c = get_global_id(2) - n * channels;
+    if (x >= out_cols || y >= out_rows || n >= batch) return;
+    src_offset += n * channels * in_rows * src_step;
+    dst_offset += n * dst_image_rows * dst_step;
     int x0, x1, y0, y1;
     float lx, ly;
     bilinear_coord(x, in_cols, out_cols, &x0, &x1, &lx);
@@ -276,14 +298,17 @@ __kernel void cnn_resize(__global const uchar* src, int src_step, int src_offset
 // no bias) at output size out_rows x out_cols (docs/weights-format.md). Output pixel y is
 // reached by input rows iy1 = (y + f/2) / f (kernel row ky1 = y + f/2 - f*iy1 in [0, f)) and
 // iy1 - 1 (kernel row ky1 + f); the same for columns. weight: [channels][cout][2f][2f].
-// Dimension 2: the output channel.
+// Dimension 2: image, output channel.
 __kernel void cnn_up_convt(__global const uchar* src, int src_step, int src_offset, int in_rows,
                            int in_cols, __global uchar* dst, int dst_step, int dst_offset,
                            int out_rows, int out_cols, __global const float* weight, int channels,
-                           int cout, int f)
+                           int cout, int f, int batch, int dst_image_rows)
 {
-    const int x = get_global_id(0), y = get_global_id(1), co = get_global_id(2);
-    if (x >= out_cols || y >= out_rows || co >= cout) return;
+    const int n = get_global_id(2) / cout;
+    const int x = get_global_id(0), y = get_global_id(1), co = get_global_id(2) - n * cout;
+    if (x >= out_cols || y >= out_rows || n >= batch) return;
+    src_offset += n * channels * in_rows * src_step;
+    dst_offset += n * dst_image_rows * dst_step;
     const int p = f / 2, k = 2 * f;
     const int iy1 = (y + p) / f, ky1 = y + p - f * iy1;
     const int ix1 = (x + p) / f, kx1 = x + p - f * ix1;

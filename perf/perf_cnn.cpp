@@ -114,29 +114,39 @@ void BM_Conv3x3(benchmark::State& st, int w, int h, int kernel)
     st.SetLabel(label);
 }
 
-// The whole network on one image of w x h (both paths).
-void BM_EdgeCnn(benchmark::State& st, const std::string& weights, int w, int h, bool device)
+// The whole network on one image of w x h (both paths); `pair`: on two such images, both
+// views of a frame (EdgeCnn::edgeWeightsPair, one batch of two on the device).
+void BM_EdgeCnn(benchmark::State& st, const std::string& weights, int w, int h, bool device,
+                bool pair)
 {
     const std::shared_ptr<const cv::dt::EdgeCnn> net = cv::dt::EdgeCnn::load(weights);
     cv::Mat img(h, w, CV_8UC3);
     cv::RNG(9).fill(img, cv::RNG::UNIFORM, 0, 256);  // the speed does not depend on the content
     std::string label;
     const std::unique_ptr<cv::dt::ocl::TargetScope> scope = deviceScope(device, label);
-    cv::Mat wh, wv;
-    cv::UMat uimg, uwh, uwv;
+    cv::Mat wh, wv, wh2, wv2, img2;
+    cv::flip(img, img2, 1);  // the right view's image is a mirrored one
+    cv::UMat uimg, uimg2, uwh, uwv, uwh2, uwv2;
     img.copyTo(uimg);
+    img2.copyTo(uimg2);
     auto run = [&] {
         if (device)
         {
-            net->edgeWeights(uimg, uwh, uwv);
+            if (pair)
+                net->edgeWeightsPair(uimg, uimg2, uwh, uwv, uwh2, uwv2);
+            else
+                net->edgeWeights(uimg, uwh, uwv);
             cv::ocl::finish();
         }
+        else if (pair)
+            net->edgeWeightsPair(img, img2, wh, wv, wh2, wv2);
         else
             net->edgeWeights(img, wh, wv);
     };
     run();
     for (auto _ : st) run();
-    st.counters["Mpix"] = benchmark::Counter(w * h / 1e6, benchmark::Counter::kIsIterationInvariantRate);
+    st.counters["Mpix"] = benchmark::Counter((pair ? 2 : 1) * w * h / 1e6,
+                                             benchmark::Counter::kIsIterationInvariantRate);
     st.SetLabel(label);
 }
 
@@ -151,9 +161,10 @@ void registerCnnBenchmarks(const std::string& weights, bool tiny)
         benchmark::RegisterBenchmark(("Conv3x3_Tiled" + size).c_str(), BM_Conv3x3, w, h, int(CONV3X3_TILED)),
         benchmark::RegisterBenchmark(("Conv3x3_Vector" + size).c_str(), BM_Conv3x3, w, h, int(CONV3X3_VECTOR)),
         benchmark::RegisterBenchmark(("Conv3x3_Cpp" + size).c_str(), BM_Conv3x3, w, h, -1),
-        benchmark::RegisterBenchmark(("EdgeCnn_UMat" + size).c_str(), BM_EdgeCnn, weights, w, h, true),
-        benchmark::RegisterBenchmark(("EdgeCnn_Mat" + size).c_str(), BM_EdgeCnn, weights, w, h, false),
-        benchmark::RegisterBenchmark(("EdgeCnn_UMat" + stacked).c_str(), BM_EdgeCnn, weights, w, 2 * h, true)};
+        benchmark::RegisterBenchmark(("EdgeCnn_UMat" + size).c_str(), BM_EdgeCnn, weights, w, h, true, false),
+        benchmark::RegisterBenchmark(("EdgeCnn_Mat" + size).c_str(), BM_EdgeCnn, weights, w, h, false, false),
+        benchmark::RegisterBenchmark(("EdgeCnn_UMat" + stacked).c_str(), BM_EdgeCnn, weights, w, 2 * h, true, false),
+        benchmark::RegisterBenchmark(("EdgeCnn_UMat_Pair" + size).c_str(), BM_EdgeCnn, weights, w, h, true, true)};
     for (auto* x : b)
     {
         x->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -45,6 +45,7 @@ template <class M>
 struct Buffers
 {
     M grayA, grayB, censusA, censusB, volume, wHor, wVert;  // per view, reused by both views
+    M wHorRight, wVertRight;  // the right view's CNN weights, computed with the left view's
     M censusFlip;                                            // the right view's census, mirrored
     stages::FusedScratch<M> fused;                           // likewise (p.fused)
     M flipA, flipB, dispView, dispLeft, dispRight, labels, filled, median;
@@ -54,17 +55,27 @@ struct Buffers
     std::vector<const M*> all() const
     {
         return { &grayA,    &grayB,    &censusA,  &censusB,   &volume,    &wHor,   &wVert,
-                 &fused.volume, &fused.packedLeft, &fused.packedRight, &censusFlip,
+                 &wHorRight, &wVertRight, &fused.volume, &fused.packedLeft, &fused.packedRight, &censusFlip,
                  &flipA,    &flipB,    &dispView, &dispLeft,  &dispRight, &labels, &filled,
                  &median };
     }
+};
+
+/** Where viewDisparity takes the view's edge weights from. */
+enum class ViewWeights
+{
+    COMPUTE,   //!< computed for this view (classical, or the CNN on this view alone): wHor, wVert
+    PAIR,      //!< the CNN on this view and `pairImage` as one batch: wHor, wVert and, for the
+               //!< other view, wHorRight, wVertRight
+    COMPUTED   //!< wHorRight, wVertRight, from the other view's PAIR call
 };
 
 /** Disparity of reference image `a` against `b` (stages 1-4). `mirrored`: (a, b) is the
 mirrored pair of the previous call's (b, a), whose census are still in `buf`. */
 template <class M>
 void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& buf, M& disp,
-                   bool mirrored = false)
+                   bool mirrored = false, ViewWeights weights = ViewWeights::COMPUTE,
+                   const M* pairImage = nullptr)
 {
     if (mirrored)
     {
@@ -86,21 +97,32 @@ void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& 
         stages::costVolume(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range, p.alpha,
                            buf.volume);
     markStage(p, p.fused ? "census" : "census + cost volume");
-    if (p.cnn)
-        p.cnn->edgeWeights(a, buf.wHor, buf.wVert);
-    else
-        stages::edgeWeights(a, p.sigmaSpatial, p.sigmaColor, buf.wHor, buf.wVert);
-    markStage(p, p.cnn ? "edge weights (CNN)" : "edge weights (classical)");
+    if (weights == ViewWeights::PAIR)
+    {
+        CV_Assert(p.cnn && pairImage);
+        p.cnn->edgeWeightsPair(a, *pairImage, buf.wHor, buf.wVert, buf.wHorRight, buf.wVertRight);
+        markStage(p, "edge weights (CNN, both views)", false);
+    }
+    else if (weights == ViewWeights::COMPUTE)
+    {
+        if (p.cnn)
+            p.cnn->edgeWeights(a, buf.wHor, buf.wVert);
+        else
+            stages::edgeWeights(a, p.sigmaSpatial, p.sigmaColor, buf.wHor, buf.wVert);
+        markStage(p, p.cnn ? "edge weights (CNN)" : "edge weights (classical)");
+    }
+    const bool other = weights == ViewWeights::COMPUTED;
+    const M& wHor = other ? buf.wHorRight : buf.wHor;
+    const M& wVert = other ? buf.wVertRight : buf.wVert;
     if (p.fused)
     {
         stages::costAggregateWta(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range,
-                                 p.alpha, buf.wHor, buf.wVert, p.dtIterations, p.subpixel,
-                                 buf.fused, disp);
+                                 p.alpha, wHor, wVert, p.dtIterations, p.subpixel, buf.fused,
+                                 disp);
         markStage(p, "cost volume + domain transform + winner-takes-all (fused)");
         return;
     }
-    stages::domainTransform(buf.volume, buf.wHor, buf.wVert, p.range.numDisparities,
-                            p.dtIterations);
+    stages::domainTransform(buf.volume, wHor, wVert, p.range.numDisparities, p.dtIterations);
     markStage(p, "domain transform");
     stages::wta(buf.volume, a.size(), p.range, p.subpixel, disp);
     markStage(p, "winner-takes-all");
@@ -111,14 +133,20 @@ check, the fill and the median. Returns a reference to the buffer holding it. */
 template <class M>
 const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, Buffers<M>& buf)
 {
-    viewDisparity(left, right, p, buf, buf.dispLeft);
+    // The right view is the left-view pipeline on the mirrored pair: flip(R) against flip(L).
+    // With the CNN both views' weights are one batch (one launch per layer), computed with the
+    // left view's stages, so flip(R) is needed first.
+    const bool pair = p.cnn && p.lrCheck;
+    if (pair) cv::flip(right, buf.flipA, 1);
+    viewDisparity(left, right, p, buf, buf.dispLeft, false,
+                  pair ? ViewWeights::PAIR : ViewWeights::COMPUTE, &buf.flipA);
     const M* result = &buf.dispLeft;
     if (p.lrCheck)
     {
-        // The right view is the left-view pipeline on the mirrored pair: flip(R) against flip(L).
-        cv::flip(right, buf.flipA, 1);
+        if (!pair) cv::flip(right, buf.flipA, 1);
         cv::flip(left, buf.flipB, 1);
-        viewDisparity(buf.flipA, buf.flipB, p, buf, buf.dispView, true);
+        viewDisparity(buf.flipA, buf.flipB, p, buf, buf.dispView, true,
+                      pair ? ViewWeights::COMPUTED : ViewWeights::COMPUTE);
         cv::flip(buf.dispView, buf.dispRight, 1);
         stages::lrCheck(buf.dispLeft, buf.dispRight, p.range, p.maxDiff, buf.labels);
         stages::fillInvalid(buf.dispLeft, buf.labels, buf.filled);

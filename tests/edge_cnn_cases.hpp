@@ -31,6 +31,15 @@ inline StTensor randomTensor(cv::RNG& rng, std::vector<int64_t> shape, double st
     return t;
 }
 
+/** A CV_32F rows x cols matrix of normal values (mean 0), for a layer's weights or a map. */
+inline cv::Mat randomWeights(int rows, int cols, uint64_t seed, double stddev)
+{
+    cv::RNG rng(seed);
+    cv::Mat m(rows, cols, CV_32F);
+    rng.fill(m, cv::RNG::NORMAL, 0, stddev);
+    return m;
+}
+
 /** Tensors of a network with `widths[s]` channels and `layers[s]` 3x3 convolutions per stage,
 He-initialised so that the activations stay of order one. */
 inline StTensors randomEdgeCnn(const std::vector<int>& widths, const std::vector<int>& layers, uint64_t seed)

@@ -24,13 +24,7 @@ Mat randomMap(int channels, Size size, uint64_t seed, double lo = -1, double hi 
     return m;
 }
 
-Mat randomWeights(int rows, int cols, uint64_t seed, double stddev)
-{
-    RNG rng(seed);
-    Mat m(rows, cols, CV_32F);
-    rng.fill(m, RNG::NORMAL, 0, stddev);
-    return m;
-}
+using dttest::randomWeights;
 
 // max |a - b| relative to max(1, max |a|).
 double relErr(const Mat& a, const Mat& b)

@@ -6,7 +6,7 @@
 // simple kernels in the same order with contraction off, and the WTA picks the same first
 // minimum, so the disparities are bit-identical; any difference is a bug, not rounding.
 // Half storage rounds the stored volume, so it is held to agreement rates instead.
-#include "pipeline.hpp"
+#include "pipeline_cases.hpp"
 #include "scenes.hpp"
 #include "stage_cases.hpp"
 #include "stages/fused.hpp"
@@ -196,17 +196,7 @@ TEST_F(FusedOcl, SameAsSimpleKernelsOnRealPairs)
             resize(s.right, s.right, Size(), 0.5, 0.5, INTER_AREA);
             s.ndisp /= 2;
         }
-        PipelineParams p;
-        p.range.minDisparity = 0;
-        p.range.numDisparities = s.ndisp;
-        p.censusWindow = 7;
-        p.alpha = 0.43f;
-        p.sigmaSpatial = p.sigmaColor = 60.0f;
-        p.dtIterations = 1;
-        p.subpixel = true;
-        p.lrCheck = true;
-        p.maxDiff = 1.0f;
-        p.medianSize = 5;
+        PipelineParams p = dttest::frameParams(s.ndisp);
         UMat l = s.left.getUMat(ACCESS_READ), r = s.right.getUMat(ACCESS_READ);
         Buffers<UMat> simpleBuf, fusedBuf;
         p.fused = false;

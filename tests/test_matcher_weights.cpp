@@ -88,11 +88,12 @@ TEST(EndToEndWeights, LearnedWeightsRunOnARealPairOnBothPaths)
     for (const auto& t : times)
     {
         EXPECT_GE(t.second, 0.0);
-        sawCnn |= t.first == "left view: edge weights (CNN)";
+        sawCnn |= t.first == "edge weights (CNN, both views)";
     }
     EXPECT_TRUE(sawCnn);
-    // census, edge weights, fused cost + DT + WTA per view, then check/fill and median
-    EXPECT_EQ(times.size(), 8u);
+    // census and fused cost + DT + WTA per view, both views' edge weights in one batch, then
+    // check/fill and median
+    EXPECT_EQ(times.size(), 7u);
 }
 
 TEST(ApiWeights, ImageTooSmallForTheNetwork)

@@ -445,55 +445,110 @@ namespace {
 inline void freshBuffer(Mat&) {}
 inline void freshBuffer(UMat& m) { m = UMat(); }
 
-/** The forward pass, written once for both paths (the layers are overloaded on Mat/UMat):
-input, stages with their side outputs, fuse + sigmoid + exp, upsampling to the image size. */
-template <class M>
-void forward(const std::vector<EdgeCnn::Stage>& stages, const NetWeights<M>& nw, const M& img,
-             const int map[3], const float mean[3], float inputScale, float sigma, M& wHor,
-             M& wVert)
+// The layers with a batch of `n` images (edge_cnn.hpp): the device layers take it, the host
+// path runs one image at a time (n == 1).
+void conv3(const Mat& in, int cin, const Mat& w, const Mat& b, Mat& out, int n, int)
 {
-    M x, t;
-    cnn::inputLayer(img, map, mean, inputScale, x);
-    const Size half((img.cols + 1) / 2, (img.rows + 1) / 2);
-    const int S = int(stages.size());
-    M concat(kSideMaps * S * half.height, half.width, CV_32F);
+    CV_Assert(n == 1);
+    cnn::conv3x3Relu(in, cin, w, b, out);
+}
+void conv3(const UMat& in, int cin, const UMat& w, const UMat& b, UMat& out, int n, int kernel)
+{
+    cnn::conv3x3Relu(in, cin, w, b, out, kernel, n);
+}
+void conv1(const Mat& in, int cin, const Mat& w, const Mat& b, int act, float sigma, Mat& out,
+           int n, int)
+{
+    CV_Assert(n == 1);
+    cnn::conv1x1(in, cin, w, b, act, sigma, out);
+}
+void conv1(const UMat& in, int cin, const UMat& w, const UMat& b, int act, float sigma, UMat& out,
+           int n, int imageRows)
+{
+    cnn::conv1x1(in, cin, w, b, act, sigma, out, n, imageRows);
+}
+void resize(const Mat& in, int channels, Size size, Mat& out, int n, int)
+{
+    CV_Assert(n == 1);
+    cnn::resizeBilinear(in, channels, size, out);
+}
+void resize(const UMat& in, int channels, Size size, UMat& out, int n, int imageRows)
+{
+    cnn::resizeBilinear(in, channels, size, out, n, imageRows);
+}
+void upConv(const Mat& in, int channels, const Mat& w, int f, Size size, Mat& out, int n, int)
+{
+    CV_Assert(n == 1);
+    cnn::upConvTranspose(in, channels, w, f, size, out);
+}
+void upConv(const UMat& in, int channels, const UMat& w, int f, Size size, UMat& out, int n,
+            int imageRows)
+{
+    cnn::upConvTranspose(in, channels, w, f, size, out, n, imageRows);
+}
+
+/** The forward pass, written once for both paths (the layers are overloaded on Mat/UMat), on
+a batch of N images of the same size and type (the host path: N = 1): input, stages with their
+side outputs, fuse + sigmoid + exp, upsampling to the image size. Maps are NCHW
+(edge_cnn.hpp); the side maps' concatenation holds image n at rows n * 8S * H. */
+template <class M>
+void forward(const std::vector<EdgeCnn::Stage>& stages, const NetWeights<M>& nw, int N,
+             const M* const imgs[], const int map[3], const float mean[3], float inputScale,
+             float sigma, int conv3x3Kernel, M* const wHor[], M* const wVert[])
+{
+    const Size size = imgs[0]->size();
+    const Size half((size.width + 1) / 2, (size.height + 1) / 2);
+    M x(N * 3 * half.height, half.width, CV_32F), t;
+    for (int n = 0; n < N; ++n)
+    {
+        M xn = x.rowRange(n * 3 * half.height, (n + 1) * 3 * half.height);
+        cnn::inputLayer(*imgs[n], map, mean, inputScale, xn);
+    }
+    const int S = int(stages.size()), sideRows = kSideMaps * half.height;
+    M concat(N * S * sideRows, half.width, CV_32F);
     int C = 3;
     for (int s = 0; s < S; ++s)
     {
         if (s > 0)
         {
-            cnn::maxPool2(x, C, t);
+            cnn::maxPool2(x, N * C, t);
             std::swap(x, t);
         }
         for (size_t l = 0; l < stages[size_t(s)].convs.size(); ++l)
         {
             const auto& wb = nw.convs[size_t(s)][l];
             freshBuffer(t);
-            cnn::conv3x3Relu(x, C, wb.first, wb.second, t);
+            conv3(x, C, wb.first, wb.second, t, N, conv3x3Kernel);
             std::swap(x, t);
             C = stages[size_t(s)].convs[l].cout;
         }
         const auto& side = nw.sides[size_t(s)];
-        M dst = concat.rowRange(s * kSideMaps * half.height, (s + 1) * kSideMaps * half.height);
+        // Side s of every image: rows s * sideRows + n * S * sideRows.
+        M dst = concat.rowRange(s * sideRows, (s + 1) * sideRows + (N - 1) * S * sideRows);
         if (s == 0)  // already at half resolution: the resize would be the identity
-            cnn::conv1x1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, dst);
+            conv1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, dst, N, S * sideRows);
         else
         {
             M sm;
-            cnn::conv1x1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, sm);
+            conv1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, sm, N, 0);
             if (nw.ups[size_t(s)].empty())
-                cnn::resizeBilinear(sm, kSideMaps, half, dst);
+                resize(sm, kSideMaps, half, dst, N, S * sideRows);
             else
-                cnn::upConvTranspose(sm, kSideMaps, nw.ups[size_t(s)], 1 << s, half, dst);
+                upConv(sm, kSideMaps, nw.ups[size_t(s)], 1 << s, half, dst, N, S * sideRows);
         }
         freshBuffer(t);
     }
     M w;
-    cnn::conv1x1(concat, kSideMaps * S, nw.fuse.first, nw.fuse.second, cnn::ACT_SIGMOID_EXP, sigma, w);
-    wHor.create(img.size(), CV_32F);
-    wVert.create(img.size(), CV_32F);
-    cnn::resizeBilinear(w.rowRange(0, half.height), 1, img.size(), wHor);
-    cnn::resizeBilinear(w.rowRange(half.height, 2 * half.height), 1, img.size(), wVert);
+    conv1(concat, kSideMaps * S, nw.fuse.first, nw.fuse.second, cnn::ACT_SIGMOID_EXP, sigma, w, N, 0);
+    for (int n = 0; n < N; ++n)
+    {
+        wHor[n]->create(size, CV_32F);
+        wVert[n]->create(size, CV_32F);
+        cnn::resizeBilinear(w.rowRange((2 * n) * half.height, (2 * n + 1) * half.height), 1, size,
+                            *wHor[n]);
+        cnn::resizeBilinear(w.rowRange((2 * n + 1) * half.height, (2 * n + 2) * half.height), 1,
+                            size, *wVert[n]);
+    }
 }
 
 }  // namespace
@@ -503,7 +558,18 @@ void EdgeCnn::edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const
     checkImage(*this, img.type(), img.size());
     int map[3];
     srcChannels(img.channels(), map);
-    forward(stages_, *hostWeights_, img, map, mean_, inputScale_, sigma_, wHor, wVert);
+    const Mat* imgs[] = { &img };
+    Mat* hor[] = { &wHor };
+    Mat* vert[] = { &wVert };
+    forward(stages_, *hostWeights_, 1, imgs, map, mean_, inputScale_, sigma_, cnn::CONV3X3_AUTO,
+            hor, vert);
+}
+
+void EdgeCnn::edgeWeightsPair(const Mat& a, const Mat& b, Mat& wHorA, Mat& wVertA, Mat& wHorB,
+                              Mat& wVertB) const
+{
+    edgeWeights(a, wHorA, wVertA);
+    edgeWeights(b, wHorB, wVertB);
 }
 
 std::shared_ptr<EdgeCnn::DeviceWeights> EdgeCnn::deviceWeights() const
@@ -544,13 +610,33 @@ size_t EdgeCnn::deviceMemoryUsage(void* context) const
     return bytes;
 }
 
-void EdgeCnn::edgeWeights(const UMat& img, UMat& wHor, UMat& wVert) const
+void EdgeCnn::edgeWeights(const UMat& img, UMat& wHor, UMat& wVert, int conv3x3Kernel) const
 {
     checkImage(*this, img.type(), img.size());
     const std::shared_ptr<DeviceWeights> dw = deviceWeights();
     int map[3];
     srcChannels(img.channels(), map);
-    forward(stages_, *dw, img, map, mean_, inputScale_, sigma_, wHor, wVert);
+    const UMat* imgs[] = { &img };
+    UMat* hor[] = { &wHor };
+    UMat* vert[] = { &wVert };
+    forward(stages_, *dw, 1, imgs, map, mean_, inputScale_, sigma_, conv3x3Kernel, hor, vert);
+}
+
+void EdgeCnn::edgeWeightsPair(const UMat& a, const UMat& b, UMat& wHorA, UMat& wVertA,
+                              UMat& wHorB, UMat& wVertB, int conv3x3Kernel) const
+{
+    checkImage(*this, a.type(), a.size());
+    if (b.type() != a.type() || b.size() != a.size())
+        CV_Error(Error::StsUnmatchedSizes,
+                 cv::format("opencv_dt: the edge CNN's batch of two needs images of one size and "
+                            "type, got %dx%d and %dx%d", a.cols, a.rows, b.cols, b.rows));
+    const std::shared_ptr<DeviceWeights> dw = deviceWeights();
+    int map[3];
+    srcChannels(a.channels(), map);
+    const UMat* imgs[] = { &a, &b };
+    UMat* hor[] = { &wHorA, &wHorB };
+    UMat* vert[] = { &wVertA, &wVertB };
+    forward(stages_, *dw, 2, imgs, map, mean_, inputScale_, sigma_, conv3x3Kernel, hor, vert);
 }
 
 }}  // namespace cv::dt

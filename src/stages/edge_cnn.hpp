@@ -4,7 +4,12 @@
 // context's queue without host synchronisation.
 //
 // Feature maps, everywhere: CV_32F, continuous, CHW with `rows = C * H`, `cols = W`; plane c is
-// rows [c*H, (c+1)*H). Resampling follows PyTorch's bilinear `align_corners=False` (no
+// rows [c*H, (c+1)*H). A batch of N images (the device layers' `batch`): NCHW, `rows = N * C * H`,
+// plane c of image n is rows [(n*C + c)*H, (n*C + c + 1)*H); a batched layer computes every
+// image with exactly the float operations of the same layer on that image alone. Where a
+// layer takes `outImageRows` (> 0), image n of its output starts at row n * outImageRows (a
+// view into a larger map, e.g. the side maps' concatenation); 0: the images back to back.
+// Resampling follows PyTorch's bilinear `align_corners=False` (no
 // antialias): src = (dst + 0.5) * in/out - 0.5, clamped to [0, in-1].
 #ifndef OPENCV_DT_EDGE_CNN_HPP
 #define OPENCV_DT_EDGE_CNN_HPP
@@ -39,9 +44,10 @@ enum Conv3x3Kernel
     CONV3X3_VECTOR = 2   //!< vector of pixels per work-item, no local memory (CPUs)
 };
 void conv3x3Relu(const UMat& in, int cin, const UMat& weight, const UMat& bias, UMat& out,
-                 int kernel = CONV3X3_AUTO);
+                 int kernel = CONV3X3_AUTO, int batch = 1);
 
-/** 2x2 max-pool, stride 2, floor: out = in/2 in each dimension. */
+/** 2x2 max-pool, stride 2, floor: out = in/2 in each dimension. Planes are independent: a batch
+of N images of C channels is `channels` = N * C. */
 void maxPool2(const Mat& in, int channels, Mat& out);
 void maxPool2(const UMat& in, int channels, UMat& out);
 
@@ -51,12 +57,13 @@ enum Activation { ACT_NONE = 0, ACT_SIGMOID_EXP = 1 };  //!< ACT_SIGMOID_EXP: ex
 a preallocated view (rows = cout * H) into a larger map, e.g. the concatenation of side maps. */
 void conv1x1(const Mat& in, int cin, const Mat& weight, const Mat& bias, int act, float sigma, Mat& out);
 void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int act, float sigma,
-             UMat& out);
+             UMat& out, int batch = 1, int outImageRows = 0);
 
 /** Bilinear resize (align_corners=False) of every plane to `size`. `out` may be a preallocated
 view of rows = channels * size.height. */
 void resizeBilinear(const Mat& in, int channels, Size size, Mat& out);
-void resizeBilinear(const UMat& in, int channels, Size size, UMat& out);
+void resizeBilinear(const UMat& in, int channels, Size size, UMat& out, int batch = 1,
+                    int outImageRows = 0);
 
 /** Learned side upsampling (docs/weights-format.md): PyTorch's ConvTranspose2d(C, cout,
 kernel 2f, stride f, padding f/2, no bias) evaluated at output_size = `size`, i.e.
@@ -66,7 +73,8 @@ out[co](y, x) = sum over ci, iy, ix with ky = y + f/2 - f*iy and kx = x + f/2 - 
 in*f <= size < (in+1)*f in each dimension (PyTorch's output_size range). `out` may be a
 preallocated view of rows = cout * size.height. */
 void upConvTranspose(const Mat& in, int channels, const Mat& weight, int factor, Size size, Mat& out);
-void upConvTranspose(const UMat& in, int channels, const UMat& weight, int factor, Size size, UMat& out);
+void upConvTranspose(const UMat& in, int channels, const UMat& weight, int factor, Size size, UMat& out,
+                     int batch = 1, int outImageRows = 0);
 
 }  // namespace cnn
 
@@ -94,9 +102,19 @@ public:
     cv::ocl::Context::ptr()); 0 when they are not there. */
     size_t deviceMemoryUsage(void* context) const;
 
-    /** Full-resolution W_hor, W_vert (CV_32F, the size of `img`, 8UC1 or 8UC3 BGR). */
+    /** Full-resolution W_hor, W_vert (CV_32F, the size of `img`, 8UC1 or 8UC3 BGR).
+    `conv3x3Kernel`: a cnn::Conv3x3Kernel (tests and benchmarks; the default is the device's). */
     void edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const;     // C++ reference (Eigen)
-    void edgeWeights(const UMat& img, UMat& wHor, UMat& wVert) const;  // OpenCL, no host sync
+    void edgeWeights(const UMat& img, UMat& wHor, UMat& wVert,         // OpenCL, no host sync
+                     int conv3x3Kernel = cnn::CONV3X3_AUTO) const;
+
+    /** The weights of two images of the same size (both views of a frame): on the device one
+    forward pass on the batch of two (one launch per layer for both), with results identical to
+    edgeWeights() on each image alone; on the host edgeWeights() twice. */
+    void edgeWeightsPair(const Mat& a, const Mat& b, Mat& wHorA, Mat& wVertA, Mat& wHorB,
+                         Mat& wVertB) const;
+    void edgeWeightsPair(const UMat& a, const UMat& b, UMat& wHorA, UMat& wVertA, UMat& wHorB,
+                         UMat& wVertB, int conv3x3Kernel = cnn::CONV3X3_AUTO) const;
 
     struct Layer
     {

@@ -107,6 +107,25 @@ void checkLayer(const UMat& weight, const UMat& bias, int cin, int k)
 
 Mat continuous(const Mat& m) { return m.isContinuous() ? m : m.clone(); }
 
+// Batched device layers: rows of one image of the input (its `channels` planes of a batch of
+// `batch`, rows = batch * channels * H), checked.
+int imagePlaneRows(int rows, int channels, int batch, const char* what)
+{
+    CV_Assert(batch >= 1);
+    return planeRows(rows, channels * batch, what);
+}
+
+// Creates (or keeps, when it is already that size) the output of a batched device layer whose
+// image n starts at row n * imageRows (0: the images back to back, `rowsPerImage` each); returns
+// the rows between images.
+int createBatchOutput(UMat& out, int rowsPerImage, int cols, int batch, int imageRows)
+{
+    CV_Assert(batch >= 1 && (imageRows == 0 || imageRows >= rowsPerImage));
+    const int step = imageRows ? imageRows : rowsPerImage;
+    out.create((batch - 1) * step + rowsPerImage, cols, CV_32F);
+    return step;
+}
+
 }  // namespace
 
 // ---- input -------------------------------------------------------------------------------------
@@ -212,20 +231,20 @@ void conv3x3Relu(const Mat& in_, int cin, const Mat& weight, const Mat& bias, Ma
 }
 
 void conv3x3Relu(const UMat& in, int cin, const UMat& weight, const UMat& bias, UMat& out,
-                 int kernel)
+                 int kernel, int batch)
 {
     CV_Assert(in.type() == CV_32F);
     checkLayer(weight, bias, cin, 3);
-    const int H = planeRows(in.rows, cin, "conv3x3 input"), W = in.cols, cout = weight.rows;
-    out.create(cout * H, W, CV_32F);
+    const int H = imagePlaneRows(in.rows, cin, batch, "conv3x3 input"), W = in.cols, cout = weight.rows;
+    out.create(batch * cout * H, W, CV_32F);
     CV_Assert(kernel == CONV3X3_AUTO || kernel == CONV3X3_TILED || kernel == CONV3X3_VECTOR);
     const Conv3x3Plan plan = conv3x3Plan(cv::ocl::Device::getDefault(), kernel);
     const char* name = plan.vec ? "cnn_conv3x3_relu_vec" : "cnn_conv3x3_relu";
     cv::ocl::Kernel k = ocl::getKernel("cnn", name, plan.options);
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), cv::ocl::KernelArg::WriteOnlyNoSize(out),
            cv::ocl::KernelArg::PtrReadOnly(weight), cv::ocl::KernelArg::PtrReadOnly(bias), cin,
-           cout, H, W);
-    const size_t groups = size_t((cout + plan.ko - 1) / plan.ko);
+           cout, H, W, batch);
+    const size_t groups = size_t(batch) * size_t((cout + plan.ko - 1) / plan.ko);
     if (plan.vec)
     {
         size_t global[3] = { size_t((W + plan.px - 1) / plan.px), size_t(H), groups };
@@ -308,12 +327,12 @@ void conv1x1(const Mat& in_, int cin, const Mat& weight, const Mat& bias, int ac
 }
 
 void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int act, float sigma,
-             UMat& out)
+             UMat& out, int batch, int outImageRows)
 {
     CV_Assert(in.type() == CV_32F && (act == ACT_NONE || act == ACT_SIGMOID_EXP));
     checkLayer(weight, bias, cin, 1);
-    const int H = planeRows(in.rows, cin, "conv1x1 input"), W = in.cols, cout = weight.rows;
-    out.create(cout * H, W, CV_32F);
+    const int H = imagePlaneRows(in.rows, cin, batch, "conv1x1 input"), W = in.cols, cout = weight.rows;
+    const int imageRows = createBatchOutput(out, cout * H, W, batch, outImageRows);
     // Output channels per work-item: at most the layer's (the side layers have 8, the fuse 2),
     // so that no work-item computes clamped duplicates.
     int ko = KO;
@@ -321,8 +340,8 @@ void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int 
     cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_conv1x1", ocl::define("KO", ko));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), cv::ocl::KernelArg::WriteOnlyNoSize(out),
            cv::ocl::KernelArg::PtrReadOnly(weight), cv::ocl::KernelArg::PtrReadOnly(bias), cin,
-           cout, H, W, act, sigma);
-    size_t global[3] = { size_t(W), size_t(H), size_t((cout + ko - 1) / ko) };
+           cout, H, W, act, sigma, batch, imageRows);
+    size_t global[3] = { size_t(W), size_t(H), size_t(batch) * size_t((cout + ko - 1) / ko) };
     ocl::launch(k, "cnn_conv1x1", 3, global);
 }
 
@@ -349,16 +368,17 @@ void resizeBilinear(const Mat& in, int channels, Size size, Mat& out)
         }
 }
 
-void resizeBilinear(const UMat& in, int channels, Size size, UMat& out)
+void resizeBilinear(const UMat& in, int channels, Size size, UMat& out, int batch, int outImageRows)
 {
     CV_Assert(in.type() == CV_32F && size.width > 0 && size.height > 0 && in.cols > 0);
-    const int H = planeRows(in.rows, channels, "resize input");
+    const int H = imagePlaneRows(in.rows, channels, batch, "resize input");
     CV_Assert(H > 0);
-    out.create(channels * size.height, size.width, CV_32F);
+    const int imageRows = createBatchOutput(out, channels * size.height, size.width, batch, outImageRows);
     cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_resize");
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), H, in.cols,
-           cv::ocl::KernelArg::WriteOnlyNoSize(out), size.height, size.width, channels);
-    size_t global[3] = { size_t(size.width), size_t(size.height), size_t(channels) };
+           cv::ocl::KernelArg::WriteOnlyNoSize(out), size.height, size.width, channels, batch,
+           imageRows);
+    size_t global[3] = { size_t(size.width), size_t(size.height), size_t(batch) * size_t(channels) };
     ocl::launch(k, "cnn_resize", 3, global);
 }
 
@@ -435,18 +455,19 @@ void upConvTranspose(const Mat& in_, int channels, const Mat& weight, int factor
     });
 }
 
-void upConvTranspose(const UMat& in, int channels, const UMat& weight, int factor, Size size, UMat& out)
+void upConvTranspose(const UMat& in, int channels, const UMat& weight, int factor, Size size, UMat& out,
+                     int batch, int outImageRows)
 {
     CV_Assert(in.type() == CV_32F);
-    const int cout = checkUpConv(in.rows, in.cols, channels, weight.type(), weight.rows,
+    const int H = imagePlaneRows(in.rows, channels, batch, "transposed convolution input");
+    const int cout = checkUpConv(H * channels, in.cols, channels, weight.type(), weight.rows,
                                  weight.cols, weight.isContinuous(), factor, size);
-    const int H = in.rows / channels;
-    out.create(cout * size.height, size.width, CV_32F);
+    const int imageRows = createBatchOutput(out, cout * size.height, size.width, batch, outImageRows);
     cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_up_convt");
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), H, in.cols,
            cv::ocl::KernelArg::WriteOnlyNoSize(out), size.height, size.width,
-           cv::ocl::KernelArg::PtrReadOnly(weight), channels, cout, factor);
-    size_t global[3] = { size_t(size.width), size_t(size.height), size_t(cout) };
+           cv::ocl::KernelArg::PtrReadOnly(weight), channels, cout, factor, batch, imageRows);
+    size_t global[3] = { size_t(size.width), size_t(size.height), size_t(batch) * size_t(cout) };
     ocl::launch(k, "cnn_up_convt", 3, global);
 }
 
