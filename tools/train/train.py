@@ -71,6 +71,9 @@ def parse_args(argv=None):
     p.add_argument("--batch", type=int, default=2, help="crops per optimizer step")
     p.add_argument("--crop", default="256x160", help="crop WxH (clipped to the image)")
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--device", default="",
+                   help="torch device (default: cuda when present, else cpu); volumes stay in host "
+                        "memory and each crop moves there")
     p.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
     p.add_argument("--max-seconds", type=float, default=0, help="stop after this long (0: off)")
     return p.parse_args(argv)
@@ -104,7 +107,8 @@ class Trainer:
     def __init__(self, args):
         self.args = args
         self.cfg = config_from(args)
-        self.model = EdgeCnn(self.cfg)
+        self.device = torch.device(args.device or ("cuda" if torch.cuda.is_available() else "cpu"))
+        self.model = EdgeCnn(self.cfg).to(self.device)
         self.opt = torch.optim.Adam(self.model.parameters(), lr=args.lr)
         self.step = 0
         self.best = math.inf
@@ -124,6 +128,7 @@ class Trainer:
             v.volume = pl.volume_for(v, a.alpha, a.census)
         for v in self.val_views:
             v.classical = self.evaluate_view(v, classical_weights(v.left))
+        print(f"device: {self.device}", flush=True)
         print(f"data: {len(self.train_views)} training views, {len(self.val_views)} validation "
               f"views, volumes in {time.time() - t0:.1f} s", flush=True)
         for v in self.val_views:
@@ -146,7 +151,8 @@ class Trainer:
         if rng.random() < 0.5:  # a vertically flipped rectified pair is still rectified
             img, vol, gt = img[::-1], torch.flip(vol, dims=[1]), gt[::-1]
         img = photometric(img, rng)
-        return pl.to_tensor(img), vol.contiguous(), pl.to_tensor(gt.copy())
+        dev = self.device
+        return pl.to_tensor(img).to(dev), vol.contiguous().to(dev), pl.to_tensor(gt.copy()).to(dev)
 
     # --- training ---------------------------------------------------------------------------
     def warmup(self):
@@ -163,7 +169,7 @@ class Trainer:
             total = 0.0
             for _ in range(a.batch):
                 img, _, _ = self.crop(rng)
-                ch, cv_ = classical_weights(img.numpy())
+                ch, cv_ = (t.to(self.device) for t in classical_weights(img.cpu().numpy()))
                 wh, wv = self.model(img.unsqueeze(0))
                 l = ((wh[0, :, 1:] - ch[:, 1:]) ** 2).mean() + ((wv[0, 1:] - cv_[1:]) ** 2).mean()
                 (l / a.batch).backward()
@@ -230,11 +236,12 @@ class Trainer:
     def evaluate_view(self, v, weights=None):
         if weights is None:
             self.model.eval()
-            agg, _, _ = pl.aggregate(self.model, pl.to_tensor(v.left), v.volume)
+            agg, _, _ = pl.aggregate(self.model, pl.to_tensor(v.left).to(self.device),
+                                     v.volume.to(self.device))
         else:
-            agg = pl.aggregate_with(weights, v.volume)
+            agg = pl.aggregate_with([w.to(self.device) for w in weights], v.volume.to(self.device))
         disp = pl.wta(agg)
-        return pl.errors(disp, pl.to_tensor(v.gt), kitti=v.name.startswith("kitti"))
+        return pl.errors(disp, pl.to_tensor(v.gt).to(self.device), kitti=v.name.startswith("kitti"))
 
     def validate(self):
         return {v.name: self.evaluate_view(v) for v in self.val_views}
@@ -247,7 +254,7 @@ class Trainer:
                    os.path.join(self.args.out, name))
 
     def load(self, path):
-        ck = torch.load(path, map_location="cpu")
+        ck = torch.load(path, map_location=self.device)
         self.model.load_state_dict(ck["model"])
         self.opt.load_state_dict(ck["opt"])
         self.step, self.best, self.history = ck["step"], ck["best"], ck.get("history", [])

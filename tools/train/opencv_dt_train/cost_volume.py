@@ -77,8 +77,8 @@ def cost_volume(left: np.ndarray, right: np.ndarray, ndisp: int, min_disparity: 
     return vol
 
 
-def valid_mask(ndisp: int, width: int, min_disparity: int = 0) -> torch.Tensor:
+def valid_mask(ndisp: int, width: int, min_disparity: int = 0, device=None) -> torch.Tensor:
     """(D, 1, W) bool: the cells the winner-takes-all may choose (0 <= x - d <= w - 1)."""
-    d = torch.arange(ndisp).view(-1, 1, 1) + min_disparity
-    x = torch.arange(width).view(1, 1, -1)
+    d = torch.arange(ndisp, device=device).view(-1, 1, 1) + min_disparity
+    x = torch.arange(width, device=device).view(1, 1, -1)
     return (x - d >= 0) & (x - d <= width - 1)

@@ -80,7 +80,7 @@ class EdgeCnn(nn.Module):
         elif self.cfg.channel_order == "RGB":
             x = x.flip(-1)
         x = x.permute(0, 3, 1, 2)
-        mean = torch.tensor(self.cfg.mean, dtype=torch.float32).view(1, 3, 1, 1)
+        mean = torch.tensor(self.cfg.mean, dtype=torch.float32, device=x.device).view(1, 3, 1, 1)
         x = (x - mean) * float(np.float32(self.cfg.input_scale))
         h, w = x.shape[-2:]
         return F.interpolate(x, size=((h + 1) // 2, (w + 1) // 2), mode="bilinear",

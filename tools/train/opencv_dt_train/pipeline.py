@@ -26,7 +26,7 @@ def wta(agg, min_disparity=0):
     """Integer winner-takes-all (ties: smallest d) over the cells the library allows; -1 below
     minDisparity marks "no disparity" as in the library."""
     D, _, W = agg.shape
-    valid = cv.valid_mask(D, W, min_disparity)
+    valid = cv.valid_mask(D, W, min_disparity, agg.device)
     masked = torch.where(valid, agg, torch.full_like(agg, float("inf")))
     d = masked.argmin(dim=0).to(torch.float32) + min_disparity
     d[~valid.any(dim=0).expand_as(d)] = min_disparity - 1
@@ -38,10 +38,10 @@ def loss(agg, gt, temperature, min_disparity=0):
     disparity rounded to a bin (one-hot); pixels without GT or outside the range are masked.
     Returns (mean loss, number of pixels)."""
     D, H, W = agg.shape
-    valid = cv.valid_mask(D, W, min_disparity)
+    valid = cv.valid_mask(D, W, min_disparity, agg.device)
     logits = torch.where(valid, -temperature * agg, torch.full_like(agg, -float("inf")))
     k = torch.round(gt) - min_disparity
-    x = torch.arange(W).view(1, -1).expand(H, W)
+    x = torch.arange(W, device=agg.device).view(1, -1).expand(H, W)
     ok = (gt > 0) & torch.isfinite(gt) & (k >= 0) & (k < D) & (x - (k + min_disparity) >= 0)
     if not bool(ok.any()):
         return agg.sum() * 0.0, 0
@@ -58,8 +58,8 @@ def soft_error_loss(agg, gt, tau, tolerance=1.0, min_disparity=0):
     outweigh the pixels that flip at depth edges when the weights smooth more. Returns (mean loss,
     number of pixels)."""
     D, H, W = agg.shape
-    valid = cv.valid_mask(D, W, min_disparity)
-    d = (torch.arange(D, dtype=agg.dtype) + min_disparity).view(-1, 1, 1)
+    valid = cv.valid_mask(D, W, min_disparity, agg.device)
+    d = (torch.arange(D, dtype=agg.dtype, device=agg.device) + min_disparity).view(-1, 1, 1)
     near = (d - gt.unsqueeze(0)).abs() <= tolerance
     inf = torch.full_like(agg, float("inf"))
     c_near = torch.where(near & valid, agg, inf).amin(dim=0)
