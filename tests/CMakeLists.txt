@@ -38,5 +38,5 @@ if(TARGET stereo_dt_match)
 add_test(NAME trainer_python
          COMMAND ${OPENCV_DT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tools/train/tests)
 set_tests_properties(trainer_python PROPERTIES TIMEOUT 600
-                     ENVIRONMENT "OPENCV_DT_SAMPLE=$<TARGET_FILE:stereo_dt_match>;PYTHONDONTWRITEBYTECODE=1")
+                     ENVIRONMENT "OPENCV_DT_SAMPLE=$<TARGET_FILE:stereo_dt_match>;OPENCV_DT_EVAL=$<TARGET_FILE:stereo_dt_eval>;PYTHONDONTWRITEBYTECODE=1")
 endif()

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import random
+import subprocess
 import sys
 import time
 
@@ -74,6 +75,10 @@ def parse_args(argv=None):
     p.add_argument("--device", default="",
                    help="torch device (default: cuda when present, else cpu); volumes stay in host "
                         "memory and each crop moves there")
+    p.add_argument("--library-eval", metavar="STEREO_DT_EVAL",
+                   help="also score every validation checkpoint with the library's full pipeline "
+                        "(both views, LR check, fill, median): the stereo_dt_eval binary; the "
+                        "best checkpoint is then chosen by that score")
     p.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
     p.add_argument("--max-seconds", type=float, default=0, help="stop after this long (0: off)")
     return p.parse_args(argv)
@@ -133,6 +138,11 @@ class Trainer:
               f"views, volumes in {time.time() - t0:.1f} s", flush=True)
         for v in self.val_views:
             print(f"  val {v.name}: classical weights {v.classical:.2f} %", flush=True)
+        if a.library_eval:
+            lib = self.library_scores("")
+            print("  library, classical weights: " + "  ".join(
+                f"{k.split('/')[-1]} {v:.2f}" for k, v in lib.items()) +
+                  f"  mean {float(np.mean(list(lib.values()))):.2f} %", flush=True)
 
     def crop(self, rng):
         if not hasattr(self, "_weights"):
@@ -181,7 +191,12 @@ class Trainer:
         mean = float(np.mean(list(val.values())))
         print("after warmup: " + "  ".join(f"{k.split('/')[-1]} {v:.2f}" for k, v in val.items()) +
               f"  mean {mean:.2f} %", flush=True)
-        self.history.append({"step": 0, "warmup": a.warmup_steps, "val": val, "val_mean": mean})
+        rec = {"step": 0, "warmup": a.warmup_steps, "val": val, "val_mean": mean}
+        if a.library_eval:
+            rec["library"] = self.library_scores()
+            mean = rec["library_mean"] = float(np.mean(list(rec["library"].values())))
+            print(f"             library mean {mean:.2f} %", flush=True)
+        self.history.append(rec)
         self.best = mean  # the warm start is a candidate: end-to-end steps must beat it
         self.save("best.pt")
 
@@ -218,12 +233,20 @@ class Trainer:
             mean = float(np.mean(list(val.values())))
             rec = {"step": self.step, "loss": running / max(1, n), "val": val, "val_mean": mean,
                    "seconds": time.time() - t0}
+            if a.library_eval:
+                rec["library"] = self.library_scores()
+                mean = float(np.mean(list(rec["library"].values())))
+                rec["library_mean"] = mean
             self.history.append(rec)
             log.write(json.dumps(rec) + "\n")
             log.flush()
             print(f"step {self.step:6d}  loss {rec['loss']:.4f}  val " +
                   "  ".join(f"{k.split('/')[-1]} {v:.2f}" for k, v in val.items()) +
-                  f"  mean {mean:.2f} %  ({rec['seconds']:.0f} s)", flush=True)
+                  f"  mean {rec['val_mean']:.2f} %  ({rec['seconds']:.0f} s)", flush=True)
+            if a.library_eval:
+                print("             library " + "  ".join(
+                    f"{k.split('/')[-1]} {v:.2f}" for k, v in rec["library"].items()) +
+                      f"  mean {mean:.2f} %", flush=True)
             self.save("last.pt")
             if mean < self.best:
                 self.best = mean
@@ -231,6 +254,34 @@ class Trainer:
             if a.max_seconds and time.time() - t_start > a.max_seconds:
                 print("time limit reached", flush=True)
                 break
+
+    def library_scores(self, weights_file=None):
+        """The library's own numbers for the validation scenes (bad-2, KITTI D1; all pixels
+        with GT) with the current model, or with the classical weights when weights_file is ''."""
+        a = self.args
+        tmp = os.path.join(a.out, "library_eval")
+        os.makedirs(tmp, exist_ok=True)
+        method = "dt"
+        cmd = [a.library_eval, ",".join(a.data), "--methods=dt", "-q",
+               "--scenes=" + ",".join(v.name.split("/")[-1] for v in self.val_views),
+               "--json=" + os.path.join(tmp, "eval.json")]
+        if weights_file is None:
+            weights_file = os.path.join(tmp, "model.safetensors")
+            export_model(weights_file, self.model, alpha=a.alpha, census_window=a.census,
+                         temperature=a.temperature)
+        if weights_file:
+            cmd.append("--weights=" + weights_file)
+            method = "dt_learned"
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        with open(os.path.join(tmp, "eval.json")) as f:
+            res = json.load(f)
+        out = {}
+        wanted = {v.name for v in self.val_views}  # --scenes matches names in every dataset
+        for r in res["scenes"]:
+            if r["method"] == method and f"{r['dataset']}/{r['scene']}" in wanted:
+                m = r["regions"]["all"]["invalid_as_error"]
+                out[f"{r['dataset']}/{r['scene']}"] = m["d1" if r["dataset"].startswith("kitti") else "bad2"]
+        return out
 
     @torch.no_grad()
     def evaluate_view(self, v, weights=None):

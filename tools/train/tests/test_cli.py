@@ -37,3 +37,20 @@ def test_train_resume_export(tmp_path):
     assert model.cfg.layers == [1, 1] and model.cfg.widths == [4, 8]
     for k, v in ck["model"].items():
         assert torch.equal(model.state_dict()[k], v), k
+
+
+def test_library_eval_scores_with_the_librarys_pipeline(tmp_path):
+    exe = os.environ.get("OPENCV_DT_EVAL")
+    assert exe, "OPENCV_DT_EVAL must name the built stereo_dt_eval (ctest sets it)"
+    args = train.parse_args(["--data", DATA, "--out", str(tmp_path), "--train", "middlebury2001/map",
+                             "--val", "middlebury2001/tsukuba", "--layers", "1", "--widths", "4",
+                             "--library-eval", exe])
+    tr = train.Trainer(args)
+    tr.val_views = train.load_split(args.data, args.val, {}, mirrored=False)
+    classical = tr.library_scores("")
+    learned = tr.library_scores()
+    assert list(classical) == ["middlebury2001/tsukuba"] == list(learned)
+    # The classical weights on tsukuba: the library's full pipeline (docs/results.md: 5.21 %).
+    assert 4.0 < classical["middlebury2001/tsukuba"] < 6.5
+    # An untrained one-layer network (W ~ 0.96 everywhere): a valid, different, worse score.
+    assert classical["middlebury2001/tsukuba"] < learned["middlebury2001/tsukuba"] <= 100.0
