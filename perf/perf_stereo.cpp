@@ -213,37 +213,34 @@ void BM_DT_UMat(benchmark::State& st, cv::Size sz, int ndisp, bool learned)
     st.SetLabel(shortDevice(m->getDeviceInfo()));
 }
 
-// The parameters of tools/eval (see opencv_matchers.hpp).
-void BM_SGBM3Way(benchmark::State& st, cv::Size sz, int ndisp)
+// One of OpenCV's matchers on Mats: a warm-up call, then the timed loop.
+void timeOpenCV(benchmark::State& st, cv::StereoMatcher& m, const cv::Mat& l, const cv::Mat& r,
+                cv::Size sz, int ndisp)
 {
-    const Pair p = makePair(sz, ndisp);
-    cv::Ptr<cv::StereoSGBM> m =
-        cv::dt::eval::createSGBM(cv::StereoSGBM::MODE_SGBM_3WAY, ndisp, p.l.channels());
     cv::Mat disp;
-    m->compute(p.l, p.r, disp);
+    m.compute(l, r, disp);
     for (auto _ : st)
     {
-        m->compute(p.l, p.r, disp);
+        m.compute(l, r, disp);
         benchmark::DoNotOptimize(disp.data);
     }
     setCounters(st, sz, ndisp);
     st.SetLabel("OpenCV CPU, " + std::to_string(cv::getNumThreads()) + " threads");
 }
 
+// The parameters of tools/eval (see opencv_matchers.hpp).
+void BM_SGBM3Way(benchmark::State& st, cv::Size sz, int ndisp)
+{
+    const Pair p = makePair(sz, ndisp);
+    timeOpenCV(st, *cv::dt::eval::createSGBM(cv::StereoSGBM::MODE_SGBM_3WAY, ndisp, p.l.channels()),
+               p.l, p.r, sz, ndisp);
+}
+
 // The parameters of tools/eval (see opencv_matchers.hpp), grayscale Mat input (CPU path).
 void BM_StereoBM(benchmark::State& st, cv::Size sz, int ndisp)
 {
     const Pair p = makePair(sz, ndisp);
-    cv::Ptr<cv::StereoBM> m = cv::dt::eval::createBM(ndisp);
-    cv::Mat disp;
-    m->compute(p.lg, p.rg, disp);
-    for (auto _ : st)
-    {
-        m->compute(p.lg, p.rg, disp);
-        benchmark::DoNotOptimize(disp.data);
-    }
-    setCounters(st, sz, ndisp);
-    st.SetLabel("OpenCV CPU, " + std::to_string(cv::getNumThreads()) + " threads");
+    timeOpenCV(st, *cv::dt::eval::createBM(ndisp), p.lg, p.rg, sz, ndisp);
 }
 
 struct Case

@@ -126,6 +126,8 @@ class Trainer:
         t0 = time.time()
         self.train_views = load_split(a.data, a.train, factors, mirrored=True)
         self.val_views = load_split(a.data, a.val, factors, mirrored=False)
+        w = {k: float(v) for k, v in (kv.split("=") for kv in a.sample_weight.split(",") if kv)}
+        self.sample_weights = [w.get(v.name.split("/")[0], 1.0) for v in self.train_views]
         overlap = {v.name.split("#")[0] for v in self.train_views} & {v.name for v in self.val_views}
         if overlap:
             raise SystemExit(f"scenes in both the training and the validation split: {overlap}")
@@ -145,10 +147,7 @@ class Trainer:
                   f"  mean {float(np.mean(list(lib.values()))):.2f} %", flush=True)
 
     def crop(self, rng):
-        if not hasattr(self, "_weights"):
-            w = {k: float(v) for k, v in (kv.split("=") for kv in self.args.sample_weight.split(",") if kv)}
-            self._weights = [w.get(v.name.split("/")[0], 1.0) for v in self.train_views]
-        v = rng.choices(self.train_views, weights=self._weights)[0]
+        v = rng.choices(self.train_views, weights=self.sample_weights)[0]
         cw, ch = (int(t) for t in self.args.crop.split("x"))
         h, w = v.gt.shape
         cw, ch = min(cw, w), min(ch, h)

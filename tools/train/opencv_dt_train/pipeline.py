@@ -75,11 +75,7 @@ def errors(disp, gt, kitti=False):
     `kitti`, > 3 px and > 5 % (D1). Invalid predictions count as errors."""
     ok = (gt > 0) & torch.isfinite(gt)
     err = (disp - gt).abs()
-    bad = err > 3.0
-    if kitti:
-        bad &= err > 0.05 * gt
-    else:
-        bad = err > 2.0
+    bad = (err > 3.0) & (err > 0.05 * gt) if kitti else err > 2.0
     bad |= disp < 0
     return 100.0 * float(bad[ok].sum()) / max(1, int(ok.sum()))
 
