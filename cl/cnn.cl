@@ -14,7 +14,8 @@
 // Options (-D): TW, TH  tile of the tiled 3x3 convolution (work-group TW x TH), default 16 x 8;
 //               KO      output channels per work-item of the convolutions, default 16;
 //               KI      input planes staged per barrier by the tiled 3x3 convolution, default 1;
-//               PX      pixels per work-item of cnn_conv3x3_relu_vec (2, 3, 4, 8 or 16), default 8.
+//               PX      pixels per work-item of cnn_conv3x3_relu_vec (2, 3, 4, 8 or 16), default 8;
+//               PX1     pixels per work-item of cnn_conv1x1 (1, 2, 4, 8 or 16), default 1.
 // The host picks them per device in one place (conv3x3Plan, src/stages/edge_cnn_layers.cpp).
 #pragma OPENCL FP_CONTRACT OFF
 
@@ -236,8 +237,56 @@ __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offs
     ROW(dst, dst_step, dst_offset, c * out_rows + y)[x] = m;
 }
 
-// 1x1 convolution + bias, KO output channels per work-item (dimension 2: image, group of KO).
-// act 1: the fuse layer's W = exp(-sigma * sigmoid(z)).
+// Pixels per work-item of cnn_conv1x1 (-D PX1: 1, 2, 4, 8 or 16; default 1): as one vector, as
+// the 3x3 convolution's PX, because PoCL vectorizes explicit vectors only.
+#ifndef PX1
+#define PX1 1
+#endif
+#if PX1 == 1
+#define float1x1 float
+#define int1x1 int
+#define LOAD1X1(p) (*(p))
+#define STORE1X1(v, p) (*(p) = (v))
+#define CONVERT_INT1X1(v) ((int)(v))
+#define CONVERT_FLOAT1X1(v) ((float)(v))
+#define AS_FLOAT1X1(v) as_float(v)
+#define TRUE1X1 1  // a true scalar comparison
+#else
+#define float1x1 VCAT(float, PX1)
+#define int1x1 VCAT(int, PX1)
+#define LOAD1X1(p) VCAT(vload, PX1)(0, p)
+#define STORE1X1(v, p) VCAT(vstore, PX1)(v, 0, p)
+#define CONVERT_INT1X1(v) VCAT(convert_int, PX1)(v)
+#define CONVERT_FLOAT1X1(v) VCAT(convert_float, PX1)(v)
+#define AS_FLOAT1X1(v) VCAT(as_float, PX1)(v)
+#define TRUE1X1 (-1)  // a true lane of a vector comparison
+#endif
+
+// exp(x) from plain arithmetic (Cephes' expf: x = n ln2 + r, |r| <= ln2/2, a degree-6
+// polynomial in r, times 2^n built from its bits), within 2 ulp of exp for x in [-87, 88] and
+// clamped outside: PoCL's exp() is a scalar library call per lane (22 of the fuse layer's 23 ms
+// at 621x188).
+inline float1x1 exp_arith(float1x1 x)
+{
+    x = x < -87.0f ? (float1x1)(-87.0f) : (x > 88.0f ? (float1x1)(88.0f) : x);
+    float1x1 t = x * 1.44269504088896341f + 0.5f;
+    int1x1 n = CONVERT_INT1X1(t);            // truncated
+    n -= (CONVERT_FLOAT1X1(n) > t) * TRUE1X1;  // floor
+    float1x1 fn = CONVERT_FLOAT1X1(n);
+    float1x1 r = x - fn * 0.693359375f - fn * -2.12194440e-4f;
+    float1x1 p = 1.9875691500e-4f;
+    p = p * r + 1.3981999507e-3f;
+    p = p * r + 8.3334519073e-3f;
+    p = p * r + 4.1665795894e-2f;
+    p = p * r + 1.6666665459e-1f;
+    p = p * r + 5.0000001201e-1f;
+    p = p * r * r + r + 1.0f;
+    return p * AS_FLOAT1X1((n + 127) << 23);
+}
+
+// 1x1 convolution + bias, PX1 consecutive pixels of a row and KO output channels per
+// work-item (dimension 2: image, group of KO). act 1: the fuse layer's
+// W = exp(-sigma * sigmoid(z)).
 __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offset,
                           __global uchar* dst, int dst_step, int dst_offset,
                           __global const float* weight, __global const float* bias, int cin,
@@ -245,16 +294,26 @@ __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offse
                           int dst_image_rows)
 {
     const int groups = (cout + KO - 1) / KO, n = get_global_id(2) / groups;
-    int x = get_global_id(0), y = get_global_id(1);
+    int x = get_global_id(0) * PX1, y = get_global_id(1);
     int co0 = (get_global_id(2) - n * groups) * KO;
     if (x >= cols || y >= rows || n >= batch) return;
     src_offset += n * cin * rows * src_step;
     dst_offset += n * dst_image_rows * dst_step;
-    float acc[KO];
+    const bool whole = x + PX1 <= cols;  // else the row's last pixels, through a private copy
+    float1x1 acc[KO];
     for (int k = 0; k < KO; ++k) acc[k] = 0.0f;
     for (int ci = 0; ci < cin; ++ci)
     {
-        float v = CROW(src, src_step, src_offset, ci * rows + y)[x];
+        __global const float* r = CROW(src, src_step, src_offset, ci * rows + y) + x;
+        float1x1 v;
+        if (whole)
+            v = LOAD1X1(r);
+        else
+        {
+            float t[PX1];
+            for (int i = 0; i < PX1; ++i) t[i] = i < cols - x ? r[i] : 0.0f;
+            v = LOAD1X1(t);
+        }
         for (int k = 0; k < KO; ++k)
         {
             int co = min(co0 + k, cout - 1);
@@ -265,13 +324,21 @@ __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offse
     {
         int co = co0 + k;
         if (co >= cout) break;
-        float z = acc[k] + bias[co];
+        float1x1 z = acc[k] + bias[co];
         if (act == 1)
         {
-            float e = 1.0f / (1.0f + exp(-z));
-            z = exp(-sigma * e);
+            float1x1 e = 1.0f / (1.0f + exp_arith(-z));
+            z = exp_arith(-sigma * e);
         }
-        ROW(dst, dst_step, dst_offset, co * rows + y)[x] = z;
+        __global float* d = ROW(dst, dst_step, dst_offset, co * rows + y) + x;
+        if (whole)
+            STORE1X1(z, d);
+        else
+        {
+            float t[PX1];
+            STORE1X1(z, t);
+            for (int i = 0; i < cols - x; ++i) d[i] = t[i];
+        }
     }
 }
 

@@ -27,6 +27,9 @@
 //   LWS_K          work-items per row / column (power of 2)           default 16
 //   SUBPIXEL       as in wta.cl                                       default 1
 //   HALF_STORAGE   1: the stored volume is half precision (vload_half/vstore_half), 0: float
+//   COLUMN_LOCAL   1: dt_vertical_wta keeps its column's top-bottom pass in local memory (an
+//                  argument of rows * NUM_DISP_PAD cells) instead of writing it back to the
+//                  volume: CPUs, where local memory is cached host memory      default 0
 #pragma OPENCL FP_CONTRACT OFF
 
 #ifndef CN
@@ -49,6 +52,9 @@
 #endif
 #ifndef HALF_STORAGE
 #define HALF_STORAGE 0
+#endif
+#ifndef COLUMN_LOCAL
+#define COLUMN_LOCAL 0
 #endif
 
 #define CENSUS_BITS ((2 * CENSUS_R + 1) * (2 * CENSUS_R + 1) - 1)
@@ -130,63 +136,148 @@ typedef float store_t;
 #define REV_IDX 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0
 #endif
 
-// The pixel as one uint (B | G << 8 | R << 16, or the gray value), so that the cost of VEC
-// disparities reads VEC consecutive uints of the right image instead of 3*VEC gathered bytes.
-__kernel void pack_color(__global const uchar* src, int src_step, int src_offset,
-                         __global uint* packed, int rows, int cols)
+// One view packed for the cost: three planes of rows of pstride uints: the pixel (B | G << 8 |
+// R << 16, or the gray value), the low and the high 32 bits of its census code. The right view
+// (mirror = 1) is stored mirrored and padded with pad_l zero cells on the left and the rest of
+// pstride on the right: the matches x - d of VEC consecutive disparities are then VEC
+// consecutive cells, one plain vector load each, even where some leave the image (group_cost
+// replaces those lanes); split census words keep the popcount on 32-bit lanes.
+__kernel void pack_view(__global const uchar* src, int src_step, int src_offset,
+                        __global const ulong* census, __global uint* packed, int rows, int cols,
+                        int mirror, int pad_l, int pstride)
 {
-    int x = get_global_id(0), y = get_global_id(1);
-    if (x >= cols || y >= rows) return;
-    __global const uchar* p = src + src_offset + y * src_step + x * CN;
+    int xp = get_global_id(0), y = get_global_id(1);
+    if (xp >= pstride || y >= rows) return;
+    int x = mirror ? cols - 1 - (xp - pad_l) : xp - pad_l;
     uint v = 0;
-    for (int ch = 0; ch < CN; ++ch) v |= (uint)p[ch] << (8 * ch);
-    packed[y * cols + x] = v;
+    uint2 c = 0;
+    if (x >= 0 && x < cols)
+    {
+        __global const uchar* p = src + src_offset + y * src_step + x * CN;
+        for (int ch = 0; ch < CN; ++ch) v |= (uint)p[ch] << (8 * ch);
+        c = as_uint2(census[y * cols + x]);
+    }
+    size_t plane = (size_t)rows * pstride, i = (size_t)y * pstride + xp;
+    packed[i] = v;
+    packed[plane + i] = c.x;
+    packed[2 * plane + i] = c.y;
 }
 
-inline float cost_of(uint a, uint b, ulong ca, ulong cb, float alpha)
+// A packed view: column 0 of row y in the three planes (the right view's column 0 is its
+// mirrored image's column cols - 1).
+typedef struct
+{
+    __global const uint* pix;
+    __global const uint* lo;
+    __global const uint* hi;
+} view_row;
+
+inline view_row packed_row(__global const uint* packed, int rows, int y, int pad_l, int pstride)
+{
+    size_t plane = (size_t)rows * pstride, i = (size_t)y * pstride + pad_l;
+    view_row r = { packed + i, packed + plane + i, packed + 2 * plane + i };
+    return r;
+}
+
+inline float cost_of(uint a, uint b, uint alo, uint ahi, uint blo, uint bhi, float alpha)
 {
     int sad = 0;
     for (int ch = 0; ch < CN; ++ch)
         sad += abs((int)((a >> (8 * ch)) & 255u) - (int)((b >> (8 * ch)) & 255u));
-    int ham = popcount(ca ^ cb);
+    int ham = popcount(alo ^ blo) + popcount(ahi ^ bhi);
     return alpha * ((float)sad * (1.0f / (255.0f * CN)))
          + (1.0f - alpha) * ((float)ham * (1.0f / CENSUS_BITS));
 }
 
-// The cost of cost_volume.cl (the same operations) for the VEC disparities of the group that
-// starts at k_base, at column x. Inside the image every lane matches left x, and the lanes'
-// matches are VEC consecutive right pixels in reverse order: vector loads and arithmetic.
-// Elsewhere lane by lane: padded lanes take the last disparity, and slices with no match at all
-// (|d| >= cols, never valid in the WTA) read clamped pixels so that no access leaves the rows.
-inline floatV group_cost(__global const uint* pl, __global const uint* pr,
-                         __global const ulong* cl, __global const ulong* cr,
-                         int x, int k_base, int cols, int min_disp, float alpha)
+// The cost of cost_volume.cl, computed the same way, for disparity index k (padded lanes take
+// the last disparity) at column x, with the reference's handling of matches outside the image:
+// the cell repeats the cost of the nearest column whose match is inside (slices with no match
+// at all, |d| >= cols, read clamped pixels; never valid in the WTA). `r` is mirrored.
+inline float lane_cost(view_row l, view_row r, int x, int k, int cols, int min_disp,
+                       float alpha)
+{
+    int d = min_disp + min(k, NUM_DISP - 1);
+    int xl = min(max(x, max(d, 0)), min(cols - 1, cols - 1 + d));
+    xl = clamp(xl, 0, cols - 1);
+    int xr = cols - 1 - clamp(xl - d, 0, cols - 1);
+    return cost_of(l.pix[xl], r.pix[xr], l.lo[xl], l.hi[xl], r.lo[xr], r.hi[xr], alpha);
+}
+
+#if VEC > 1
+#define uintV CAT(uint, VEC)
+#define LOADU(p) CAT(vload, VEC)(0, p)
+
+// popcount(a) + popcount(b) per lane, bit-parallel: PoCL turns popcount() on a uint vector into
+// one scalar popcnt per lane, while these are plain vector ops on every target. Counts of 2 bits,
+// then of 4 bits (<= 4), which a and b then share (<= 8), then bytes (<= 16), then the lane.
+inline uintV popcount2(uintV a, uintV b)
+{
+    a = a - ((a >> 1) & 0x55555555u);
+    b = b - ((b >> 1) & 0x55555555u);
+    uintV s = (a & 0x33333333u) + ((a >> 2) & 0x33333333u) + (b & 0x33333333u) +
+              ((b >> 2) & 0x33333333u);
+    s = (s & 0x0f0f0f0fu) + ((s >> 4) & 0x0f0f0f0fu);
+    s += s >> 8;
+    s += s >> 16;
+    return s & 0xffu;
+}
+#endif
+
+// The VEC costs of the group of disparities that starts at k_base, at column x. Every lane
+// matches left x; in the mirrored right row the lanes' matches are VEC consecutive cells:
+// vector loads and arithmetic (the same operations as cost_of, lane by lane). Lanes whose match
+// leaves the image take `edge_lo` (the group's costs at x = 0, for matches left of the image)
+// or `edge_hi` (at x = cols - 1, right of it): by the rule above those cells repeat exactly
+// these costs. Padded lanes keep whatever finite cost their own d gives: they never compete in
+// the WTA.
+inline __attribute__((always_inline)) floatV group_cost(view_row l, view_row r, int x,
+                                                        int k_base, int cols, int min_disp,
+                                                        float alpha, floatV edge_lo,
+                                                        floatV edge_hi)
 {
 #if VEC > 1
-    int d_lo = min_disp + k_base, d_hi = d_lo + VEC - 1;
-    if (k_base + VEC <= NUM_DISP && x - d_hi >= 0 && x - d_lo <= cols - 1)
-    {
-        int xr = x - d_hi;  // the match of the last lane; lane j matches xr + VEC - 1 - j
-        CAT(uint, VEC) b = shuffle(CAT(vload, VEC)(0, pr + xr), (CAT(uint, VEC))(REV_IDX));
-        CAT(ulong, VEC) cb = shuffle(CAT(vload, VEC)(0, cr + xr), (CAT(ulong, VEC))(REV_IDX));
-        uint a = pl[x];
-        CAT(uint, VEC) sad = 0;
-        for (int ch = 0; ch < CN; ++ch)
-            sad += abs_diff((a >> (8 * ch)) & 255u, (b >> (8 * ch)) & 255u);
-        CAT(ulong, VEC) ham = popcount(cl[x] ^ cb);
-        return alpha * (CAT(convert_float, VEC)(sad) * (1.0f / (255.0f * CN)))
-             + (1.0f - alpha) * (CAT(convert_float, VEC)(ham) * (1.0f / CENSUS_BITS));
-    }
+    int d_lo = min_disp + k_base;
+    int j = cols - 1 - x + d_lo;  // lane 0's match, mirrored; lane i's is j + i
+    uintV b = LOADU(r.pix + j);
+    uint a = l.pix[x];
+    // |difference| of the channels (0..255) as ints, by sign mask: PoCL's abs() and abs_diff()
+    // on vectors split them into pairs of lanes
+#define CHANNEL(v, ch) CAT(as_int, VEC)(((v) >> (8 * (ch))) & 255u)
+#define ABS_DIFF(ch) (CHANNEL(av, ch) - CHANNEL(b, ch))
+    uintV av = a;
+    intV diff = ABS_DIFF(0), sign = diff >> 31;
+    intV sad = (diff ^ sign) - sign;
+#if CN == 3
+    diff = ABS_DIFF(1), sign = diff >> 31;
+    sad += (diff ^ sign) - sign;
+    diff = ABS_DIFF(2), sign = diff >> 31;
+    sad += (diff ^ sign) - sign;
 #endif
-    float c[VEC];
-    for (int j = 0; j < VEC; ++j)
+#undef ABS_DIFF
+#undef CHANNEL
+    uintV ham = popcount2(l.lo[x] ^ LOADU(r.lo + j), l.hi[x] ^ LOADU(r.hi + j));
+    floatV fsad = CAT(convert_float, VEC)(sad);
+    floatV fham = CAT(convert_float, VEC)(CAT(as_int, VEC)(ham));
+    floatV cost = alpha * (fsad * (1.0f / (255.0f * CN)))
+                + (1.0f - alpha) * (fham * (1.0f / CENSUS_BITS));
+    if (x - (d_lo + VEC - 1) < 0 || x - d_lo > cols - 1)  // some matches leave the image
     {
-        int d = min_disp + min(k_base + j, NUM_DISP - 1);
-        int xl = min(max(x, max(d, 0)), min(cols - 1, cols - 1 + d));
-        xl = clamp(xl, 0, cols - 1);
-        int xr = clamp(xl - d, 0, cols - 1);
-        c[j] = cost_of(pl[xl], pr[xr], cl[xl], cr[xr], alpha);
+        intV xm = x - (d_lo + LANE_K);
+        cost = select(cost, edge_lo, xm < 0);
+        cost = select(cost, edge_hi, xm > cols - 1);
     }
+    return cost;
+#else
+    return lane_cost(l, r, x, k_base, cols, min_disp, alpha);
+#endif
+}
+
+// The costs of the group at a border column x (0 or cols - 1), lane by lane.
+inline floatV edge_cost(view_row l, view_row r, int x, int k_base, int cols, int min_disp,
+                        float alpha)
+{
+    float c[VEC];
+    for (int j = 0; j < VEC; ++j) c[j] = lane_cost(l, r, x, k_base + j, cols, min_disp, alpha);
     return LOAD_PRIV(c);
 }
 
@@ -216,21 +307,27 @@ inline void pass_right_left(__global store_t* v, __global const float* w, int co
 // `volume` is only written before it is read, by the same work-item.
 __kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
 void cost_dt_horizontal(__global const uint* packed_left, __global const uint* packed_right,
-                        __global const ulong* census_left, __global const ulong* census_right,
-                        __global const float* w_hor, __global store_t* volume,
-                        int rows, int cols, int min_disp, float alpha)
+                        int pad_r, int pstride_r, __global const float* w_hor,
+                        __global store_t* volume, int rows, int cols, int min_disp, float alpha)
 {
     int lid = get_local_id(0), y = get_group_id(1);
-    __global const uint* pl = packed_left + y * cols;
-    __global const uint* pr = packed_right + y * cols;
-    __global const ulong* cl = census_left + y * cols;
-    __global const ulong* cr = census_right + y * cols;
+    view_row l = packed_row(packed_left, rows, y, 0, cols);
+    view_row r = packed_row(packed_right, rows, y, pad_r, pstride_r);
     __global const float* w = w_hor + y * cols;
     __global store_t* v = volume + (size_t)y * cols * NUM_DISP_PAD;
     floatV prev[NCHUNK];
+#if VEC > 1
+    floatV edge_lo[NCHUNK], edge_hi[NCHUNK];
+#endif
     FOR_GROUPS(c, g)
     {
-        prev[c] = group_cost(pl, pr, cl, cr, 0, g * VEC, cols, min_disp, alpha);
+#if VEC > 1
+        edge_lo[c] = edge_cost(l, r, 0, g * VEC, cols, min_disp, alpha);
+        edge_hi[c] = edge_cost(l, r, cols - 1, g * VEC, cols, min_disp, alpha);
+        prev[c] = edge_lo[c];  // x = 0
+#else
+        prev[c] = group_cost(l, r, 0, g, cols, min_disp, alpha, 0.0f, 0.0f);
+#endif
         STOREV(prev[c], g, v);
     }
     for (int x = 1; x < cols; ++x)
@@ -238,7 +335,12 @@ void cost_dt_horizontal(__global const uint* packed_left, __global const uint* p
         float wx = w[x];
         FOR_GROUPS(c, g)
         {
-            floatV cur = group_cost(pl, pr, cl, cr, x, g * VEC, cols, min_disp, alpha);
+#if VEC > 1
+            floatV cur = group_cost(l, r, x, g * VEC, cols, min_disp, alpha, edge_lo[c],
+                                    edge_hi[c]);
+#else
+            floatV cur = group_cost(l, r, x, g, cols, min_disp, alpha, 0.0f, 0.0f);
+#endif
             prev[c] = cur + wx * (prev[c] - cur);
             STOREV(prev[c], x * NGROUPS + g, v);
         }
@@ -268,23 +370,28 @@ void dt_horizontal_stored(__global store_t* volume, __global const float* w_hor,
     pass_right_left(v, w, cols, lid, prev);
 }
 
-// Top-bottom pass of one column, stored; leaves the cells of the last row in `prev`.
-inline void pass_top_bottom(__global store_t* v, __global const float* w_vert, int rows,
-                            int cols, int x, int lid, floatV* prev)
-{
-    size_t stride = (size_t)cols * NGROUPS;  // one row, in groups
-    FOR_GROUPS(c, g) prev[c] = LOADV(g, v);
-    for (int y = 1; y < rows; ++y)
-    {
-        float wy = w_vert[y * cols + x];
-        FOR_GROUPS(c, g)
-        {
-            floatV cur = LOADV(y * stride + g, v);
-            prev[c] = cur + wy * (prev[c] - cur);
-            STOREV(prev[c], y * stride + g, v);
-        }
-    }
-}
+// Top-bottom pass of the column at `v` (the volume at column x), each row's cells stored at
+// out + y * out_stride (in groups): back into the volume, or into local memory (COLUMN_LOCAL).
+// Leaves the cells of the last row in `prev`. A macro: `out` may be global or local.
+#define TOP_BOTTOM_PASS(out, out_stride)                                                      \
+    do                                                                                        \
+    {                                                                                         \
+        FOR_GROUPS(c, g)                                                                      \
+        {                                                                                     \
+            prev[c] = LOADV(g, v);                                                            \
+            STOREV(prev[c], g, out);                                                          \
+        }                                                                                     \
+        for (int y = 1; y < rows; ++y)                                                        \
+        {                                                                                     \
+            float wy = w_vert[y * cols + x];                                                  \
+            FOR_GROUPS(c, g)                                                                  \
+            {                                                                                 \
+                floatV cur = LOADV(y * stride + g, v);                                        \
+                prev[c] = cur + wy * (prev[c] - cur);                                         \
+                STOREV(prev[c], y * (out_stride) + g, out);                                   \
+            }                                                                                 \
+        }                                                                                     \
+    } while (0)
 
 // Both vertical passes of one column on the stored volume (dtIterations > 1).
 __kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
@@ -295,7 +402,7 @@ void dt_vertical_stored(__global store_t* volume, __global const float* w_vert,
     size_t stride = (size_t)cols * NGROUPS;
     __global store_t* v = volume + (size_t)x * NUM_DISP_PAD;
     floatV prev[NCHUNK];
-    pass_top_bottom(v, w_vert, rows, cols, x, lid, prev);
+    TOP_BOTTOM_PASS(v, stride);
     for (int y = rows - 2; y >= 0; --y)
     {
         float wy = w_vert[(y + 1) * cols + x];
@@ -310,7 +417,11 @@ void dt_vertical_stored(__global store_t* volume, __global const float* w_vert,
 
 __kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
 void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
-                     __global float* disp, int rows, int cols, int min_disp)
+                     __global float* disp, int rows, int cols, int min_disp
+#if COLUMN_LOCAL
+                     , __local store_t* column
+#endif
+                     )
 {
     int lid = get_local_id(0), x = get_group_id(1);
     // Disparities whose match lies inside the right image; the same for every row of the column.
@@ -323,7 +434,15 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
     size_t stride = (size_t)cols * NGROUPS;
     __global store_t* v = volume + (size_t)x * NUM_DISP_PAD;
     floatV prev[NCHUNK];
-    pass_top_bottom(v, w_vert, rows, cols, x, lid, prev);
+#if COLUMN_LOCAL
+    // Top-bottom into local memory, rounded as the volume would be: each work-item reads back
+    // only its own groups, so no barrier; the volume is only read.
+    TOP_BOTTOM_PASS(column, NGROUPS);
+#define TB_CELLS(y, g) LOADV((y) * NGROUPS + (g), column)
+#else
+    TOP_BOTTOM_PASS(v, stride);
+#define TB_CELLS(y, g) LOADV((y) * stride + (g), v)
+#endif
 #if LWS_K == 1
     float rowc[NUM_DISP_PAD];       // this work-item holds the whole column
 #else
@@ -342,7 +461,7 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
         {
             if (y < rows - 1)  // row rows-1 keeps its top-bottom value, as in the simple pass
             {
-                floatV cur = LOADV(y * stride + g, v);
+                floatV cur = TB_CELLS(y, g);
                 prev[c] = cur + wy * (prev[c] - cur);
             }
             STORE_ROWC(prev[c], g, rowc);  // for the parabola's neighbours

@@ -73,8 +73,20 @@ __constant float dir_y[16] = { 0.0f, 0.3826834f, 0.7071068f, 0.9238795f, 1.0f, 0
                                0.7071068f, 0.3826834f, 0.0f, -0.3826834f, -0.7071068f,
                                -0.9238795f, -1.0f, -0.9238795f, -0.7071068f, -0.3826834f };
 
+// The walks' offsets: steps[i * max_r + r - 1] = (rint(dir_x[i] r), rint(dir_y[i] r)) for
+// 1 <= r <= max_r, computed once per frame so that a walk step is a table read instead of two
+// roundings (PoCL's rint is a branchy software routine: it made the walks 4x slower). Every walk
+// leaves the image within rows + cols + 1 steps (|dx| + |dy| >= r - 1), the host's max_r.
+__kernel void fill_steps(__global int2* steps, int max_r)
+{
+    int r = get_global_id(0) + 1, i = get_global_id(1);
+    if (r > max_r || i >= 16) return;
+    steps[i * max_r + r - 1] =
+        (int2)((int)rint(dir_x[i] * (float)r), (int)rint(dir_y[i] * (float)r));
+}
+
 __kernel void fill(__global const float* disp, __global const uchar* label, __global float* out,
-                   int rows, int cols)
+                   __global const int2* steps, int max_r, int rows, int cols)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
@@ -89,11 +101,11 @@ __kernel void fill(__global const float* disp, __global const uchar* label, __gl
         int n = 0;
         for (int i = 0; i < 16; ++i)
         {
-            for (int r = 1;; ++r)
+            __global const int2* st = steps + i * max_r;
+            for (int r = 0; r < max_r; ++r)
             {
-                int xx = x + (int)rint(dir_x[i] * (float)r);
-                int yy = y + (int)rint(dir_y[i] * (float)r);
-                if (xx < 0 || yy < 0 || xx >= cols || yy >= rows) break;
+                int xx = x + st[r].x, yy = y + st[r].y;
+                if ((uint)xx >= (uint)cols || (uint)yy >= (uint)rows) break;
                 if (label[yy * cols + xx] == LABEL_CORRECT)
                 {
                     float val = disp[yy * cols + xx];

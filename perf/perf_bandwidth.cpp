@@ -112,7 +112,9 @@ void BM_DTStage(benchmark::State& st, cv::Size sz, int ndisp, StageKind kind)
     };
     run();  // warm-up: program builds, buffers
     for (auto _ : st) run();
-    const stages::Traffic t = fused ? stages::fusedTraffic(sz, 3, ndisp, 1, tuning)
+    const bool columnLocal =
+        cv::dt::ocl::columnInLocal(tuning, cv::ocl::Device::getDefault(), sz.height, ndisp);
+    const stages::Traffic t = fused ? stages::fusedTraffic(sz, 3, ndisp, 1, tuning, columnLocal)
                                     : stages::simpleTraffic(sz, 3, ndisp, 1);
     const double frameBytes = 2 * t.total();
     st.SetBytesProcessed(int64_t(double(st.iterations()) * frameBytes));
@@ -120,8 +122,9 @@ void BM_DTStage(benchmark::State& st, cv::Size sz, int ndisp, StageKind kind)
     if (copyBytesPerSecond > 0)
         st.counters["of_copy"] = benchmark::Counter(frameBytes / copyBytesPerSecond,
                                                     benchmark::Counter::kIsIterationInvariantRate);
-    st.SetLabel(fused ? cv::format("vec %d, lwsK %d, %s volume", tuning.vec, tuning.lwsK,
-                                   tuning.halfStorage ? "half" : "float")
+    st.SetLabel(fused ? cv::format("vec %d, lwsK %d, %s volume%s", tuning.vec, tuning.lwsK,
+                                   tuning.halfStorage ? "half" : "float",
+                                   columnLocal ? ", columns in local memory" : "")
                       : std::string("simple kernels, float volume"));
 }
 

@@ -69,28 +69,31 @@ Mat fusedDisparity(const Inputs& in, const stages::DisparityRange& range, int it
     return disp.getMat(ACCESS_READ).clone();
 }
 
-dt::ocl::FusedTuning tuning(int vec, int lwsK, bool half = false)
+dt::ocl::FusedTuning tuning(int vec, int lwsK, bool half = false, bool columnLocal = false)
 {
     dt::ocl::FusedTuning t;
     t.vec = vec;
     t.lwsK = lwsK;
     t.halfStorage = half;
+    t.columnLocal = columnLocal;
     return t;
 }
 
 // The device's own choice, the GPU shape (one disparity per work-item, 64 per column), and
-// shapes where groups do not divide the range or a work-item owns several groups.
+// shapes where groups do not divide the range or a work-item owns several groups; two of them
+// keep dt_vertical_wta's columns in local memory (as the CPU's own choice does).
 // (Float storage: the exact comparisons; half storage has its own tests.)
 std::vector<dt::ocl::FusedTuning> allTunings(int numDisparities)
 {
     dt::ocl::FusedTuning own = dt::ocl::fusedTuning(cv::ocl::Device::getDefault(), numDisparities);
     own.halfStorage = false;
-    return { own, tuning(1, 64), tuning(4, 4), tuning(16, 1), tuning(8, 2) };
+    return { own, tuning(1, 64), tuning(4, 4, false, true), tuning(16, 1), tuning(8, 2, false, true) };
 }
 
 std::string describe(const dt::ocl::FusedTuning& t)
 {
-    return cv::format("vec %d lwsK %d half %d", t.vec, t.lwsK, int(t.halfStorage));
+    return cv::format("vec %d lwsK %d half %d local %d", t.vec, t.lwsK, int(t.halfStorage),
+                      int(t.columnLocal));
 }
 
 double agreeing(const Mat& a, const Mat& b, float tol)
@@ -240,12 +243,15 @@ TEST_F(FusedOcl, BadTuningAndIterationsThrow)
 TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
 {
     const cv::ocl::Device& dev = cv::ocl::Device::getDefault();
-    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vec=2,lwsk=8,half=1,pixvec=4", 1), 0);
+    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vec=2,lwsk=8,half=1,pixvec=4,local=0", 1), 0);
     const dt::ocl::FusedTuning t = dt::ocl::fusedTuning(dev, 64);
     EXPECT_EQ(t.pixelVec, 4);
     EXPECT_EQ(t.vec, 2);
     EXPECT_EQ(t.lwsK, 8);
     EXPECT_TRUE(t.halfStorage);
+    EXPECT_FALSE(t.columnLocal);
+    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "local=1", 1), 0);
+    EXPECT_TRUE(dt::ocl::fusedTuning(dev, 64).columnLocal);
     ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vec=2,lanes=8", 1), 0);
     EXPECT_THROW(dt::ocl::fusedTuning(dev, 64), cv::Exception);
     ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
@@ -253,9 +259,22 @@ TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
     EXPECT_TRUE(d.halfStorage);  // the default (tuning.hpp says why)
     // CPUs get whole SIMD registers and no work-group reduction, GPUs coalesced single lanes.
     if (dev.type() & cv::ocl::Device::TYPE_CPU)
-        EXPECT_TRUE(d.vec >= 8 && d.lwsK == 1 && d.pixelVec == d.vec);
+        EXPECT_TRUE(d.vec >= 8 && d.lwsK == 1 && d.pixelVec == d.vec && d.columnLocal);
     else
-        EXPECT_TRUE(d.vec == 1 && d.lwsK == 64 && d.pixelVec == 1);
+        EXPECT_TRUE(d.vec == 1 && d.lwsK == 64 && d.pixelVec == 1 && !d.columnLocal);
+}
+
+TEST_F(FusedOcl, ColumnInLocalOnlyWhenItFits)
+{
+    const cv::ocl::Device& dev = cv::ocl::Device::getDefault();
+    // A column of 64 float cells a row: 256 bytes a row.
+    const int fitting = int(dev.localMemSize() / 256);
+    EXPECT_TRUE(dt::ocl::columnInLocal(tuning(16, 1, false, true), dev, fitting, 64));
+    EXPECT_FALSE(dt::ocl::columnInLocal(tuning(16, 1, false, true), dev, fitting + 1, 64));
+    EXPECT_TRUE(dt::ocl::columnInLocal(tuning(16, 1, true, true), dev, fitting + 1, 64)) << "half";
+    EXPECT_FALSE(dt::ocl::columnInLocal(tuning(16, 1, false, false), dev, 10, 64)) << "not asked";
+    // With several work-items per column the kernel's own local arrays count too.
+    EXPECT_FALSE(dt::ocl::columnInLocal(tuning(4, 4, false, true), dev, fitting, 64));
 }
 
 TEST(FusedTraffic, FusedMovesFewerVolumeBytesThanSimple)
@@ -267,6 +286,8 @@ TEST(FusedTraffic, FusedMovesFewerVolumeBytesThanSimple)
     EXPECT_EQ(stages::simpleTraffic(s, 3, 60, 1).volumeBytes, 10 * cells * 60 * 4);
     EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 1, tuning(16, 1)).volumeBytes, 6 * cells * 64 * 4);
     EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 1, tuning(1, 64, true)).volumeBytes, 6 * cells * 60 * 2);
+    // With the columns in local memory the top-bottom pass is not written back: 4 times.
+    EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 1, tuning(16, 1), true).volumeBytes, 4 * cells * 64 * 4);
     // Each further iteration: 8 volume passes on both paths.
     EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 3, tuning(1, 64)).volumeBytes, (6 + 16) * cells * 60 * 4);
     EXPECT_EQ(stages::simpleTraffic(s, 3, 60, 3).volumeBytes, (2 + 24) * cells * 60 * 4);

@@ -1,6 +1,7 @@
 #include "ocl/program.hpp"
 
 #include "ocl/embedded_kernels.hpp"
+#include "ocl/tuning.hpp"
 
 #include <map>
 #include <mutex>
@@ -59,6 +60,25 @@ void launch(cv::ocl::Kernel& k, const char* name, int dims, const size_t* global
         if (local) l[i] = local[i];
     }
     if (g[0] * g[1] * g[2] == 0) return;  // nothing to do (cannot happen for validated sizes)
+    if (!local)
+    {
+        // The device's work-group width for kernels that leave it open (ocl/tuning.hpp): the
+        // first dimension rounded up to it (every such kernel checks its bounds).
+        const cv::ocl::Device& dev = cv::ocl::Device::getDefault();
+        thread_local const void* tunedFor = nullptr;
+        thread_local int width = 0;
+        if (dev.ptr() != tunedFor)
+        {
+            width = fusedTuning(dev, 1).localWidth;
+            tunedFor = dev.ptr();
+        }
+        if (width > 0)
+        {
+            g[0] = (g[0] + size_t(width) - 1) / size_t(width) * size_t(width);
+            l[0] = size_t(width);
+            local = l;
+        }
+    }
     if (KernelTimer* timer = currentTimer)
     {
         // Finishes the default queue first, so the order of the stream is kept.

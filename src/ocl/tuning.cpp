@@ -28,13 +28,15 @@ void applyOverride(const char* text, FusedTuning& t)
         char* end = nullptr;
         const long v = eq == std::string::npos ? 0 : std::strtol(item.c_str() + eq + 1, &end, 10);
         if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0' ||
-            (key != "vec" && key != "lwsk" && key != "half" && key != "pixvec"))
+            (key != "vec" && key != "lwsk" && key != "half" && key != "pixvec" && key != "local" && key != "lws"))
             CV_Error(Error::StsBadArg,
                      cv::format("OPENCV_DT_FUSED_TUNING: cannot read '%s' in '%s'; expected "
-                                "comma-separated vec=N, lwsk=N, half=0|1, pixvec=N", item.c_str(), text));
+                                "comma-separated vec=N, lwsk=N, half=0|1, pixvec=N, local=0|1, lws=N", item.c_str(), text));
         if (key == "vec") t.vec = int(v);
         else if (key == "lwsk") t.lwsK = int(v);
         else if (key == "pixvec") t.pixelVec = int(v);
+        else if (key == "local") t.columnLocal = v != 0;
+        else if (key == "lws") t.localWidth = int(v);
         else t.halfStorage = v != 0;
     }
 }
@@ -49,6 +51,8 @@ FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities)
         t.vec = dev.preferredVectorWidthFloat() >= 16 ? 16 : 8;
         t.lwsK = 1;
         t.pixelVec = t.vec;
+        t.columnLocal = true;
+        t.localWidth = 16;
     }
     else
     {
@@ -73,16 +77,30 @@ void checkTuning(const FusedTuning& t)
             CV_Error(Error::StsOutOfRange,
                      cv::format("opencv_dt: kernel vector width %d (vec %d, pixvec %d); expected "
                                 "1, 2, 4, 8 or 16", v, t.vec, t.pixelVec));
+    if (t.localWidth < 0 || t.localWidth > 1024)
+        CV_Error(Error::StsOutOfRange,
+                 cv::format("opencv_dt: work-group width %d; expected 0 (the driver's choice) to "
+                            "1024", t.localWidth));
     if (t.lwsK < 1 || t.lwsK > 256 || (t.lwsK & (t.lwsK - 1)) != 0)
         CV_Error(Error::StsOutOfRange,
                  cv::format("opencv_dt: fused-kernel work-group size %d; expected a power of two "
                             "in 1..256", t.lwsK));
 }
 
-std::string tuningOptions(const FusedTuning& t, int numDisparities)
+bool columnInLocal(const FusedTuning& t, const cv::ocl::Device& dev, int rows, int numDisparities)
+{
+    const size_t padded = size_t((numDisparities + t.vec - 1) / t.vec * t.vec);
+    const size_t column = size_t(rows) * padded * (t.halfStorage ? 2 : 4);
+    // dt_vertical_wta's own local arrays (LWS_K > 1): a row of costs and the reduction
+    const size_t own = t.lwsK > 1 ? padded * 4 + size_t(t.lwsK) * 8 : 0;
+    return t.columnLocal && column + own <= dev.localMemSize();
+}
+
+std::string tuningOptions(const FusedTuning& t, int numDisparities, bool columnLocal)
 {
     return define("NUM_DISP", numDisparities) + define("VEC", t.vec) + define("LWS_K", t.lwsK) +
-           define("HALF_STORAGE", t.halfStorage ? 1 : 0);
+           define("HALF_STORAGE", t.halfStorage ? 1 : 0) +
+           define("COLUMN_LOCAL", columnLocal ? 1 : 0);
 }
 
 }}}  // namespace cv::dt::ocl

@@ -14,6 +14,10 @@ struct FusedTuning
     int lwsK = 64;             //!< work-items per column of dt_vertical_wta (power of two, 1..256)
     bool halfStorage = true;   //!< store the volume as half floats (vload_half / vstore_half)
     int pixelVec = 1;          //!< pixels per work-item of the census and the median: 1..16
+    bool columnLocal = false;  //!< dt_vertical_wta keeps its column's top-bottom pass in local
+                               //!< memory when it fits, instead of writing it to the volume
+    int localWidth = 0;        //!< work-group width of the kernels launched without one
+                               //!< (ocl::launch); 0: the driver's choice
 };
 
 /** The tuning for `dev` and `numDisparities`:
@@ -22,13 +26,21 @@ struct FusedTuning
   census / median work-item;
 - CPUs: a whole SIMD register of disparities per work-item (16 floats with AVX-512, else 8),
   one work-item per column (lwsK 1: the WTA stays in private memory, no barriers), and as many
-  pixels per census / median work-item (PoCL vectorizes explicit vectors only).
+  pixels per census / median work-item (PoCL vectorizes explicit vectors only), and the column
+  of dt_vertical_wta in local memory (on PoCL that is cached host memory: the top-bottom pass
+  is no longer written back to the volume; 26-30 -> 22-25 ms per view at 1242x375/128). GPUs
+  keep it in the volume: a column (rows x D cells) is far larger than their local memory.
+  Kernels launched without a work-group size get LOCAL_WIDTH-wide work-groups on CPUs: PoCL
+  vectorizes across the work-items of a group, and its own choice for odd sizes (1242 = 2 * 27 *
+  23 columns) gave groups that vectorized badly (the CNN's resize 5.4 -> 0.8 ms, the left-right
+  check 6 -> 4.2 ms). GPUs keep the driver's choice.
 Half storage is on everywhere: on the CPU device it made the DT stage 17-19 % faster
 (interleaved medians, docs/results.md) and changed the bundled scenes' error rates by at most
 0.011 points (the budget is 0.1); the disparities then differ from the reference's by rounding
 (about 1 % of them, mostly by 1/16 px). On GPUs, bound by the volume traffic it halves, it should
 pay more (not measured yet).
-The environment variable OPENCV_DT_FUSED_TUNING ("vec=8,lwsk=1,half=1,pixvec=4", any subset) overrides
+The environment variable OPENCV_DT_FUSED_TUNING ("vec=8,lwsk=1,half=1,pixvec=4,local=1,lws=16",
+any subset) overrides
 the fields, for measuring alternatives; a malformed value throws cv::Exception. */
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
 
@@ -39,8 +51,13 @@ int pixelVec(const cv::ocl::Device& dev);
 /** Throws cv::Exception with a clear message unless `t` is a valid tuning. */
 void checkTuning(const FusedTuning& t);
 
-/** The -D options of cl/dt_fused.cl for `t` and `numDisparities`. */
-std::string tuningOptions(const FusedTuning& t, int numDisparities);
+/** Whether dt_vertical_wta keeps a column of `rows` cells of `numDisparities` in local memory
+with `t` on `dev`: t.columnLocal and the column fits in the device's local memory. */
+bool columnInLocal(const FusedTuning& t, const cv::ocl::Device& dev, int rows, int numDisparities);
+
+/** The -D options of cl/dt_fused.cl for `t` and `numDisparities`, with COLUMN_LOCAL =
+`columnLocal` (columnInLocal). */
+std::string tuningOptions(const FusedTuning& t, int numDisparities, bool columnLocal = false);
 
 }}}  // namespace cv::dt::ocl
 

@@ -4,6 +4,7 @@
 #include "stages/edge_cnn.hpp"
 
 #include "ocl/program.hpp"
+#include "ocl/tuning.hpp"
 
 #include <Eigen/Core>
 #include <opencv2/core/utility.hpp>
@@ -337,11 +338,15 @@ void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int 
     // so that no work-item computes clamped duplicates.
     int ko = KO;
     while (ko > 1 && ko / 2 >= cout) ko /= 2;
-    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_conv1x1", ocl::define("KO", ko));
+    // Pixels per work-item: the device's vector width (ocl/tuning.hpp; 1 on GPUs).
+    const int px = ocl::pixelVec(cv::ocl::Device::getDefault());
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_conv1x1",
+                                       ocl::define("KO", ko) + ocl::define("PX1", px));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), cv::ocl::KernelArg::WriteOnlyNoSize(out),
            cv::ocl::KernelArg::PtrReadOnly(weight), cv::ocl::KernelArg::PtrReadOnly(bias), cin,
            cout, H, W, act, sigma, batch, imageRows);
-    size_t global[3] = { size_t(W), size_t(H), size_t(batch) * size_t((cout + ko - 1) / ko) };
+    size_t global[3] = { size_t((W + px - 1) / px), size_t(H),
+                         size_t(batch) * size_t((cout + ko - 1) / ko) };
     ocl::launch(k, "cnn_conv1x1", 3, global);
 }
 

@@ -62,10 +62,17 @@ void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wH
     coefficients(sigmaSpatial, sigmaColor, a, b);
     wHor.create(img.size(), CV_32F);
     wVert.create(img.size(), CV_32F);
-    cv::ocl::Kernel k = ocl::getKernel("edge_weights", "edge_weights",
-                                       ocl::define("CN", img.channels()));
+    const std::string opts = ocl::define("CN", img.channels());
+    // exp(-(a + b s)) for every sum s of channel differences; the buffer pool recycles it.
+    UMat table(1, 255 * img.channels() + 1, CV_32F);
+    cv::ocl::Kernel kt = ocl::getKernel("edge_weights", "edge_weight_table", opts);
+    kt.args(cv::ocl::KernelArg::PtrWriteOnly(table), a, b);
+    const size_t entries[1] = { size_t(table.cols) };
+    ocl::launch(kt, "edge_weight_table", 1, entries);
+    cv::ocl::Kernel k = ocl::getKernel("edge_weights", "edge_weights", opts);
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(img), cv::ocl::KernelArg::PtrWriteOnly(wHor),
-           cv::ocl::KernelArg::PtrWriteOnly(wVert), img.rows, img.cols, a, b);
+           cv::ocl::KernelArg::PtrWriteOnly(wVert), img.rows, img.cols,
+           cv::ocl::KernelArg::PtrReadOnly(table));
     size_t global[2] = { size_t(img.cols), size_t(img.rows) };
     ocl::launch(k, "edge_weights", 2, global);
 }

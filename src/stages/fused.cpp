@@ -4,6 +4,8 @@
 
 #include "ocl/program.hpp"
 
+#include <algorithm>
+
 namespace cv { namespace dt { namespace stages {
 
 namespace {
@@ -64,20 +66,29 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
     UMat& volume = scratch.volume;
     volume.create(rows, cols * DP, tuning.halfStorage ? CV_16S : CV_32F);
     disp.create(left.size(), CV_32F);
-    const std::string opts = ocl::tuningOptions(tuning, D) +
+    const bool columnLocal =
+        ocl::columnInLocal(tuning, cv::ocl::Device::getDefault(), rows, D);
+    const std::string opts = ocl::tuningOptions(tuning, D, columnLocal) +
                              ocl::define("CN", left.channels()) +
                              ocl::define("CENSUS_R", window / 2) +
                              ocl::define("SUBPIXEL", subpixel ? 1 : 0);
     using cv::ocl::KernelArg;
-    const size_t pixels[2] = { size_t(cols), size_t(rows) };
+    // The packed views (pack_view): the left one as it is, the right one mirrored with its rows
+    // padded for the matches x - d, min_disp <= d < min_disp + DP, of every column x.
+    const int padR = std::max(0, -range.minDisparity);
+    const int pstrideR = padR + cols + std::max(0, range.minDisparity + DP - 1);
     for (int i = 0; i < 2; ++i)
     {
         const UMat& src = i == 0 ? left : right;
+        const UMat& census = i == 0 ? censusLeft : censusRight;
         UMat& packed = i == 0 ? scratch.packedLeft : scratch.packedRight;
-        packed.create(left.size(), CV_32S);
-        cv::ocl::Kernel k = ocl::getKernel("dt_fused", "pack_color", opts);
-        k.args(KernelArg::ReadOnlyNoSize(src), KernelArg::PtrWriteOnly(packed), rows, cols);
-        ocl::launch(k, "pack_color", 2, pixels);
+        const int pad = i == 0 ? 0 : padR, pstride = i == 0 ? cols : pstrideR;
+        packed.create(3 * rows, pstride, CV_32S);  // pixels, census low words, high words
+        cv::ocl::Kernel k = ocl::getKernel("dt_fused", "pack_view", opts);
+        k.args(KernelArg::ReadOnlyNoSize(src), KernelArg::PtrReadOnly(census),
+               KernelArg::PtrWriteOnly(packed), rows, cols, i, pad, pstride);
+        const size_t cells[2] = { size_t(pstride), size_t(rows) };
+        ocl::launch(k, "pack_view", 2, cells);
     }
     // One work-group per row (horizontal kernels) or column (vertical ones).
     const size_t perRow[2] = { size_t(tuning.lwsK), size_t(rows) };
@@ -88,9 +99,8 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
         // cells it has written itself.
         cv::ocl::Kernel k = ocl::getKernel("dt_fused", "cost_dt_horizontal", opts);
         k.args(KernelArg::PtrReadOnly(scratch.packedLeft), KernelArg::PtrReadOnly(scratch.packedRight),
-               KernelArg::PtrReadOnly(censusLeft), KernelArg::PtrReadOnly(censusRight),
-               KernelArg::PtrReadOnly(wHor), KernelArg::PtrWriteOnly(volume), rows, cols,
-               range.minDisparity, alpha);
+               padR, pstrideR, KernelArg::PtrReadOnly(wHor), KernelArg::PtrWriteOnly(volume), rows,
+               cols, range.minDisparity, alpha);
         ocl::launch(k, "cost_dt_horizontal", 2, perRow, local);
     }
     // dtIterations > 1: finish the first iteration's vertical passes and run the middle ones on
@@ -105,25 +115,31 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
         ocl::launch(kh, "dt_horizontal_stored", 2, perRow, local);
     }
     cv::ocl::Kernel k = ocl::getKernel("dt_fused", "dt_vertical_wta", opts);
-    k.args(KernelArg::PtrReadWrite(volume), KernelArg::PtrReadOnly(wVert),
-           KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity);
+    if (columnLocal)  // the top-bottom pass stays in local memory: the volume is only read
+        k.args(KernelArg::PtrReadOnly(volume), KernelArg::PtrReadOnly(wVert),
+               KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity,
+               KernelArg::Local(volume.elemSize() * size_t(rows) * size_t(DP)));
+    else
+        k.args(KernelArg::PtrReadWrite(volume), KernelArg::PtrReadOnly(wVert),
+               KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity);
     ocl::launch(k, "dt_vertical_wta", 2, perCol, local);
 }
 
 Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations,
-                     const ocl::FusedTuning& tuning)
+                     const ocl::FusedTuning& tuning, bool columnLocal)
 {
     const double px = double(size.area());
     const double V = px * paddedDisparities(numDisparities, tuning.vec) *
                      (tuning.halfStorage ? 2.0 : 4.0);
     const double img = 2.0 * px * channels, census = 2.0 * px * 8, w = px * 4, disp = px * 4;
-    const double packed = 2.0 * px * 4;
+    const double packed = 2.0 * px * 12;
     Traffic t;
-    // pack_color reads the images and writes them packed. cost_dt_horizontal: LR writes, RL
-    // reads and writes. dt_vertical_wta: TB reads and writes, BT reads. Each extra iteration:
-    // dt_vertical_stored + dt_horizontal_stored, two passes of reads and writes each.
-    t.volumeBytes = 3 * V + 3 * V + (iterations - 1) * 8 * V;
-    t.otherBytes = (img + packed) + (packed + census + w) + (w + disp) + (iterations - 1) * 2 * w;
+    // pack_view reads the images and the census and writes both packed, 12 bytes a pixel (the
+    // padding not counted). cost_dt_horizontal: LR writes, RL reads and writes. dt_vertical_wta:
+    // TB reads and writes, BT reads (with the columns in local memory: TB reads). Each extra
+    // iteration: dt_vertical_stored + dt_horizontal_stored, two passes of reads and writes each.
+    t.volumeBytes = 3 * V + (columnLocal ? 1 : 3) * V + (iterations - 1) * 8 * V;
+    t.otherBytes = (img + census + packed) + (packed + w) + (w + disp) + (iterations - 1) * 2 * w;
     return t;
 }
 

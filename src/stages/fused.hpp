@@ -9,7 +9,8 @@
 namespace cv { namespace dt { namespace stages {
 
 /** What costAggregateWta keeps across frames: the stored volume (the Mat path: the reference
-volume) and, on the device, the images with each pixel packed into one uint. */
+volume) and, on the device, both views packed for the cost kernel: each pixel as one uint and
+its census code as two, the right view mirrored in padded rows (pack_view in dt_fused.cl). */
 template <class M>
 struct FusedScratch
 {
@@ -44,9 +45,10 @@ struct Traffic
     double volumeBytes = 0, otherBytes = 0;
     double total() const { return volumeBytes + otherBytes; }
 };
-/** The fused kernels (costAggregateWta on UMats with `tuning`). */
+/** The fused kernels (costAggregateWta on UMats with `tuning`); `columnLocal`: whether
+dt_vertical_wta kept its columns in local memory (ocl::columnInLocal), reading the volume once. */
 Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations,
-                     const ocl::FusedTuning& tuning);
+                     const ocl::FusedTuning& tuning, bool columnLocal = false);
 /** The simple kernels: costVolume + domainTransform + wta. */
 Traffic simpleTraffic(Size size, int channels, int numDisparities, int iterations);
 

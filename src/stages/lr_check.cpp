@@ -140,9 +140,17 @@ void fillInvalid(const UMat& disp, const UMat& labels, UMat& out)
 {
     CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
     out.create(disp.size(), CV_32F);
+    // The walks' offsets (fill_steps in lr_check.cl); OpenCV's buffer pool recycles the table.
+    const int maxR = disp.rows + disp.cols + 1;
+    UMat steps(16, maxR, CV_32SC2);
+    cv::ocl::Kernel ks = ocl::getKernel("lr_check", "fill_steps");
+    ks.args(cv::ocl::KernelArg::PtrWriteOnly(steps), maxR);
+    const size_t gs[2] = { size_t(maxR), 16 };
+    ocl::launch(ks, "fill_steps", 2, gs);
     cv::ocl::Kernel k = ocl::getKernel("lr_check", "fill");
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrReadOnly(labels),
-           cv::ocl::KernelArg::PtrWriteOnly(out), disp.rows, disp.cols);
+           cv::ocl::KernelArg::PtrWriteOnly(out), cv::ocl::KernelArg::PtrReadOnly(steps), maxR,
+           disp.rows, disp.cols);
     size_t g[2];
     ocl::launch(k, "fill", 2, globalSize2D(disp.size(), g));
 }
