@@ -56,6 +56,25 @@
 #ifndef COLUMN_LOCAL
 #define COLUMN_LOCAL 0
 #endif
+#ifndef PREFETCH_ROWS
+#define PREFETCH_ROWS 0
+#endif
+
+// The cells of a column's row yy (at v + yy * stride groups) into the cache, PREFETCH_ROWS rows
+// before the top-bottom pass reads them: a column walk jumps a whole image row between two
+// reads, which the hardware prefetchers do not follow (CPUs). Clang's __builtin_prefetch
+// (a hint, no fault), since OpenCL's prefetch() is a no-op in PoCL.
+#if PREFETCH_ROWS > 0 && defined(__clang__)
+#define PREFETCH_ROW(v, yy, rows, stride)                                                     \
+    if ((yy) < (rows))                                                                        \
+    {                                                                                         \
+        __global const char* pf = (__global const char*)((v) + (size_t)(yy) * (stride) * VEC); \
+        for (int o = 0; o < NUM_DISP_PAD * (int)sizeof(store_t); o += 64)                     \
+            __builtin_prefetch(pf + o);                                                       \
+    }
+#else
+#define PREFETCH_ROW(v, yy, rows, stride)
+#endif
 
 #define CENSUS_BITS ((2 * CENSUS_R + 1) * (2 * CENSUS_R + 1) - 1)
 #define NGROUPS ((NUM_DISP + VEC - 1) / VEC)
@@ -230,16 +249,17 @@ inline uintV popcount2(uintV a, uintV b)
 // or `edge_hi` (at x = cols - 1, right of it): by the rule above those cells repeat exactly
 // these costs. Padded lanes keep whatever finite cost their own d gives: they never compete in
 // the WTA.
+// `a`, `alo`, `ahi`: the left pixel and its census words at x, read once for all the groups.
 inline __attribute__((always_inline)) floatV group_cost(view_row l, view_row r, int x,
                                                         int k_base, int cols, int min_disp,
                                                         float alpha, floatV edge_lo,
-                                                        floatV edge_hi)
+                                                        floatV edge_hi, uint a, uint alo,
+                                                        uint ahi)
 {
 #if VEC > 1
     int d_lo = min_disp + k_base;
     int j = cols - 1 - x + d_lo;  // lane 0's match, mirrored; lane i's is j + i
     uintV b = LOADU(r.pix + j);
-    uint a = l.pix[x];
     // |difference| of the channels (0..255) as ints, by sign mask: PoCL's abs() and abs_diff()
     // on vectors split them into pairs of lanes
 #define CHANNEL(v, ch) CAT(as_int, VEC)(((v) >> (8 * (ch))) & 255u)
@@ -255,7 +275,7 @@ inline __attribute__((always_inline)) floatV group_cost(view_row l, view_row r, 
 #endif
 #undef ABS_DIFF
 #undef CHANNEL
-    uintV ham = popcount2(l.lo[x] ^ LOADU(r.lo + j), l.hi[x] ^ LOADU(r.hi + j));
+    uintV ham = popcount2(alo ^ LOADU(r.lo + j), ahi ^ LOADU(r.hi + j));
     floatV fsad = CAT(convert_float, VEC)(sad);
     floatV fham = CAT(convert_float, VEC)(CAT(as_int, VEC)(ham));
     floatV cost = alpha * (fsad * (1.0f / (255.0f * CN)))
@@ -306,9 +326,10 @@ inline void pass_right_left(__global store_t* v, __global const float* w, int co
 // consecutive cells (coalesced on GPUs, one contiguous stream per row on CPUs).
 // `volume` is only written before it is read, by the same work-item.
 __kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
-void cost_dt_horizontal(__global const uint* packed_left, __global const uint* packed_right,
-                        int pad_r, int pstride_r, __global const float* w_hor,
-                        __global store_t* volume, int rows, int cols, int min_disp, float alpha)
+void cost_dt_horizontal(__global const uint* restrict packed_left,
+                        __global const uint* restrict packed_right, int pad_r, int pstride_r,
+                        __global const float* restrict w_hor, __global store_t* restrict volume,
+                        int rows, int cols, int min_disp, float alpha)
 {
     int lid = get_local_id(0), y = get_group_id(1);
     view_row l = packed_row(packed_left, rows, y, 0, cols);
@@ -326,20 +347,21 @@ void cost_dt_horizontal(__global const uint* packed_left, __global const uint* p
         edge_hi[c] = edge_cost(l, r, cols - 1, g * VEC, cols, min_disp, alpha);
         prev[c] = edge_lo[c];  // x = 0
 #else
-        prev[c] = group_cost(l, r, 0, g, cols, min_disp, alpha, 0.0f, 0.0f);
+        prev[c] = group_cost(l, r, 0, g, cols, min_disp, alpha, 0.0f, 0.0f, 0, 0, 0);
 #endif
         STOREV(prev[c], g, v);
     }
     for (int x = 1; x < cols; ++x)
     {
         float wx = w[x];
+        uint a = l.pix[x], alo = l.lo[x], ahi = l.hi[x];
         FOR_GROUPS(c, g)
         {
 #if VEC > 1
             floatV cur = group_cost(l, r, x, g * VEC, cols, min_disp, alpha, edge_lo[c],
-                                    edge_hi[c]);
+                                    edge_hi[c], a, alo, ahi);
 #else
-            floatV cur = group_cost(l, r, x, g, cols, min_disp, alpha, 0.0f, 0.0f);
+            floatV cur = group_cost(l, r, x, g, cols, min_disp, alpha, 0.0f, 0.0f, a, alo, ahi);
 #endif
             prev[c] = cur + wx * (prev[c] - cur);
             STOREV(prev[c], x * NGROUPS + g, v);
@@ -384,6 +406,7 @@ void dt_horizontal_stored(__global store_t* volume, __global const float* w_hor,
         for (int y = 1; y < rows; ++y)                                                        \
         {                                                                                     \
             float wy = w_vert[y * cols + x];                                                  \
+            PREFETCH_ROW(v, y + PREFETCH_ROWS, rows, stride);                                 \
             FOR_GROUPS(c, g)                                                                  \
             {                                                                                 \
                 floatV cur = LOADV(y * stride + g, v);                                        \

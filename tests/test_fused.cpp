@@ -69,25 +69,29 @@ Mat fusedDisparity(const Inputs& in, const stages::DisparityRange& range, int it
     return disp.getMat(ACCESS_READ).clone();
 }
 
-dt::ocl::FusedTuning tuning(int vec, int lwsK, bool half = false, bool columnLocal = false)
+dt::ocl::FusedTuning tuning(int vec, int lwsK, bool half = false, bool columnLocal = false,
+                            int prefetchRows = 0)
 {
     dt::ocl::FusedTuning t;
     t.vec = vec;
     t.lwsK = lwsK;
     t.halfStorage = half;
     t.columnLocal = columnLocal;
+    t.prefetchRows = prefetchRows;
     return t;
 }
 
 // The device's own choice, the GPU shape (one disparity per work-item, 64 per column), and
 // shapes where groups do not divide the range or a work-item owns several groups; two of them
-// keep dt_vertical_wta's columns in local memory (as the CPU's own choice does).
+// keep dt_vertical_wta's columns in local memory and two prefetch rows ahead (as the CPU's own
+// choice does).
 // (Float storage: the exact comparisons; half storage has its own tests.)
 std::vector<dt::ocl::FusedTuning> allTunings(int numDisparities)
 {
     dt::ocl::FusedTuning own = dt::ocl::fusedTuning(cv::ocl::Device::getDefault(), numDisparities);
     own.halfStorage = false;
-    return { own, tuning(1, 64), tuning(4, 4, false, true), tuning(16, 1), tuning(8, 2, false, true) };
+    return { own, tuning(1, 64), tuning(4, 4, false, true), tuning(16, 1, false, false, 3),
+             tuning(8, 2, false, true, 5) };
 }
 
 std::string describe(const dt::ocl::FusedTuning& t)
@@ -252,6 +256,11 @@ TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
     EXPECT_FALSE(t.columnLocal);
     ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "local=1", 1), 0);
     EXPECT_TRUE(dt::ocl::fusedTuning(dev, 64).columnLocal);
+    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "prefetch=7,lws=32", 1), 0);
+    EXPECT_EQ(dt::ocl::fusedTuning(dev, 64).prefetchRows, 7);
+    EXPECT_EQ(dt::ocl::fusedTuning(dev, 64).localWidth, 32);
+    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "prefetch=-1", 1), 0);
+    EXPECT_THROW(dt::ocl::fusedTuning(dev, 64), cv::Exception);
     ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vec=2,lanes=8", 1), 0);
     EXPECT_THROW(dt::ocl::fusedTuning(dev, 64), cv::Exception);
     ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
@@ -259,9 +268,11 @@ TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
     EXPECT_TRUE(d.halfStorage);  // the default (tuning.hpp says why)
     // CPUs get whole SIMD registers and no work-group reduction, GPUs coalesced single lanes.
     if (dev.type() & cv::ocl::Device::TYPE_CPU)
-        EXPECT_TRUE(d.vec >= 8 && d.lwsK == 1 && d.pixelVec == d.vec && d.columnLocal);
+        EXPECT_TRUE(d.vec >= 8 && d.lwsK == 1 && d.pixelVec == d.vec && d.columnLocal &&
+                    d.localWidth == 16 && d.prefetchRows > 0);
     else
-        EXPECT_TRUE(d.vec == 1 && d.lwsK == 64 && d.pixelVec == 1 && !d.columnLocal);
+        EXPECT_TRUE(d.vec == 1 && d.lwsK == 64 && d.pixelVec == 1 && !d.columnLocal &&
+                    d.localWidth == 0 && d.prefetchRows == 0);
 }
 
 TEST_F(FusedOcl, ColumnInLocalOnlyWhenItFits)

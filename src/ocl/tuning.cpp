@@ -28,15 +28,17 @@ void applyOverride(const char* text, FusedTuning& t)
         char* end = nullptr;
         const long v = eq == std::string::npos ? 0 : std::strtol(item.c_str() + eq + 1, &end, 10);
         if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0' ||
-            (key != "vec" && key != "lwsk" && key != "half" && key != "pixvec" && key != "local" && key != "lws"))
+            (key != "vec" && key != "lwsk" && key != "half" && key != "pixvec" && key != "local" && key != "lws" &&
+             key != "prefetch"))
             CV_Error(Error::StsBadArg,
                      cv::format("OPENCV_DT_FUSED_TUNING: cannot read '%s' in '%s'; expected "
-                                "comma-separated vec=N, lwsk=N, half=0|1, pixvec=N, local=0|1, lws=N", item.c_str(), text));
+                                "comma-separated vec=N, lwsk=N, half=0|1, pixvec=N, local=0|1, lws=N, prefetch=N", item.c_str(), text));
         if (key == "vec") t.vec = int(v);
         else if (key == "lwsk") t.lwsK = int(v);
         else if (key == "pixvec") t.pixelVec = int(v);
         else if (key == "local") t.columnLocal = v != 0;
         else if (key == "lws") t.localWidth = int(v);
+        else if (key == "prefetch") t.prefetchRows = int(v);
         else t.halfStorage = v != 0;
     }
 }
@@ -53,6 +55,7 @@ FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities)
         t.pixelVec = t.vec;
         t.columnLocal = true;
         t.localWidth = 16;
+        t.prefetchRows = 16;
     }
     else
     {
@@ -77,6 +80,10 @@ void checkTuning(const FusedTuning& t)
             CV_Error(Error::StsOutOfRange,
                      cv::format("opencv_dt: kernel vector width %d (vec %d, pixvec %d); expected "
                                 "1, 2, 4, 8 or 16", v, t.vec, t.pixelVec));
+    if (t.prefetchRows < 0 || t.prefetchRows > 1024)
+        CV_Error(Error::StsOutOfRange,
+                 cv::format("opencv_dt: prefetch distance %d rows; expected 0 (none) to 1024",
+                            t.prefetchRows));
     if (t.localWidth < 0 || t.localWidth > 1024)
         CV_Error(Error::StsOutOfRange,
                  cv::format("opencv_dt: work-group width %d; expected 0 (the driver's choice) to "
@@ -100,7 +107,8 @@ std::string tuningOptions(const FusedTuning& t, int numDisparities, bool columnL
 {
     return define("NUM_DISP", numDisparities) + define("VEC", t.vec) + define("LWS_K", t.lwsK) +
            define("HALF_STORAGE", t.halfStorage ? 1 : 0) +
-           define("COLUMN_LOCAL", columnLocal ? 1 : 0);
+           define("COLUMN_LOCAL", columnLocal ? 1 : 0) +
+           define("PREFETCH_ROWS", t.prefetchRows);
 }
 
 }}}  // namespace cv::dt::ocl

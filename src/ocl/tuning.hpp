@@ -18,6 +18,8 @@ struct FusedTuning
                                //!< memory when it fits, instead of writing it to the volume
     int localWidth = 0;        //!< work-group width of the kernels launched without one
                                //!< (ocl::launch); 0: the driver's choice
+    int prefetchRows = 0;      //!< the vertical passes prefetch the row this many rows ahead
+                               //!< (0: none)
 };
 
 /** The tuning for `dev` and `numDisparities`:
@@ -28,8 +30,11 @@ struct FusedTuning
   one work-item per column (lwsK 1: the WTA stays in private memory, no barriers), and as many
   pixels per census / median work-item (PoCL vectorizes explicit vectors only), and the column
   of dt_vertical_wta in local memory (on PoCL that is cached host memory: the top-bottom pass
-  is no longer written back to the volume; 26-30 -> 22-25 ms per view at 1242x375/128). GPUs
-  keep it in the volume: a column (rows x D cells) is far larger than their local memory.
+  is no longer written back to the volume; 26-30 -> 22-25 ms per view at 1242x375/128), and
+  the vertical passes prefetch the cells 16 rows ahead (a column walk jumps a whole image row
+  per step, which the hardware prefetchers do not follow: 22-23 -> 16-17 ms; 8 to 32 rows are
+  all as good). GPUs keep the column in the volume (it is far larger than their local memory)
+  and no prefetch (their latency hiding is other work-items).
   Kernels launched without a work-group size get LOCAL_WIDTH-wide work-groups on CPUs: PoCL
   vectorizes across the work-items of a group, and its own choice for odd sizes (1242 = 2 * 27 *
   23 columns) gave groups that vectorized badly (the CNN's resize 5.4 -> 0.8 ms, the left-right
@@ -39,8 +44,8 @@ Half storage is on everywhere: on the CPU device it made the DT stage 17-19 % fa
 0.011 points (the budget is 0.1); the disparities then differ from the reference's by rounding
 (about 1 % of them, mostly by 1/16 px). On GPUs, bound by the volume traffic it halves, it should
 pay more (not measured yet).
-The environment variable OPENCV_DT_FUSED_TUNING ("vec=8,lwsk=1,half=1,pixvec=4,local=1,lws=16",
-any subset) overrides
+The environment variable OPENCV_DT_FUSED_TUNING ("vec=8,lwsk=1,half=1,pixvec=4,local=1,lws=16,
+prefetch=16", any subset) overrides
 the fields, for measuring alternatives; a malformed value throws cv::Exception. */
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
 
