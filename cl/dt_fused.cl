@@ -72,8 +72,12 @@
         for (int o = 0; o < NUM_DISP_PAD * (int)sizeof(store_t); o += 64)                     \
             __builtin_prefetch(pf + o);                                                       \
     }
+// The column's weight of row yy: one cache line a row as well.
+#define PREFETCH_WEIGHT(w, yy, rows, cols, x)                                                 \
+    if ((yy) < (rows)) __builtin_prefetch((w) + (size_t)(yy) * (cols) + (x));
 #else
 #define PREFETCH_ROW(v, yy, rows, stride)
+#define PREFETCH_WEIGHT(w, yy, rows, cols, x)
 #endif
 
 #define CENSUS_BITS ((2 * CENSUS_R + 1) * (2 * CENSUS_R + 1) - 1)
@@ -407,6 +411,7 @@ void dt_horizontal_stored(__global store_t* volume, __global const float* w_hor,
         {                                                                                     \
             float wy = w_vert[y * cols + x];                                                  \
             PREFETCH_ROW(v, y + PREFETCH_ROWS, rows, stride);                                 \
+            PREFETCH_WEIGHT(w_vert, y + PREFETCH_ROWS, rows, cols, x);                         \
             FOR_GROUPS(c, g)                                                                  \
             {                                                                                 \
                 floatV cur = LOADV(y * stride + g, v);                                        \

@@ -5,6 +5,8 @@
 // write exactly min_disp - 1). Labels: 0 = correct, 1 = mismatch, 2 = occlusion (or no value).
 // Options (-D): MEDIAN_R  radius of the median window (1 or 2), default 1.
 //               PIX_VEC   pixels per work-item of the median (1, 4, 8 or 16), default 1.
+//               SCAN_VEC  disparities per step of lr_check's consistency scan (1, 4, 8, 16),
+//                         default 1.
 #pragma OPENCL FP_CONTRACT OFF
 
 #ifndef MEDIAN_R
@@ -25,9 +27,52 @@
 #define LABEL_MISMATCH 1
 #define LABEL_OCCLUSION 2
 
+#ifndef SCAN_VEC
+#define SCAN_VEC 1
+#endif
+#if SCAN_VEC > 1
+#define SCAN_CAT_(a, b) a##b
+#define SCAN_CAT(a, b) SCAN_CAT_(a, b)
+#define SCAN_FLOAT SCAN_CAT(float, SCAN_VEC)
+#define SCAN_INT SCAN_CAT(int, SCAN_VEC)
+#define SCAN_LOAD SCAN_CAT(vload, SCAN_VEC)
+#if SCAN_VEC == 4
+#define SCAN_LANES ((float4)(0, 1, 2, 3))
+#elif SCAN_VEC == 8
+#define SCAN_LANES ((float8)(0, 1, 2, 3, 4, 5, 6, 7))
+#elif SCAN_VEC == 16
+#define SCAN_LANES ((float16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+#endif
+#endif
+
+// rint(v) for |v| < 2^22: adding 1.5 * 2^23 leaves no fraction bits, so the sum is rounded to an
+// integer in the default mode (to nearest, ties to even) exactly as rint rounds; PoCL's rint is
+// a branchy software routine per call.
+inline float rint_small(float v)
+{
+    const float magic = 12582912.0f;  // 1.5 * 2^23
+    return (v + magic) - magic;
+}
+
+// Whether some integer disparity min_disp + k, k in [k_from, k_to), is consistent with the
+// right view at x: |d - dR(x - d)| <= max_diff.
+inline bool consistent_in(__global const float* dr, int x, int cols, int min_disp, int k_from,
+                          int k_to, float invalid_below, float max_diff)
+{
+    for (int k = k_from; k < k_to; ++k)
+    {
+        int d = min_disp + k, xx = x - d;
+        if (xx < 0 || xx >= cols) continue;
+        if (dr[xx] >= invalid_below && fabs((float)d - dr[xx]) <= max_diff) return true;
+    }
+    return false;
+}
+
 // Correct when |dL(x) - dR(x - dL(x))| <= max_diff (subpixel values as they are). Otherwise a
 // mismatch when some other integer disparity d of the range is consistent
-// (|d - dR(x - d)| <= max_diff), else an occlusion.
+// (|d - dR(x - d)| <= max_diff), else an occlusion. With SCAN_VEC > 1 (CPUs) the scan tests
+// SCAN_VEC disparities at once where their matches are all inside the row: VEC consecutive
+// right pixels, one vector load (|a - b| <= m as a - b <= m and b - a <= m: the same test).
 __kernel void lr_check(__global const float* disp_left, __global const float* disp_right,
                        __global uchar* label, int rows, int cols, int min_disp, int num_disp,
                        float max_diff)
@@ -40,22 +85,35 @@ __kernel void lr_check(__global const float* disp_left, __global const float* di
     uchar l = LABEL_OCCLUSION;
     if (dl >= invalid_below)
     {
-        int xr = (int)rint((float)x - dl);
+        int xr = (int)rint_small((float)x - dl);  // |x - dl| < 2^22 for any image and range
         if (xr >= 0 && xr < cols && dr[xr] >= invalid_below &&
             fabs(dl - dr[xr]) <= max_diff)
             l = LABEL_CORRECT;
         else
         {
-            for (int k = 0; k < num_disp; ++k)
+            bool found = false;
+            int k = 0;
+#if SCAN_VEC > 1
+            for (; k + SCAN_VEC <= num_disp && !found; k += SCAN_VEC)
             {
-                int d = min_disp + k, xx = x - d;
-                if (xx < 0 || xx >= cols) continue;
-                if (dr[xx] >= invalid_below && fabs((float)d - dr[xx]) <= max_diff)
+                int d_lo = min_disp + k, d_hi = d_lo + SCAN_VEC - 1;
+                if (x - d_hi < 0 || x - d_lo >= cols)  // some matches leave the row
                 {
-                    l = LABEL_MISMATCH;
-                    break;
+                    found = consistent_in(dr, x, cols, min_disp, k, k + SCAN_VEC, invalid_below,
+                                          max_diff);
+                    continue;
                 }
+                // lane i: d = d_hi - i, matched at x - d_hi + i
+                SCAN_FLOAT v = SCAN_LOAD(0, dr + x - d_hi);
+                SCAN_FLOAT d = (float)d_hi - SCAN_LANES;
+                SCAN_INT ok = (v >= invalid_below) & (d - v <= max_diff) & (v - d <= max_diff);
+                found = any(ok);
             }
+#endif
+            if (!found)
+                found = consistent_in(dr, x, cols, min_disp, k, num_disp, invalid_below,
+                                      max_diff);
+            if (found) l = LABEL_MISMATCH;
         }
     }
     label[y * cols + x] = l;

@@ -86,7 +86,10 @@ void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& 
     CV_Assert(dispLeft.type() == CV_32F && dispRight.type() == CV_32F &&
               dispLeft.size() == dispRight.size());
     labels.create(dispLeft.size(), CV_8UC1);
-    cv::ocl::Kernel k = ocl::getKernel("lr_check", "lr_check");
+    // The consistency scan tests the device's vector width of disparities at once (tuning.hpp).
+    const int scanVec = ocl::pixelVec(cv::ocl::Device::getDefault());
+    cv::ocl::Kernel k = ocl::getKernel("lr_check", "lr_check",
+                                       ocl::define("SCAN_VEC", scanVec == 2 ? 1 : scanVec));
     k.args(cv::ocl::KernelArg::PtrReadOnly(dispLeft), cv::ocl::KernelArg::PtrReadOnly(dispRight),
            cv::ocl::KernelArg::PtrWriteOnly(labels), dispLeft.rows, dispLeft.cols,
            range.minDisparity, range.numDisparities, maxDiff);
