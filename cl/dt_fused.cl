@@ -461,6 +461,8 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
     }
     size_t stride = (size_t)cols * NGROUPS;
     __global store_t* v = volume + (size_t)x * NUM_DISP_PAD;
+    // Every lane of every group is a disparity whose match is inside the image (most columns).
+    const bool interior = NUM_DISP_PAD == NUM_DISP && k0 == 0 && k1 == NUM_DISP - 1;
     floatV prev[NCHUNK];
 #if COLUMN_LOCAL
     // Top-bottom into local memory, rounded as the volume would be: each work-item reads back
@@ -485,20 +487,31 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
         // the lanes, then over the work-group: ties go to the smallest k, as in wta.cl.
         floatV lane_cost = INFINITY;
         intV lane_k = NUM_DISP;
-        FOR_GROUPS(c, g)
-        {
-            if (y < rows - 1)  // row rows-1 keeps its top-bottom value, as in the simple pass
-            {
-                floatV cur = TB_CELLS(y, g);
-                prev[c] = cur + wy * (prev[c] - cur);
-            }
-            STORE_ROWC(prev[c], g, rowc);  // for the parabola's neighbours
-            intV k = g * VEC + LANE_K;
-            floatV cost = PICK(prev[c], (floatV)INFINITY, OUTSIDE(k, k0, k1));
-            intV better = LESS(cost, lane_cost);
-            lane_cost = PICK(lane_cost, cost, better);
-            lane_k = PICK(lane_k, k, better);
+        // One group's cells of row y: the bottom-top step and the lane-wise WTA; MASKED: some
+        // lanes' matches leave the image (or are padding) and must not compete.
+#define BT_WTA_GROUP(MASKED)                                                                  \
+        {                                                                                     \
+            if (y < rows - 1)  /* row rows-1 keeps its top-bottom value, as the simple pass */ \
+            {                                                                                 \
+                floatV cur = TB_CELLS(y, g);                                                  \
+                prev[c] = cur + wy * (prev[c] - cur);                                         \
+            }                                                                                 \
+            STORE_ROWC(prev[c], g, rowc);  /* for the parabola's neighbours */                \
+            intV k = g * VEC + LANE_K;                                                        \
+            floatV cost = MASKED ? PICK(prev[c], (floatV)INFINITY, OUTSIDE(k, k0, k1)) : prev[c]; \
+            intV better = LESS(cost, lane_cost);                                              \
+            lane_cost = PICK(lane_cost, cost, better);                                        \
+            lane_k = PICK(lane_k, k, better);                                                 \
         }
+        if (interior)  // uniform over the column: a loop without the mask
+        {
+            FOR_GROUPS(c, g) BT_WTA_GROUP(0)
+        }
+        else
+        {
+            FOR_GROUPS(c, g) BT_WTA_GROUP(1)
+        }
+#undef BT_WTA_GROUP
         float best_cost = INFINITY;
         int best = NUM_DISP;
 #if VEC == 1
