@@ -23,10 +23,12 @@ include(cmake/EmbedKernels.cmake)
 
 # ---- kernels: embedded into the library, checked by clang when present ----
 file(GLOB OPENCV_DT_CL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cl/*.cl)
+file(GLOB OPENCV_DT_CL_HEADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cl/*.h)
 opencv_dt_embed_kernels(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
-                        SOURCES ${OPENCV_DT_CL_SOURCES})
+                        SOURCES ${OPENCV_DT_CL_SOURCES} HEADERS ${OPENCV_DT_CL_HEADERS})
 if(OPENCV_DT_CHECK_CL)
-  opencv_dt_check_kernels(TARGET opencv_dt_check_cl SOURCES ${OPENCV_DT_CL_SOURCES})
+  opencv_dt_check_kernels(TARGET opencv_dt_check_cl SOURCES ${OPENCV_DT_CL_SOURCES}
+                          HEADERS ${OPENCV_DT_CL_HEADERS})
 endif()
 
 # ---- the default learned model: embedded, used by StereoDTMatcher::create() ----

@@ -5,21 +5,15 @@
 // neighbouring addresses.
 //
 // Options (-D), each with a default so the file compiles standalone:
-//   CN            channels of the input images (1 or 3, BGR)            default 3
-//   CENSUS_R      census window radius (window 2R+1, 1..3)               default 3
+//   CN, CENSUS_R  as in matching_cost.h                                  default 3, 3
 //   PIX_VEC       pixels per work-item of the census (1, 2, 4, 8, 16)    default 1
 #pragma OPENCL FP_CONTRACT OFF
 
-#ifndef CN
-#define CN 3
-#endif
-#ifndef CENSUS_R
-#define CENSUS_R 3
-#endif
+#include "matching_cost.h"
+
 #ifndef PIX_VEC
 #define PIX_VEC 1
 #endif
-#define CENSUS_BITS ((2 * CENSUS_R + 1) * (2 * CENSUS_R + 1) - 1)
 #if PIX_VEC > 1
 #define PIX_CAT_(a, b) a##b
 #define PIX_CAT(a, b) PIX_CAT_(a, b)
@@ -91,8 +85,7 @@ __kernel void census(__global const uchar* gray, __global ulong* bits, int rows,
     for (int x = x0; x < min(x0 + PIX_VEC, cols); ++x) bits[y * cols + x] = census_at(gray, x, y, rows, cols);
 }
 
-// Cost of matching left (x, y) with right (x - d, y):
-//   alpha * SAD/(255*CN) + (1 - alpha) * hamming/CENSUS_BITS, both terms in [0, 1].
+// Cost of matching left (x, y) with right (x - d, y): MATCH_COST (matching_cost.h).
 // Where x - d falls outside the right image, the cell takes the cost of the nearest column whose
 // match is inside (x clamped to [d, w-1+d]): the slice is extended like a replicated border, so
 // the invalid columns neither pull the aggregated cost of their neighbours up nor down.
@@ -113,7 +106,6 @@ __kernel void cost_volume(__global const uchar* left, int left_step, int left_of
     int sad = 0;
     for (int c = 0; c < CN; ++c) sad += abs((int)pl[c] - (int)pr[c]);
     int ham = popcount(census_left[y * cols + xl] ^ census_right[y * cols + xr]);
-    float cost = alpha * ((float)sad * (1.0f / (255.0f * CN)))
-               + (1.0f - alpha) * ((float)ham * (1.0f / CENSUS_BITS));
+    float cost = MATCH_COST((float)sad, (float)ham, alpha);
     volume[((size_t)y * cols + x) * num_disp + k] = cost;
 }

@@ -21,7 +21,7 @@
 // reduces over d in local memory (LWS_K > 1) or in private memory (LWS_K = 1: no barriers).
 //
 // Options (-D), each with a default so the file compiles standalone:
-//   CN, CENSUS_R   as in cost_volume.cl                               default 3, 3
+//   CN, CENSUS_R   as in matching_cost.h                              default 3, 3
 //   NUM_DISP       number of disparities D                            default 64
 //   VEC            disparities per work-item vector (1, 2, 4, 8, 16)  default 4
 //   LWS_K          work-items per row / column (power of 2)           default 16
@@ -32,12 +32,8 @@
 //                  volume: CPUs, where local memory is cached host memory      default 0
 #pragma OPENCL FP_CONTRACT OFF
 
-#ifndef CN
-#define CN 3
-#endif
-#ifndef CENSUS_R
-#define CENSUS_R 3
-#endif
+#include "matching_cost.h"
+
 #ifndef NUM_DISP
 #define NUM_DISP 64
 #endif
@@ -80,7 +76,6 @@
 #define PREFETCH_WEIGHT(w, yy, rows, cols, x)
 #endif
 
-#define CENSUS_BITS ((2 * CENSUS_R + 1) * (2 * CENSUS_R + 1) - 1)
 #define NGROUPS ((NUM_DISP + VEC - 1) / VEC)
 #define NUM_DISP_PAD (NGROUPS * VEC)
 #define NCHUNK ((NGROUPS + LWS_K - 1) / LWS_K)
@@ -208,8 +203,7 @@ inline float cost_of(uint a, uint b, uint alo, uint ahi, uint blo, uint bhi, flo
     for (int ch = 0; ch < CN; ++ch)
         sad += abs((int)((a >> (8 * ch)) & 255u) - (int)((b >> (8 * ch)) & 255u));
     int ham = popcount(alo ^ blo) + popcount(ahi ^ bhi);
-    return alpha * ((float)sad * (1.0f / (255.0f * CN)))
-         + (1.0f - alpha) * ((float)ham * (1.0f / CENSUS_BITS));
+    return MATCH_COST((float)sad, (float)ham, alpha);
 }
 
 // The cost of cost_volume.cl, computed the same way, for disparity index k (padded lanes take
@@ -282,8 +276,7 @@ inline __attribute__((always_inline)) floatV group_cost(view_row l, view_row r, 
     uintV ham = popcount2(alo ^ LOADU(r.lo + j), ahi ^ LOADU(r.hi + j));
     floatV fsad = CAT(convert_float, VEC)(sad);
     floatV fham = CAT(convert_float, VEC)(CAT(as_int, VEC)(ham));
-    floatV cost = alpha * (fsad * (1.0f / (255.0f * CN)))
-                + (1.0f - alpha) * (fham * (1.0f / CENSUS_BITS));
+    floatV cost = MATCH_COST(fsad, fham, alpha);
     if (x - (d_lo + VEC - 1) < 0 || x - d_lo > cols - 1)  // some matches leave the image
     {
         intV xm = x - (d_lo + LANE_K);
@@ -549,9 +542,7 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
 #if SUBPIXEL
             if (best > k0 && best < k1)
             {
-                float cm = rowc[best - 1], cp = rowc[best + 1];
-                float denom = cm + cp - 2.0f * best_cost;
-                if (denom > 0.0f) d += (cm - cp) / (2.0f * denom);
+                d += parabola_offset(rowc[best - 1], best_cost, rowc[best + 1]);
             }
 #endif
             disp[y * cols + x] = d;

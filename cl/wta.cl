@@ -5,6 +5,8 @@
 // Options (-D): SUBPIXEL  1 = parabolic refinement, 0 = integer disparities. Default 1.
 #pragma OPENCL FP_CONTRACT OFF
 
+#include "matching_cost.h"
+
 #ifndef SUBPIXEL
 #define SUBPIXEL 1
 #endif
@@ -30,9 +32,7 @@ __kernel void wta(__global const float* volume, __global float* disp,
 #if SUBPIXEL
     if (best > k0 && best < k1)
     {
-        float cm = c[best - 1], cp = c[best + 1];
-        float denom = cm + cp - 2.0f * best_cost;
-        if (denom > 0.0f) d += (cm - cp) / (2.0f * denom);
+        d += parabola_offset(c[best - 1], best_cost, c[best + 1]);
     }
 #endif
     disp[y * cols + x] = d;

@@ -4,7 +4,20 @@ string(APPEND body "#include \"ocl/embedded_kernels.hpp\"\n\nnamespace cv { name
 string(APPEND body "const std::vector<EmbeddedKernel>& embeddedKernels()\n{\n    static const std::vector<EmbeddedKernel> kernels = {\n")
 foreach(src ${SOURCES})
   get_filename_component(name ${src} NAME_WE)
+  get_filename_component(dir ${src} DIRECTORY)
   file(READ ${src} text)
+  # Paste each shared header (#include "name.h", next to the .cl) in place of its #include line,
+  # so the program source handed to the OpenCL compiler at run time needs no include path.
+  string(REGEX MATCHALL "#include \"[A-Za-z0-9_]+\\.h\"" includes "${text}")
+  list(REMOVE_DUPLICATES includes)
+  foreach(inc ${includes})
+    string(REGEX REPLACE "#include \"([A-Za-z0-9_]+\\.h)\"" "\\1" header "${inc}")
+    if(NOT EXISTS ${dir}/${header})
+      message(FATAL_ERROR "${src}: included header ${dir}/${header} does not exist")
+    endif()
+    file(READ ${dir}/${header} header_text)
+    string(REPLACE "${inc}" "// ---- ${header} (pasted by the embedder) ----\n${header_text}// ---- end of ${header} ----" text "${text}")
+  endforeach()
   # Split into chunks: some compilers limit the length of a single string literal.
   string(LENGTH "${text}" len)
   set(pieces "")

@@ -1,0 +1,37 @@
+// Definitions shared by the kernel files that compute matching costs or pick disparities
+// (cost_volume.cl, wta.cl, dt_fused.cl), so that the formulas live in one place. A .cl file
+// includes it as #include "matching_cost.h": the embedder (cmake/embed_kernels_script.cmake)
+// pastes it in place of that line, and the build's clang check passes -I cl.
+//
+// Options (-D), each with a default:
+//   CN         channels of the input images (1 or 3, BGR)                 default 3
+//   CENSUS_R   census window radius (window 2R+1, 1..3)                   default 3
+#ifndef OPENCV_DT_MATCHING_COST_H
+#define OPENCV_DT_MATCHING_COST_H
+
+#ifndef CN
+#define CN 3
+#endif
+#ifndef CENSUS_R
+#define CENSUS_R 3
+#endif
+#define CENSUS_BITS ((2 * CENSUS_R + 1) * (2 * CENSUS_R + 1) - 1)
+
+// The cost of a match from its SAD (0..255*CN) and its census Hamming distance
+// (0..CENSUS_BITS), given as floats (scalars or vectors):
+//   alpha * SAD/(255*CN) + (1 - alpha) * hamming/CENSUS_BITS, both terms in [0, 1],
+// in this order of operations everywhere (the C++ reference and the trainer too), so that with
+// contraction off every path rounds alike.
+#define MATCH_COST(fsad, fham, alpha)                                                         \
+    ((alpha) * ((fsad) * (1.0f / (255.0f * CN))) +                                            \
+     (1.0f - (alpha)) * ((fham) * (1.0f / CENSUS_BITS)))
+
+// Sub-pixel refinement of a winner-takes-all: the offset of the vertex of the parabola through
+// the costs at k - 1, k and k + 1 (cm, c0, cp) from k, or 0 when it is not convex.
+inline float parabola_offset(float cm, float c0, float cp)
+{
+    float denom = cm + cp - 2.0f * c0;
+    return denom > 0.0f ? (cm - cp) / (2.0f * denom) : 0.0f;
+}
+
+#endif
