@@ -88,6 +88,11 @@ class EdgeCnn(nn.Module):
 
     def edges(self, x: torch.Tensor) -> torch.Tensor:
         """Half-resolution network input -> E (B, 2, H2, W2) in [0, 1]: E_hor, E_vert."""
+        return torch.sigmoid(self.logits(x))
+
+    def logits(self, x: torch.Tensor) -> torch.Tensor:
+        """Half-resolution network input -> the fuse layer's maps (B, 2, H2, W2), before the
+        sigmoid."""
         half = x.shape[-2:]
         sides = []
         for s in range(1, self.num_stages + 1):
@@ -100,7 +105,7 @@ class EdgeCnn(nn.Module):
             if s > 1:
                 side = F.interpolate(side, size=half, mode="bilinear", align_corners=False)
             sides.append(side)
-        return torch.sigmoid(self.fuse(torch.cat(sides, dim=1)))
+        return self.fuse(torch.cat(sides, dim=1))
 
     def forward(self, images: torch.Tensor):
         """images (B, H, W[, C]) -> full-resolution (W_hor, W_vert), each (B, H, W)."""
