@@ -266,27 +266,37 @@ __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offs
 // polynomial in r, times 2^n built from its bits), within 2 ulp of exp for x in [-87, 88] and
 // clamped outside: PoCL's exp() is a scalar library call per lane (22 of the fuse layer's 23 ms
 // at 621x188).
-inline float1x1 exp_arith(float1x1 x)
-{
-    x = x < -87.0f ? (float1x1)(-87.0f) : (x > 88.0f ? (float1x1)(88.0f) : x);
-    float1x1 t = x * 1.44269504088896341f + 0.5f;
-    int1x1 n = CONVERT_INT1X1(t);            // truncated
-    n -= (CONVERT_FLOAT1X1(n) > t) * TRUE1X1;  // floor
-    float1x1 fn = CONVERT_FLOAT1X1(n);
-    float1x1 r = x - fn * 0.693359375f - fn * -2.12194440e-4f;
-    float1x1 p = 1.9875691500e-4f;
-    p = p * r + 1.3981999507e-3f;
-    p = p * r + 8.3334519073e-3f;
-    p = p * r + 4.1665795894e-2f;
-    p = p * r + 1.6666665459e-1f;
-    p = p * r + 5.0000001201e-1f;
-    p = p * r * r + r + 1.0f;
-    return p * AS_FLOAT1X1((n + 127) << 23);
-}
+#define DEFINE_EXP_ARITH(NAME, T, IT, CVT_INT, CVT_FLOAT, AS_FLOAT, TRUE_)                    \
+    inline T NAME(T x)                                                                        \
+    {                                                                                         \
+        x = x < -87.0f ? (T)(-87.0f) : (x > 88.0f ? (T)(88.0f) : x);                          \
+        T t = x * 1.44269504088896341f + 0.5f;                                                \
+        IT n = CVT_INT(t);                   /* truncated */                                  \
+        n -= (CVT_FLOAT(n) > t) * (TRUE_);   /* floor */                                      \
+        T fn = CVT_FLOAT(n);                                                                  \
+        T r = x - fn * 0.693359375f - fn * -2.12194440e-4f;                                   \
+        T p = 1.9875691500e-4f;                                                               \
+        p = p * r + 1.3981999507e-3f;                                                         \
+        p = p * r + 8.3334519073e-3f;                                                         \
+        p = p * r + 4.1665795894e-2f;                                                         \
+        p = p * r + 1.6666665459e-1f;                                                         \
+        p = p * r + 5.0000001201e-1f;                                                         \
+        p = p * r * r + r + 1.0f;                                                             \
+        return p * AS_FLOAT((n + 127) << 23);                                                 \
+    }
+#define CVT_INT1(v) ((int)(v))
+#define CVT_FLOAT1(v) ((float)(v))
+DEFINE_EXP_ARITH(exp_arith1, float, int, CVT_INT1, CVT_FLOAT1, as_float, 1)
+#if PX1 == 1
+#define exp_arith exp_arith1
+#else
+DEFINE_EXP_ARITH(exp_arith, float1x1, int1x1, CONVERT_INT1X1, CONVERT_FLOAT1X1, AS_FLOAT1X1,
+                 TRUE1X1)
+#endif
 
 // 1x1 convolution + bias, PX1 consecutive pixels of a row and KO output channels per
 // work-item (dimension 2: image, group of KO). act 1: the fuse layer's
-// W = exp(-sigma * sigmoid(z)).
+// W = exp(-sigma * sigmoid(z)); act 2: a prior model's fuse layer, s = sigma * sigmoid(z).
 __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offset,
                           __global uchar* dst, int dst_step, int dst_offset,
                           __global const float* weight, __global const float* bias, int cin,
@@ -330,6 +340,8 @@ __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offse
             float1x1 e = 1.0f / (1.0f + exp_arith(-z));
             z = exp_arith(-sigma * e);
         }
+        else if (act == 2)  // a prior model's exponent: sigma * sigmoid(z)
+            z = sigma * (1.0f / (1.0f + exp_arith(-z)));
         __global float* d = ROW(dst, dst_step, dst_offset, co * rows + y) + x;
         if (whole)
             STORE1X1(z, d);
@@ -340,6 +352,30 @@ __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offse
             for (int i = 0; i < cols - x; ++i) d[i] = t[i];
         }
     }
+}
+
+// A prior model's weights (docs/weights-format.md), in place: the full-resolution exponents s
+// become W = exp(-s * (a + b * sum_c |I_c(p) - I_c(q)|)), the classical weights of
+// cl/edge_weights.cl raised to the power s; 0 where the neighbour q is missing (x = 0 for W_hor,
+// y = 0 for W_vert). Dimension 2: the map (0: W_hor, 1: W_vert).
+__kernel void cnn_prior_weights(__global const uchar* img, int img_step, int img_offset, int cn,
+                                __global uchar* w_hor, int hor_step, int hor_offset,
+                                __global uchar* w_vert, int vert_step, int vert_offset, int rows,
+                                int cols, float a, float b)
+{
+    int x = get_global_id(0), y = get_global_id(1), m = get_global_id(2);
+    if (x >= cols || y >= rows || m >= 2) return;
+    __global float* w = m == 0 ? ROW(w_hor, hor_step, hor_offset, y) : ROW(w_vert, vert_step, vert_offset, y);
+    if ((m == 0 && x == 0) || (m == 1 && y == 0))
+    {
+        w[x] = 0.0f;
+        return;
+    }
+    __global const uchar* p = img + img_offset + y * img_step + x * cn;
+    __global const uchar* q = m == 0 ? p - cn : p - img_step;
+    int sum = 0;
+    for (int c = 0; c < cn; ++c) sum += abs((int)p[c] - (int)q[c]);
+    w[x] = exp_arith1(-w[x] * (a + b * (float)sum));
 }
 
 // Bilinear resize of every plane (dimension 2: image, channel) from in_rows x in_cols.

@@ -4,6 +4,7 @@
 #include "edge_cnn_cases.hpp"
 #include "stage_cases.hpp"
 #include "stages/edge_cnn.hpp"
+#include "stages/stages.hpp"
 #include "test_common.hpp"
 
 #include <opencv2/core/utility.hpp>
@@ -553,6 +554,78 @@ TEST_F(EdgeCnnNetwork, LearnedUpsamplingOpenCLMatchesReferenceFromFile)
         cv::minMaxLoc(wv, &lo, &hi);
         EXPECT_LT(lo, hi) << c;
     }
+}
+
+// A prior model (metadata prior = "classical"): W = W_classical^s with s = sigma * sigmoid(z).
+// With the fuse layer at zero, s = 1 and the weights are the classical ones on both paths (the
+// trainer's residual experiment starts there); with a trained-looking fuse the paths agree, the
+// pair equals the single passes, and the file's prior parameters are checked.
+TEST_F(EdgeCnnNetwork, PriorModelRefinesTheClassicalWeights)
+{
+    dttest::StTensors t = dttest::randomEdgeCnn({ 4, 6 }, { 1, 2 }, 71);
+    dttest::StMetadata meta = dttest::edgeCnnMetadata();
+    meta["sigma"] = "2";
+    meta["prior"] = "classical";
+    meta["prior_sigma_spatial"] = "45";
+    meta["prior_sigma_color"] = "70";
+    std::fill(t["fuse.weight"].values.begin(), t["fuse.weight"].values.end(), 0.0f);
+    std::fill(t["fuse.bias"].values.begin(), t["fuse.bias"].values.end(), 0.0f);
+    auto flat = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, meta), "prior.safetensors");
+    ASSERT_TRUE(flat->hasPrior());
+    EXPECT_NE(flat->info().find("refining the classical weights"), std::string::npos) << flat->info();
+    for (dttest::StageCase c : { dttest::StageCase{ { 37, 23 }, 0, 1, 3, true },
+                                 dttest::StageCase{ { 40, 31 }, 0, 1, 1, false } })
+    {
+        Mat storage, ch, cv, wh, wv;
+        Mat img = dttest::caseImage(c, 72, storage);
+        stages::edgeWeights(img, 45.0f, 70.0f, ch, cv);
+        flat->edgeWeights(img, wh, wv);
+        EXPECT_LE(dttest::maxRelDiff(ch, wh), 1e-5) << c;
+        EXPECT_LE(dttest::maxRelDiff(cv, wv), 1e-5) << c;
+        UMat uwh, uwv;
+        flat->edgeWeights(img.getUMat(ACCESS_READ), uwh, uwv);
+        EXPECT_LE(dttest::maxRelDiff(ch, uwh.getMat(ACCESS_READ)), 1e-5) << c;
+        EXPECT_LE(dttest::maxRelDiff(cv, uwv.getMat(ACCESS_READ)), 1e-5) << c;
+    }
+    RNG rng(73);
+    t["fuse.weight"] = dttest::randomTensor(rng, { 2, 16, 1, 1 }, 0.5);
+    t["fuse.bias"] = dttest::randomTensor(rng, { 2 }, 0.3);
+    auto net = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, meta), "prior.safetensors");
+    const dttest::StageCase c{ { 61, 35 }, 0, 1, 3, false };
+    Mat wh, wv, storage, ch, cv;
+    ASSERT_NO_FATAL_FAILURE(expectPathsAgree(*net, c, 74, wh, wv));
+    stages::edgeWeights(dttest::caseImage(c, 74, storage), 45.0f, 70.0f, ch, cv);
+    EXPECT_GT(dttest::maxRelDiff(ch, wh), 1e-2) << "the exponents do not act";
+    EXPECT_EQ(cv::norm(wh.col(0), NORM_INF), 0) << "no left neighbour: weight 0";
+    EXPECT_EQ(cv::norm(wv.row(0), NORM_INF), 0) << "no upper neighbour: weight 0";
+    Mat ia = dttest::caseImage(c, 75, storage).clone(), ib = dttest::caseImage(c, 76, storage).clone();
+    UMat a1, a2, b1, b2, p1, p2, q1, q2;
+    net->edgeWeights(ia.getUMat(ACCESS_READ), a1, a2);
+    net->edgeWeights(ib.getUMat(ACCESS_READ), b1, b2);
+    net->edgeWeightsPair(ia.getUMat(ACCESS_READ), ib.getUMat(ACCESS_READ), p1, p2, q1, q2);
+    EXPECT_EQ(cv::norm(a1, p1, NORM_INF) + cv::norm(a2, p2, NORM_INF), 0);
+    EXPECT_EQ(cv::norm(b1, q1, NORM_INF) + cv::norm(b2, q2, NORM_INF), 0);
+
+    auto expectRejected = [&](const dttest::StMetadata& m, const std::string& needle) {
+        try
+        {
+            EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, m), "bad.safetensors");
+            ADD_FAILURE() << "accepted: " << needle;
+        }
+        catch (const cv::Exception& e)
+        {
+            EXPECT_NE(e.msg.find(needle), std::string::npos) << e.msg;
+        }
+    };
+    dttest::StMetadata bad = meta;
+    bad["prior"] = "sobel";
+    expectRejected(bad, "metadata 'prior' = 'sobel'");
+    bad = meta;
+    bad.erase("prior_sigma_color");
+    expectRejected(bad, "prior_sigma_color");
+    bad = meta;
+    bad["prior_sigma_spatial"] = "-3";
+    expectRejected(bad, "prior_sigma_spatial");
 }
 
 TEST(EdgeCnnFile, F16MatchesF32)

@@ -1,6 +1,7 @@
 // Parity with the trainer (tools/train): for a fixed exported model and a bundled crop (a 97x61
 // piece of tsukuba, D = 16), tools/train/make_golden.py wrote the trainer's edge weights, cost
-// volume slices, aggregated cost slices and winner-takes-all disparities into tests/data/golden.
+// volume slices, aggregated cost slices and winner-takes-all disparities into tests/data/golden:
+// golden_* for a plain model, golden_prior_* for one refining the classical weights.
 // The library must compute the same from the same files, on both paths: this is what makes a
 // model trained in Python the model the C++ library runs. Limits (issue #5): weights and costs
 // within 1e-4 relative, >= 99.5 % of the disparities identical.
@@ -10,6 +11,9 @@
 #include "stages/edge_cnn.hpp"
 #include "stages/stages.hpp"
 
+#include <string>
+#include <tuple>
+
 using namespace cv;
 using namespace cv::dt;
 
@@ -18,9 +22,13 @@ namespace {
 const std::string kGoldenDir = std::string(OPENCV_DT_TESTS_DIR) + "/data/golden";
 const std::string kModel = kGoldenDir + "/golden_model.safetensors";
 
+std::string modelFile(const std::string& set) { return kGoldenDir + "/" + set + "_model.safetensors"; }
+
 struct Golden
 {
-    dttest::StFile f = dttest::readSafetensors(kGoldenDir + "/golden_outputs.safetensors");
+    explicit Golden(const std::string& set = "golden") : set(set) {}
+    std::string set;
+    dttest::StFile f = dttest::readSafetensors(kGoldenDir + "/" + set + "_outputs.safetensors");
     Mat left = f.at("left").plane(), right = f.at("right").plane();
     int ndisp = std::stoi(f.metadata.at("ndisp"));
     float alpha = std::stof(f.metadata.at("alpha"));
@@ -66,14 +74,16 @@ void runStages(const Golden& g, const EdgeCnn& cnn, Mat& wh, Mat& wv, Mat& raw, 
     d.copyTo(disp);
 }
 
-class TrainingParity : public dttest::OclStageTest, public ::testing::WithParamInterface<bool> {};
+class TrainingParity : public dttest::OclStageTest,
+                       public ::testing::WithParamInterface<std::tuple<std::string, bool>> {};
 
 TEST_P(TrainingParity, LibraryComputesWhatTheTrainerComputed)
 {
-    const bool opencl = GetParam();
-    const Golden g;
+    const bool opencl = std::get<1>(GetParam());
+    const Golden g(std::get<0>(GetParam()));
     ASSERT_EQ(g.left.type(), CV_8UC3);
-    std::shared_ptr<const EdgeCnn> cnn = EdgeCnn::load(kModel);
+    std::shared_ptr<const EdgeCnn> cnn = EdgeCnn::load(modelFile(g.set));
+    EXPECT_EQ(cnn->hasPrior(), g.set == "golden_prior");
     Mat wh, wv, raw, agg, disp;
     if (opencl) runStages<UMat>(g, *cnn, wh, wv, raw, agg, disp);
     else runStages<Mat>(g, *cnn, wh, wv, raw, agg, disp);
@@ -93,8 +103,12 @@ TEST_P(TrainingParity, LibraryComputesWhatTheTrainerComputed)
     EXPECT_GE(identicalFraction(disp, g.f.at("disparity").plane()), 0.995);
 }
 
-INSTANTIATE_TEST_SUITE_P(Paths, TrainingParity, ::testing::Values(false, true),
-                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "OpenCL" : "Cpp"; });
+INSTANTIATE_TEST_SUITE_P(Paths, TrainingParity,
+                         ::testing::Combine(::testing::Values("golden", "golden_prior"),
+                                            ::testing::Values(false, true)),
+                         [](const ::testing::TestParamInfo<std::tuple<std::string, bool>>& i) {
+                             return std::get<0>(i.param) + (std::get<1>(i.param) ? "_OpenCL" : "_Cpp");
+                         });
 
 // The same through the public API: the matcher with the file, checks and filters off, returns
 // the trainer's winner-takes-all disparities.

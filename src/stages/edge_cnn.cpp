@@ -193,6 +193,15 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
     }
     net->inputScale_ = positiveNumber("input_scale");
     net->sigma_ = positiveNumber("sigma");
+    if (meta.count("prior"))
+    {
+        const std::string& t = meta.at("prior");
+        if (t != "classical")
+            fail(src, "metadata 'prior' = '" + t + "': expected \"classical\" (or no 'prior' key)");
+        net->prior_ = true;
+        net->priorA_ = float(std::sqrt(2.0) / positiveNumber("prior_sigma_spatial"));
+        net->priorB_ = float(std::sqrt(2.0) / positiveNumber("prior_sigma_color"));
+    }
     for (const char* key : { "alpha", "temperature", "census_window" })
     {
         auto it = meta.find(key);
@@ -410,8 +419,9 @@ std::string EdgeCnn::info() const
         layers += (s ? "/" : "") + std::to_string(stages_[s].convs.size());
         if (!stages_[s].up.empty()) learned += (learned.empty() ? "" : ",") + std::to_string(s + 1);
     }
-    const std::string up = learned.empty() ? "bilinear side upsampling"
-                                           : "learned side upsampling (sides " + learned + ")";
+    std::string up = learned.empty() ? "bilinear side upsampling"
+                                     : "learned side upsampling (sides " + learned + ")";
+    if (prior_) up += ", refining the classical weights";
     return cv::format("edge CNN '%s': %d stages, widths %s, layers %s, %lld parameters, %s, %s, "
                       "from '%s'", architecture().c_str(), numStages(), widths.c_str(),
                       layers.c_str(), (long long)parameterCount_, rgb_ ? "RGB" : "BGR", up.c_str(),
@@ -489,12 +499,20 @@ void upConv(const UMat& in, int channels, const UMat& w, int f, Size size, UMat&
 
 /** The forward pass, written once for both paths (the layers are overloaded on Mat/UMat), on
 a batch of N images of the same size and type (the host path: N = 1): input, stages with their
-side outputs, fuse + sigmoid + exp, upsampling to the image size. Maps are NCHW
+side outputs, fuse + sigmoid + exp, upsampling to the image size (a prior model: fuse +
+sigmoid, upsampling, then the classical weights to that power). Maps are NCHW
 (edge_cnn.hpp); the side maps' concatenation holds image n at rows n * 8S * H. */
+/** A prior model's classical weights (EdgeCnn::hasPrior), or none. */
+struct Prior
+{
+    bool on = false;
+    float a = 0, b = 0;
+};
+
 template <class M>
 void forward(const std::vector<EdgeCnn::Stage>& stages, const NetWeights<M>& nw, int N,
              const M* const imgs[], const int map[3], const float mean[3], float inputScale,
-             float sigma, int conv3x3Kernel, M* const wHor[], M* const wVert[])
+             float sigma, const Prior& prior, int conv3x3Kernel, M* const wHor[], M* const wVert[])
 {
     const Size size = imgs[0]->size();
     const Size half((size.width + 1) / 2, (size.height + 1) / 2);
@@ -538,8 +556,10 @@ void forward(const std::vector<EdgeCnn::Stage>& stages, const NetWeights<M>& nw,
         }
         freshBuffer(t);
     }
+    // W, or a prior model's exponents s (upsampled, then applied to the classical weights).
     M w;
-    conv1(concat, kSideMaps * S, nw.fuse.first, nw.fuse.second, cnn::ACT_SIGMOID_EXP, sigma, w, N, 0);
+    conv1(concat, kSideMaps * S, nw.fuse.first, nw.fuse.second,
+          prior.on ? cnn::ACT_SIGMOID_SCALE : cnn::ACT_SIGMOID_EXP, sigma, w, N, 0);
     for (int n = 0; n < N; ++n)
     {
         wHor[n]->create(size, CV_32F);
@@ -548,6 +568,7 @@ void forward(const std::vector<EdgeCnn::Stage>& stages, const NetWeights<M>& nw,
                             *wHor[n]);
         cnn::resizeBilinear(w.rowRange((2 * n + 1) * half.height, (2 * n + 2) * half.height), 1,
                             size, *wVert[n]);
+        if (prior.on) cnn::priorWeights(*imgs[n], prior.a, prior.b, *wHor[n], *wVert[n]);
     }
 }
 
@@ -561,7 +582,7 @@ void EdgeCnn::edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const
     const Mat* imgs[] = { &img };
     Mat* hor[] = { &wHor };
     Mat* vert[] = { &wVert };
-    forward(stages_, *hostWeights_, 1, imgs, map, mean_, inputScale_, sigma_, cnn::CONV3X3_AUTO,
+    forward(stages_, *hostWeights_, 1, imgs, map, mean_, inputScale_, sigma_, Prior{ prior_, priorA_, priorB_ }, cnn::CONV3X3_AUTO,
             hor, vert);
 }
 
@@ -619,7 +640,7 @@ void EdgeCnn::edgeWeights(const UMat& img, UMat& wHor, UMat& wVert, int conv3x3K
     const UMat* imgs[] = { &img };
     UMat* hor[] = { &wHor };
     UMat* vert[] = { &wVert };
-    forward(stages_, *dw, 1, imgs, map, mean_, inputScale_, sigma_, conv3x3Kernel, hor, vert);
+    forward(stages_, *dw, 1, imgs, map, mean_, inputScale_, sigma_, Prior{ prior_, priorA_, priorB_ }, conv3x3Kernel, hor, vert);
 }
 
 void EdgeCnn::edgeWeightsPair(const UMat& a, const UMat& b, UMat& wHorA, UMat& wVertA,
@@ -636,7 +657,7 @@ void EdgeCnn::edgeWeightsPair(const UMat& a, const UMat& b, UMat& wHorA, UMat& w
     const UMat* imgs[] = { &a, &b };
     UMat* hor[] = { &wHorA, &wHorB };
     UMat* vert[] = { &wVertA, &wVertB };
-    forward(stages_, *dw, 2, imgs, map, mean_, inputScale_, sigma_, conv3x3Kernel, hor, vert);
+    forward(stages_, *dw, 2, imgs, map, mean_, inputScale_, sigma_, Prior{ prior_, priorA_, priorB_ }, conv3x3Kernel, hor, vert);
 }
 
 }}  // namespace cv::dt

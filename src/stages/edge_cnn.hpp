@@ -51,7 +51,9 @@ of N images of C channels is `channels` = N * C. */
 void maxPool2(const Mat& in, int channels, Mat& out);
 void maxPool2(const UMat& in, int channels, UMat& out);
 
-enum Activation { ACT_NONE = 0, ACT_SIGMOID_EXP = 1 };  //!< ACT_SIGMOID_EXP: exp(-sigma * sigmoid(z))
+/** ACT_SIGMOID_EXP: exp(-sigma * sigmoid(z)); ACT_SIGMOID_SCALE: sigma * sigmoid(z) (a prior
+model's exponent, see priorWeights). */
+enum Activation { ACT_NONE = 0, ACT_SIGMOID_EXP = 1, ACT_SIGMOID_SCALE = 2 };
 
 /** 1x1 convolution + bias (+ activation). `weight`: cout x cin; `bias`: 1 x cout. `out` may be
 a preallocated view (rows = cout * H) into a larger map, e.g. the concatenation of side maps. */
@@ -76,6 +78,13 @@ void upConvTranspose(const Mat& in, int channels, const Mat& weight, int factor,
 void upConvTranspose(const UMat& in, int channels, const UMat& weight, int factor, Size size, UMat& out,
                      int batch = 1, int outImageRows = 0);
 
+/** A prior model's weights (docs/weights-format.md), in place: `wHor`, `wVert` (CV_32F, the
+size of `img`, 8UC1 or 8UC3) hold the exponents s and become
+W = exp(-s * (a + b * sum_c |I_c(p) - I_c(q)|)), the classical weights (stages::edgeWeights with
+a = sqrt(2)/sigma_s, b = sqrt(2)/sigma_c) raised to the power s; 0 where q is missing. */
+void priorWeights(const Mat& img, float a, float b, Mat& wHor, Mat& wVert);
+void priorWeights(const UMat& img, float a, float b, UMat& wHor, UMat& wVert);
+
 }  // namespace cnn
 
 // ---- the network ----------------------------------------------------------------------------
@@ -94,6 +103,9 @@ public:
     std::string info() const;          //!< one line: architecture, stages/widths, parameters, source
     const std::map<std::string, std::string>& metadata() const;  //!< all of __metadata__
     float sigma() const;
+    /** Whether the network refines the classical weights (metadata prior = "classical"): its
+    fuse layer gives exponents s = sigma * sigmoid(z) and W = W_classical^s. */
+    bool hasPrior() const { return prior_; }
     int numStages() const { return int(stages_.size()); }
     /** Smallest image width/height the network accepts (each stage's map must be at least 1x1). */
     int minImageSize() const;
@@ -144,6 +156,8 @@ private:
     float mean_[3] = { 0, 0, 0 };
     float inputScale_ = 1.0f, sigma_ = 1.0f;
     bool rgb_ = true;
+    bool prior_ = false;              //!< metadata prior = "classical": W = W_classical^s
+    float priorA_ = 0, priorB_ = 0;   //!< the classical weights' coefficients (priorWeights)
     int64_t parameterCount_ = 0;
     std::shared_ptr<const HostWeights> hostWeights_;  //!< the layers' Mats, grouped for forward()
 

@@ -2,6 +2,7 @@
 // (cl/cnn.cl). Resampling and activations use exactly the kernels' float operations; the
 // convolutions sum in another order, so they agree to rounding only.
 #include "stages/edge_cnn.hpp"
+#include "stages/stages.hpp"
 
 #include "ocl/program.hpp"
 #include "ocl/tuning.hpp"
@@ -289,7 +290,7 @@ void maxPool2(const UMat& in, int channels, UMat& out)
 // ---- 1x1 convolution ---------------------------------------------------------------------------
 void conv1x1(const Mat& in_, int cin, const Mat& weight, const Mat& bias, int act, float sigma, Mat& out)
 {
-    CV_Assert(in_.type() == CV_32F && (act == ACT_NONE || act == ACT_SIGMOID_EXP));
+    CV_Assert(in_.type() == CV_32F && act >= ACT_NONE && act <= ACT_SIGMOID_SCALE);
     checkLayer(weight, bias, cin, 1);
     const Mat in = continuous(in_);
     const int H = planeRows(in.rows, cin, "conv1x1 input"), W = in.cols, cout = weight.rows;
@@ -319,6 +320,8 @@ void conv1x1(const Mat& in_, int cin, const Mat& weight, const Mat& bias, int ac
                         const float e = 1.0f / (1.0f + std::exp(-z));
                         z = std::exp(-sigma * e);
                     }
+                    else if (act == ACT_SIGMOID_SCALE)
+                        z = sigma * (1.0f / (1.0f + std::exp(-z)));
                     o[i] = z;
                 }
             }
@@ -330,7 +333,7 @@ void conv1x1(const Mat& in_, int cin, const Mat& weight, const Mat& bias, int ac
 void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int act, float sigma,
              UMat& out, int batch, int outImageRows)
 {
-    CV_Assert(in.type() == CV_32F && (act == ACT_NONE || act == ACT_SIGMOID_EXP));
+    CV_Assert(in.type() == CV_32F && act >= ACT_NONE && act <= ACT_SIGMOID_SCALE);
     checkLayer(weight, bias, cin, 1);
     const int H = imagePlaneRows(in.rows, cin, batch, "conv1x1 input"), W = in.cols, cout = weight.rows;
     const int imageRows = createBatchOutput(out, cout * H, W, batch, outImageRows);
@@ -348,6 +351,44 @@ void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int 
     size_t global[3] = { size_t((W + px - 1) / px), size_t(H),
                          size_t(batch) * size_t((cout + ko - 1) / ko) };
     ocl::launch(k, "cnn_conv1x1", 3, global);
+}
+
+// ---- a prior model's weights -------------------------------------------------------------------
+namespace {
+
+void checkPrior(int imgType, Size imgSize, int horType, Size horSize, int vertType, Size vertSize)
+{
+    CV_Assert((imgType == CV_8UC1 || imgType == CV_8UC3) && horType == CV_32F &&
+              vertType == CV_32F && horSize == imgSize && vertSize == imgSize);
+}
+
+}  // namespace
+
+void priorWeights(const Mat& img, float a, float b, Mat& wHor, Mat& wVert)
+{
+    checkPrior(img.type(), img.size(), wHor.type(), wHor.size(), wVert.type(), wVert.size());
+    Mat sh, sv;
+    stages::channelDifferences(img, sh, sv);
+    for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x)
+        {
+            const int h = sh.at<int>(y, x), v = sv.at<int>(y, x);
+            float& wh = wHor.at<float>(y, x);
+            float& wv = wVert.at<float>(y, x);
+            wh = h < 0 ? 0.0f : std::exp(-wh * (a + b * float(h)));
+            wv = v < 0 ? 0.0f : std::exp(-wv * (a + b * float(v)));
+        }
+}
+
+void priorWeights(const UMat& img, float a, float b, UMat& wHor, UMat& wVert)
+{
+    checkPrior(img.type(), img.size(), wHor.type(), wHor.size(), wVert.type(), wVert.size());
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_prior_weights");
+    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(img), img.channels(),
+           cv::ocl::KernelArg::ReadWriteNoSize(wHor), cv::ocl::KernelArg::ReadWriteNoSize(wVert),
+           img.rows, img.cols, a, b);
+    size_t global[3] = { size_t(img.cols), size_t(img.rows), 2 };
+    ocl::launch(k, "cnn_prior_weights", 3, global);
 }
 
 // ---- bilinear resize ---------------------------------------------------------------------------

@@ -19,39 +19,47 @@ void coefficients(float sigmaSpatial, float sigmaColor, float& a, float& b)
 
 }  // namespace
 
-void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert)
+void channelDifferences(const Mat& img, Mat& hor, Mat& vert)
 {
     CV_Assert(img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3));
-    float a, b;
-    coefficients(sigmaSpatial, sigmaColor, a, b);
     const int cn = img.channels();
-    wHor.create(img.size(), CV_32F);
-    wVert.create(img.size(), CV_32F);
+    hor.create(img.size(), CV_32S);
+    vert.create(img.size(), CV_32S);
     for (int y = 0; y < img.rows; ++y)
     {
         const uchar* p = img.ptr<uchar>(y);
         const uchar* up = y > 0 ? img.ptr<uchar>(y - 1) : nullptr;
-        float* wh = wHor.ptr<float>(y);
-        float* wv = wVert.ptr<float>(y);
+        int* h = hor.ptr<int>(y);
+        int* v = vert.ptr<int>(y);
         for (int x = 0; x < img.cols; ++x)
         {
-            float h = 0.0f, v = 0.0f;
-            if (x > 0)
+            int sh = 0, sv = 0;
+            for (int c = 0; c < cn; ++c)
             {
-                int s = 0;
-                for (int c = 0; c < cn; ++c) s += std::abs(int(p[x * cn + c]) - int(p[(x - 1) * cn + c]));
-                h = std::exp(-(a + b * float(s)));
+                if (x > 0) sh += std::abs(int(p[x * cn + c]) - int(p[(x - 1) * cn + c]));
+                if (up) sv += std::abs(int(p[x * cn + c]) - int(up[x * cn + c]));
             }
-            if (up)
-            {
-                int s = 0;
-                for (int c = 0; c < cn; ++c) s += std::abs(int(p[x * cn + c]) - int(up[x * cn + c]));
-                v = std::exp(-(a + b * float(s)));
-            }
-            wh[x] = h;
-            wv[x] = v;
+            h[x] = x > 0 ? sh : -1;
+            v[x] = up ? sv : -1;
         }
     }
+}
+
+void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert)
+{
+    float a, b;
+    coefficients(sigmaSpatial, sigmaColor, a, b);
+    Mat sh, sv;
+    channelDifferences(img, sh, sv);
+    wHor.create(img.size(), CV_32F);
+    wVert.create(img.size(), CV_32F);
+    for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x)
+        {
+            const int h = sh.at<int>(y, x), v = sv.at<int>(y, x);
+            wHor.at<float>(y, x) = h < 0 ? 0.0f : std::exp(-(a + b * float(h)));
+            wVert.at<float>(y, x) = v < 0 ? 0.0f : std::exp(-(a + b * float(v)));
+        }
 }
 
 void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wHor,

@@ -44,6 +44,10 @@ void costVolume(const UMat& left, const UMat& right, const UMat& censusLeft,
 /** Classical weights in [0,1], CV_32F, the size of `img` (8UC1/8UC3). W_hor(x,y) links (x-1,y)
 and (x,y); W_vert(x,y) links (x,y-1) and (x,y); 0 where that neighbour does not exist. */
 void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert);
+/** The sums of channel differences the edge weights are made of (8UC1 or 8UC3 `img`; CV_32S):
+hor(x, y) = sum_c |I_c(x, y) - I_c(x-1, y)|, vert(x, y) = sum_c |I_c(x, y) - I_c(x, y-1)|, and -1
+where that neighbour is missing (x = 0, y = 0). */
+void channelDifferences(const Mat& img, Mat& hor, Mat& vert);
 void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wHor,
                     UMat& wVert);
 

@@ -53,7 +53,11 @@ def parse_args(argv=None):
     p.add_argument("--checkpoint", help="checkpoint to export (default OUT/best.pt)")
     p.add_argument("--layers", default="1,1,2,2", help="3x3 convs per stage")
     p.add_argument("--widths", default="8,16,32,32", help="channels per stage")
-    p.add_argument("--sigma", type=float, default=4.0, help="W = exp(-sigma * E)")
+    p.add_argument("--sigma", type=float, default=None,
+                   help="W = exp(-sigma * E); default 4, or 2 with --prior (exponent 1 at E = 0.5)")
+    p.add_argument("--prior", choices=["", "classical"], default="",
+                   help="classical: the network refines the classical weights, W = W_classical^"
+                        "(sigma * E) (docs/weights-format.md); no warm start is needed")
     p.add_argument("--alpha", type=float, default=0.43, help="SAD weight of the cost")
     p.add_argument("--census", type=int, default=7, help="census window")
     p.add_argument("--temperature", type=float, default=60.0,
@@ -85,8 +89,10 @@ def parse_args(argv=None):
 
 
 def config_from(args):
+    sigma = args.sigma if args.sigma is not None else (2.0 if args.prior else 4.0)
     return CnnConfig(layers=[int(v) for v in args.layers.split(",")],
-                     widths=[int(v) for v in args.widths.split(",")], sigma=args.sigma)
+                     widths=[int(v) for v in args.widths.split(",")], sigma=sigma,
+                     prior=args.prior)
 
 
 def load_split(folders, names, factors, mirrored):
@@ -168,7 +174,7 @@ class Trainer:
         """Regresses the CNN's W onto the classical weights of the (augmented) training crops:
         edges where the image has edges, before the end-to-end loss decides which ones matter."""
         a = self.args
-        if self.step > 0 or a.warmup_steps <= 0:
+        if self.step > 0 or a.warmup_steps <= 0 or self.cfg.prior:  # a prior model starts there
             return
         rng = random.Random(a.seed - 1)
         opt = torch.optim.Adam(self.model.parameters(), lr=a.warmup_lr)

@@ -27,10 +27,18 @@ class CnnConfig:
     input_scale: float = 1.0 / 58.0
     sigma: float = 4.0
     architecture: str = ""
+    # "classical": the network refines the classical weights (docs/weights-format.md, "Prior"):
+    # W = exp(-s * (a + b * sum|dI|)), s = sigma * sigmoid(z) upsampled; sigma 2 and z = 0 give
+    # exactly the classical weights.
+    prior: str = ""
+    prior_sigma_spatial: float = 60.0
+    prior_sigma_color: float = 60.0
 
     def __post_init__(self):
         if len(self.layers) != len(self.widths) or not 1 <= len(self.layers) <= 5:
             raise ValueError("layers and widths: one entry per stage, 1 to 5 stages")
+        if self.prior not in ("", "classical"):
+            raise ValueError(f"prior {self.prior!r}: expected '' or 'classical'")
         if not self.architecture:
             self.architecture = "hed-vgg-s%d-l%s-w%s" % (
                 len(self.layers), "".join(map(str, self.layers)),
@@ -62,9 +70,10 @@ class EdgeCnn(nn.Module):
                 nn.init.zeros_(m.bias)
         # Start close to "no edges anywhere" (W = exp(-sigma * sigmoid(-4.5)) ~ 0.96, near the
         # classical weights of a flat region) so that aggregation smooths from the first step and
-        # the network learns where to stop it.
+        # the network learns where to stop it. A prior model starts at z ~ 0: near the classical
+        # weights themselves.
         nn.init.normal_(self.fuse.weight, std=0.01)
-        nn.init.constant_(self.fuse.bias, -4.5)
+        nn.init.constant_(self.fuse.bias, 0.0 if self.cfg.prior else -4.5)
 
     @property
     def num_stages(self):
@@ -111,12 +120,34 @@ class EdgeCnn(nn.Module):
         """images (B, H, W[, C]) -> full-resolution (W_hor, W_vert), each (B, H, W)."""
         h, w = images.shape[1:3]
         e = self.edges(self.input_tensor(images))
-        wgt = torch.exp(-float(np.float32(self.cfg.sigma)) * e)
+        sigma = float(np.float32(self.cfg.sigma))
+        if self.cfg.prior:
+            s = F.interpolate(sigma * e, size=(h, w), mode="bilinear", align_corners=False)
+            return prior_weights(images, s, self.cfg.prior_sigma_spatial, self.cfg.prior_sigma_color)
+        wgt = torch.exp(-sigma * e)
         wgt = F.interpolate(wgt, size=(h, w), mode="bilinear", align_corners=False)
         return wgt[:, 0], wgt[:, 1]
 
     def min_image_size(self):
         return 2 ** self.num_stages - 1
+
+
+def prior_weights(images: torch.Tensor, s: torch.Tensor, sigma_spatial, sigma_color):
+    """A prior model's weights (cnn::priorWeights): the classical weights of `images` (B, H, W[, C])
+    to the powers s (B, 2, H, W): W = exp(-s * (a + b * sum_c |dI_c|)), 0 at x = 0 (W_hor) and
+    y = 0 (W_vert)."""
+    a = float(np.float32(np.sqrt(2.0) / sigma_spatial))
+    b = float(np.float32(np.sqrt(2.0) / sigma_color))
+    x = images.to(torch.float32)
+    if x.dim() == 3:
+        x = x.unsqueeze(-1)
+    sh = (x[:, :, 1:] - x[:, :, :-1]).abs().sum(-1)
+    sv = (x[:, 1:] - x[:, :-1]).abs().sum(-1)
+    zero_col = torch.zeros_like(s[:, 0, :, :1])
+    zero_row = torch.zeros_like(s[:, 1, :1, :])
+    wh = torch.cat([zero_col, torch.exp(-s[:, 0, :, 1:] * (a + b * sh))], dim=2)
+    wv = torch.cat([zero_row, torch.exp(-s[:, 1, 1:, :] * (a + b * sv))], dim=1)
+    return wh, wv
 
 
 def classical_weights(img: np.ndarray, sigma_spatial=60.0, sigma_color=60.0):

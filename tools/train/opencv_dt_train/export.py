@@ -10,6 +10,10 @@ def metadata(model: EdgeCnn, alpha=None, census_window=None, temperature=None, e
             "architecture": c.architecture, "mean": ",".join(st.fmt(m) for m in c.mean),
             "channel_order": c.channel_order, "input_scale": st.fmt(c.input_scale),
             "sigma": st.fmt(c.sigma)}
+    if c.prior:
+        meta["prior"] = c.prior
+        meta["prior_sigma_spatial"] = st.fmt(c.prior_sigma_spatial)
+        meta["prior_sigma_color"] = st.fmt(c.prior_sigma_color)
     if alpha is not None:
         meta["alpha"] = st.fmt(alpha)
     if census_window is not None:
@@ -42,7 +46,10 @@ def load_model(path) -> EdgeCnn:
     cfg = CnnConfig(layers=layers, widths=widths,
                     mean=[float(v) for v in meta["mean"].split(",")],
                     channel_order=meta["channel_order"], input_scale=float(meta["input_scale"]),
-                    sigma=float(meta["sigma"]), architecture=meta["architecture"])
+                    sigma=float(meta["sigma"]), architecture=meta["architecture"],
+                    prior=meta.get("prior", ""),
+                    prior_sigma_spatial=float(meta.get("prior_sigma_spatial", 60.0)),
+                    prior_sigma_color=float(meta.get("prior_sigma_color", 60.0)))
     model = EdgeCnn(cfg)
     model.load_state_dict({k: torch.from_numpy(v.astype("float32")) for k, v in tensors.items()})
     return model, meta
