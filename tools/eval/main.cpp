@@ -24,7 +24,7 @@ int main(int argc, char** argv)
     const char* keys =
         "{help h usage ? |      | print this help }"
         "{@dataset       |      | index.json (or its folder), a KITTI 2015/2012 training folder or a Middlebury 2014 folder; several: comma-separated }"
-        "{methods        | dt,dt_builtin,sgbm3way,sgbm,bm | comma-separated: dt (classical weights), dt_builtin (the built-in model, the library's default), sgbm3way, sgbm, bm (dt_learned is added by --weights) }"
+        "{methods        | dt,dt_builtin,sgbm3way,sgbm,bm | comma-separated: dt (classical weights), dt_builtin (the model embedded in the library, setWeights(builtinWeights()); create() defaults to the classical weights), sgbm3way, sgbm, bm (dt_learned is added by --weights) }"
         "{weights        |      | learned edge-weight model for a second StereoDTMatcher row (dt_learned) }"
         "{scenes         |      | comma-separated scene names to keep (default: all) }"
         "{ndisp          | 0    | > 0: disparity range for every scene (default: from the data) }"
