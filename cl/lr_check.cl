@@ -15,9 +15,9 @@
 #ifndef PIX_VEC
 #define PIX_VEC 1
 #endif
-#if PIX_VEC > 1
 #define PIX_CAT_(a, b) a##b
 #define PIX_CAT(a, b) PIX_CAT_(a, b)
+#if PIX_VEC > 1
 #define PIX_FLOAT PIX_CAT(float, PIX_VEC)
 #define PIX_INT PIX_CAT(int, PIX_VEC)
 #define PIX_LOAD PIX_CAT(vload, PIX_VEC)
@@ -31,11 +31,9 @@
 #define SCAN_VEC 1
 #endif
 #if SCAN_VEC > 1
-#define SCAN_CAT_(a, b) a##b
-#define SCAN_CAT(a, b) SCAN_CAT_(a, b)
-#define SCAN_FLOAT SCAN_CAT(float, SCAN_VEC)
-#define SCAN_INT SCAN_CAT(int, SCAN_VEC)
-#define SCAN_LOAD SCAN_CAT(vload, SCAN_VEC)
+#define SCAN_FLOAT PIX_CAT(float, SCAN_VEC)
+#define SCAN_INT PIX_CAT(int, SCAN_VEC)
+#define SCAN_LOAD PIX_CAT(vload, SCAN_VEC)
 #if SCAN_VEC == 4
 #define SCAN_LANES ((float4)(0, 1, 2, 3))
 #elif SCAN_VEC == 8

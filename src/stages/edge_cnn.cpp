@@ -1,6 +1,7 @@
 // The edge CNN: loading and validating the safetensors weights file (docs/weights-format.md)
 // and the forward pass on Mats (C++ reference) and UMats (OpenCL).
 #include "stages/edge_cnn.hpp"
+#include "stages/stages.hpp"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core/ocl.hpp>
@@ -199,8 +200,9 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
         if (t != "classical")
             fail(src, "metadata 'prior' = '" + t + "': expected \"classical\" (or no 'prior' key)");
         net->prior_ = true;
-        net->priorA_ = float(std::sqrt(2.0) / positiveNumber("prior_sigma_spatial"));
-        net->priorB_ = float(std::sqrt(2.0) / positiveNumber("prior_sigma_color"));
+        const float sigmaSpatial = positiveNumber("prior_sigma_spatial");
+        stages::edgeWeightCoefficients(sigmaSpatial, positiveNumber("prior_sigma_color"),
+                                       net->priorA_, net->priorB_);
     }
     for (const char* key : { "alpha", "temperature", "census_window" })
     {

@@ -7,17 +7,13 @@
 
 namespace cv { namespace dt { namespace stages {
 
-namespace {
-
 // W = exp(-(a + b * sum_c |dI_c|)), a = sqrt(2)/sigma_s, b = a * sigma_s/sigma_c = sqrt(2)/sigma_c.
-void coefficients(float sigmaSpatial, float sigmaColor, float& a, float& b)
+void edgeWeightCoefficients(float sigmaSpatial, float sigmaColor, float& a, float& b)
 {
     CV_Assert(sigmaSpatial > 0 && sigmaColor > 0);
     a = float(std::sqrt(2.0) / sigmaSpatial);
     b = float(std::sqrt(2.0) / sigmaColor);
 }
-
-}  // namespace
 
 void channelDifferences(const Mat& img, Mat& hor, Mat& vert)
 {
@@ -48,7 +44,7 @@ void channelDifferences(const Mat& img, Mat& hor, Mat& vert)
 void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert)
 {
     float a, b;
-    coefficients(sigmaSpatial, sigmaColor, a, b);
+    edgeWeightCoefficients(sigmaSpatial, sigmaColor, a, b);
     Mat sh, sv;
     channelDifferences(img, sh, sv);
     wHor.create(img.size(), CV_32F);
@@ -67,7 +63,7 @@ void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wH
 {
     CV_Assert(img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3));
     float a, b;
-    coefficients(sigmaSpatial, sigmaColor, a, b);
+    edgeWeightCoefficients(sigmaSpatial, sigmaColor, a, b);
     wHor.create(img.size(), CV_32F);
     wVert.create(img.size(), CV_32F);
     const std::string opts = ocl::define("CN", img.channels());

@@ -43,6 +43,9 @@ void costVolume(const UMat& left, const UMat& right, const UMat& censusLeft,
 // ---- stage 2: edge weights (cl/edge_weights.cl) --------------------------------------------
 /** Classical weights in [0,1], CV_32F, the size of `img` (8UC1/8UC3). W_hor(x,y) links (x-1,y)
 and (x,y); W_vert(x,y) links (x,y-1) and (x,y); 0 where that neighbour does not exist. */
+/** The classical weights' W = exp(-(a + b * sum_c |dI_c|)): a = sqrt(2)/sigma_s, b = sqrt(2)/sigma_c
+(also the coefficients of a prior model's weights, cnn::priorWeights). */
+void edgeWeightCoefficients(float sigmaSpatial, float sigmaColor, float& a, float& b);
 void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert);
 /** The sums of channel differences the edge weights are made of (8UC1 or 8UC3 `img`; CV_32S):
 hor(x, y) = sum_c |I_c(x, y) - I_c(x-1, y)|, vert(x, y) = sum_c |I_c(x, y) - I_c(x, y-1)|, and -1

@@ -132,12 +132,16 @@ class EdgeCnn(nn.Module):
         return 2 ** self.num_stages - 1
 
 
+def coefficients(sigma_spatial, sigma_color):
+    """The classical weights' a = sqrt(2)/sigma_s, b = sqrt(2)/sigma_c, as float32 (the library's)."""
+    return np.float32(np.sqrt(2.0) / sigma_spatial), np.float32(np.sqrt(2.0) / sigma_color)
+
+
 def prior_weights(images: torch.Tensor, s: torch.Tensor, sigma_spatial, sigma_color):
     """A prior model's weights (cnn::priorWeights): the classical weights of `images` (B, H, W[, C])
     to the powers s (B, 2, H, W): W = exp(-s * (a + b * sum_c |dI_c|)), 0 at x = 0 (W_hor) and
     y = 0 (W_vert)."""
-    a = float(np.float32(np.sqrt(2.0) / sigma_spatial))
-    b = float(np.float32(np.sqrt(2.0) / sigma_color))
+    a, b = (float(v) for v in coefficients(sigma_spatial, sigma_color))
     x = images.to(torch.float32)
     if x.dim() == 3:
         x = x.unsqueeze(-1)
@@ -153,8 +157,7 @@ def prior_weights(images: torch.Tensor, s: torch.Tensor, sigma_spatial, sigma_co
 def classical_weights(img: np.ndarray, sigma_spatial=60.0, sigma_color=60.0):
     """The library's classical weights (src/stages/edge_weights.cpp), for comparisons:
     W = exp(-(sqrt(2)/sigma_s + sqrt(2)/sigma_c * sum_c |dI_c|)), 0 where the neighbour is missing."""
-    a = np.float32(np.sqrt(2.0) / sigma_spatial)
-    b = np.float32(np.sqrt(2.0) / sigma_color)
+    a, b = coefficients(sigma_spatial, sigma_color)
     x = img.astype(np.int32)
     if x.ndim == 2:
         x = x[:, :, None]
