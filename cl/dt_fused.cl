@@ -30,6 +30,11 @@
 //   COLUMN_LOCAL   1: dt_vertical_wta keeps its column's top-bottom pass in local memory (an
 //                  argument of rows * NUM_DISP_PAD cells) instead of writing it back to the
 //                  volume: CPUs, where local memory is cached host memory      default 0
+//   PREFETCH_ROWS  the vertical passes prefetch the cells this many rows ahead (0: none)
+//                                                                              default 0
+//   HALF_CONVERT   1: half storage converts whole vectors with clang's __fp16 vectors
+//                  instead of vload_halfN / vstore_halfN (clang-based CPU compilers such as
+//                  PoCL's; ignored by other compilers and for VEC 1)           default 0
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "matching_cost.h"
@@ -54,6 +59,9 @@
 #endif
 #ifndef PREFETCH_ROWS
 #define PREFETCH_ROWS 0
+#endif
+#ifndef HALF_CONVERT
+#define HALF_CONVERT 0
 #endif
 
 // The cells of a column's row yy (at v + yy * stride groups) into the cache, PREFETCH_ROWS rows
@@ -98,8 +106,33 @@
 #else
 #define floatV CAT(float, VEC)
 #if HALF_STORAGE
+#if HALF_CONVERT && defined(__clang__)
+// One vector conversion per group (vcvtps2ph / vcvtph2ps on x86): PoCL's vstore_half16 and
+// vload_half16 convert in halves of 8 and re-assemble the vector, three extra instructions per
+// group in the loops that are bound by their instruction count. Clang's __fp16 vectors with
+// __builtin_convertvector round to nearest even, as vstore_half does; overloads for the two
+// address spaces of the stored cells.
+typedef __fp16 fp16V __attribute__((ext_vector_type(VEC)));
+#define HALF_CONVERT_FNS(AS)                                                                  \
+    inline __attribute__((overloadable, always_inline)) floatV load_halfv(size_t i,          \
+                                                                          AS const half* p)   \
+    {                                                                                         \
+        return __builtin_convertvector(*((AS const fp16V*)p + i), floatV);                    \
+    }                                                                                         \
+    inline __attribute__((overloadable, always_inline)) void store_halfv(floatV v, size_t i, \
+                                                                         AS half* p)          \
+    {                                                                                         \
+        *((AS fp16V*)p + i) = __builtin_convertvector(v, fp16V);                              \
+    }
+HALF_CONVERT_FNS(__global)
+HALF_CONVERT_FNS(__local)
+#undef HALF_CONVERT_FNS
+#define LOADV(i, p) load_halfv(i, p)
+#define STOREV(v, i, p) store_halfv(v, i, p)
+#else
 #define LOADV(i, p) CAT(vload_half, VEC)(i, p)
 #define STOREV(v, i, p) CAT(vstore_half, VEC)(v, i, p)
+#endif
 #else
 #define LOADV(i, p) CAT(vload, VEC)(i, p)
 #define STOREV(v, i, p) CAT(vstore, VEC)(v, i, p)
@@ -226,7 +259,8 @@ inline float lane_cost(view_row l, view_row r, int x, int k, int cols, int min_d
 
 // popcount(a) + popcount(b) per lane, bit-parallel: PoCL turns popcount() on a uint vector into
 // one scalar popcnt per lane, while these are plain vector ops on every target. Counts of 2 bits,
-// then of 4 bits (<= 4), which a and b then share (<= 8), then bytes (<= 16), then the lane.
+// then of 4 bits (<= 4), which a and b then share (<= 8), then bytes (<= 16), then the lane
+// (one multiply instead of two shift-adds).
 inline uintV popcount2(uintV a, uintV b)
 {
     a = a - ((a >> 1) & 0x55555555u);
@@ -234,9 +268,7 @@ inline uintV popcount2(uintV a, uintV b)
     uintV s = (a & 0x33333333u) + ((a >> 2) & 0x33333333u) + (b & 0x33333333u) +
               ((b >> 2) & 0x33333333u);
     s = (s & 0x0f0f0f0fu) + ((s >> 4) & 0x0f0f0f0fu);
-    s += s >> 8;
-    s += s >> 16;
-    return s & 0xffu;
+    return (s * 0x01010101u) >> 24;  // the sum of the bytes in the top byte
 }
 #endif
 

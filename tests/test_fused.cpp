@@ -96,8 +96,8 @@ std::vector<dt::ocl::FusedTuning> allTunings(int numDisparities)
 
 std::string describe(const dt::ocl::FusedTuning& t)
 {
-    return cv::format("vec %d lwsK %d half %d local %d", t.vec, t.lwsK, int(t.halfStorage),
-                      int(t.columnLocal));
+    return cv::format("vec %d lwsK %d half %d local %d hconv %d", t.vec, t.lwsK,
+                      int(t.halfStorage), int(t.columnLocal), int(t.halfConvert));
 }
 
 double agreeing(const Mat& a, const Mat& b, float tol)
@@ -188,6 +188,27 @@ TEST_F(FusedOcl, HalfStorageStaysCloseToReference)
     }
 }
 
+TEST_F(FusedOcl, WholeVectorHalfConversionIdenticalToVloadHalf)
+{
+    // halfConvert (clang's __fp16 vectors, the CPU default) must round exactly as
+    // vload_halfN / vstore_halfN: identical disparities, in global and in local memory (the
+    // column of dt_vertical_wta) and in the stored passes of a second iteration.
+    const StageCase c{ { 203, 61 }, -4, 37, 3, false };
+    const Inputs in = makeInputs(c, 60);
+    stages::DisparityRange range;
+    range.minDisparity = c.minDisparity;
+    range.numDisparities = c.numDisparities;
+    for (dt::ocl::FusedTuning t : { tuning(16, 1, true, true, 4), tuning(8, 2, true), tuning(4, 4, true, true) })
+        for (int iterations : { 1, 2 })
+        {
+            t.halfConvert = false;
+            const Mat vload = fusedDisparity(in, range, iterations, true, t);
+            t.halfConvert = true;
+            const Mat whole = fusedDisparity(in, range, iterations, true, t);
+            EXPECT_EQ(dttest::maxAbsDiff(vload, whole), 0) << describe(t) << " it " << iterations;
+        }
+}
+
 TEST_F(FusedOcl, SameAsSimpleKernelsOnRealPairs)
 {
     // Float storage (forced through the documented override): identical to the simple kernels.
@@ -256,9 +277,10 @@ TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
     EXPECT_FALSE(t.columnLocal);
     ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "local=1", 1), 0);
     EXPECT_TRUE(dt::ocl::fusedTuning(dev, 64).columnLocal);
-    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "prefetch=7,lws=32", 1), 0);
+    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "prefetch=7,lws=32,hconv=0", 1), 0);
     EXPECT_EQ(dt::ocl::fusedTuning(dev, 64).prefetchRows, 7);
     EXPECT_EQ(dt::ocl::fusedTuning(dev, 64).localWidth, 32);
+    EXPECT_FALSE(dt::ocl::fusedTuning(dev, 64).halfConvert);
     ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "prefetch=-1", 1), 0);
     EXPECT_THROW(dt::ocl::fusedTuning(dev, 64), cv::Exception);
     ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vec=2,lanes=8", 1), 0);
@@ -269,10 +291,10 @@ TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
     // CPUs get whole SIMD registers and no work-group reduction, GPUs coalesced single lanes.
     if (dev.type() & cv::ocl::Device::TYPE_CPU)
         EXPECT_TRUE(d.vec >= 8 && d.lwsK == 1 && d.pixelVec == d.vec && d.columnLocal &&
-                    d.localWidth == 16 && d.prefetchRows > 0);
+                    d.localWidth == 16 && d.prefetchRows > 0 && d.halfConvert);
     else
         EXPECT_TRUE(d.vec == 1 && d.lwsK == 64 && d.pixelVec == 1 && !d.columnLocal &&
-                    d.localWidth == 0 && d.prefetchRows == 0);
+                    d.localWidth == 0 && d.prefetchRows == 0 && !d.halfConvert);
 }
 
 TEST_F(FusedOcl, ColumnInLocalOnlyWhenItFits)

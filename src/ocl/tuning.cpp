@@ -19,6 +19,22 @@ int nextPow2(int v)
 // "vec=8,lwsk=1,half=1" -> fields of `t`.
 void applyOverride(const char* text, FusedTuning& t)
 {
+    // key -> setter of the field it overrides
+    struct Field
+    {
+        const char* key;
+        void (*set)(FusedTuning&, long);
+    };
+    static const Field fields[] = {
+        { "vec", [](FusedTuning& f, long v) { f.vec = int(v); } },
+        { "lwsk", [](FusedTuning& f, long v) { f.lwsK = int(v); } },
+        { "half", [](FusedTuning& f, long v) { f.halfStorage = v != 0; } },
+        { "pixvec", [](FusedTuning& f, long v) { f.pixelVec = int(v); } },
+        { "local", [](FusedTuning& f, long v) { f.columnLocal = v != 0; } },
+        { "lws", [](FusedTuning& f, long v) { f.localWidth = int(v); } },
+        { "prefetch", [](FusedTuning& f, long v) { f.prefetchRows = int(v); } },
+        { "hconv", [](FusedTuning& f, long v) { f.halfConvert = v != 0; } },
+    };
     std::stringstream ss(text);
     std::string item;
     while (std::getline(ss, item, ','))
@@ -27,19 +43,16 @@ void applyOverride(const char* text, FusedTuning& t)
         const std::string key = item.substr(0, eq);
         char* end = nullptr;
         const long v = eq == std::string::npos ? 0 : std::strtol(item.c_str() + eq + 1, &end, 10);
-        if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0' ||
-            (key != "vec" && key != "lwsk" && key != "half" && key != "pixvec" && key != "local" && key != "lws" &&
-             key != "prefetch"))
+        const Field* field = nullptr;
+        for (const Field& f : fields)
+            if (key == f.key) field = &f;
+        if (eq == std::string::npos || end == item.c_str() + eq + 1 || *end != '\0' || !field)
             CV_Error(Error::StsBadArg,
                      cv::format("OPENCV_DT_FUSED_TUNING: cannot read '%s' in '%s'; expected "
-                                "comma-separated vec=N, lwsk=N, half=0|1, pixvec=N, local=0|1, lws=N, prefetch=N", item.c_str(), text));
-        if (key == "vec") t.vec = int(v);
-        else if (key == "lwsk") t.lwsK = int(v);
-        else if (key == "pixvec") t.pixelVec = int(v);
-        else if (key == "local") t.columnLocal = v != 0;
-        else if (key == "lws") t.localWidth = int(v);
-        else if (key == "prefetch") t.prefetchRows = int(v);
-        else t.halfStorage = v != 0;
+                                "comma-separated vec=N, lwsk=N, half=0|1, pixvec=N, local=0|1, "
+                                "lws=N, prefetch=N, hconv=0|1",
+                                item.c_str(), text));
+        field->set(t, v);
     }
 }
 
@@ -56,6 +69,7 @@ FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities)
         t.columnLocal = true;
         t.localWidth = 16;
         t.prefetchRows = 16;
+        t.halfConvert = true;
     }
     else
     {
@@ -108,7 +122,8 @@ std::string tuningOptions(const FusedTuning& t, int numDisparities, bool columnL
     return define("NUM_DISP", numDisparities) + define("VEC", t.vec) + define("LWS_K", t.lwsK) +
            define("HALF_STORAGE", t.halfStorage ? 1 : 0) +
            define("COLUMN_LOCAL", columnLocal ? 1 : 0) +
-           define("PREFETCH_ROWS", t.prefetchRows);
+           define("PREFETCH_ROWS", t.prefetchRows) +
+           define("HALF_CONVERT", t.halfConvert ? 1 : 0);
 }
 
 }}}  // namespace cv::dt::ocl

@@ -20,6 +20,8 @@ struct FusedTuning
                                //!< (ocl::launch); 0: the driver's choice
     int prefetchRows = 0;      //!< the vertical passes prefetch the row this many rows ahead
                                //!< (0: none)
+    bool halfConvert = false;  //!< half storage converts whole vectors with clang's __fp16
+                               //!< vectors instead of vload_halfN / vstore_halfN
 };
 
 /** The tuning for `dev` and `numDisparities`:
@@ -34,7 +36,10 @@ struct FusedTuning
   the vertical passes prefetch the cells 16 rows ahead (a column walk jumps a whole image row
   per step, which the hardware prefetchers do not follow: 22-23 -> 16-17 ms; 8 to 32 rows are
   all as good). GPUs keep the column in the volume (it is far larger than their local memory)
-  and no prefetch (their latency hiding is other work-items).
+  and no prefetch (their latency hiding is other work-items). On CPUs the half cells are
+  converted a whole vector at a time (halfConvert: PoCL splits vstore_half16 into two halves and
+  re-assembles them; the cost kernel is bound by its instruction count, 21.7 -> 19.4-20.4 ms per
+  view).
   Kernels launched without a work-group size get LOCAL_WIDTH-wide work-groups on CPUs: PoCL
   vectorizes across the work-items of a group, and its own choice for odd sizes (1242 = 2 * 27 *
   23 columns) gave groups that vectorized badly (the CNN's resize 5.4 -> 0.8 ms, the left-right
@@ -45,7 +50,7 @@ Half storage is on everywhere: on the CPU device it made the DT stage 17-19 % fa
 (about 1 % of them, mostly by 1/16 px). On GPUs, bound by the volume traffic it halves, it should
 pay more (not measured yet).
 The environment variable OPENCV_DT_FUSED_TUNING ("vec=8,lwsk=1,half=1,pixvec=4,local=1,lws=16,
-prefetch=16", any subset) overrides
+prefetch=16,hconv=1", any subset) overrides
 the fields, for measuring alternatives; a malformed value throws cv::Exception. */
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
 
