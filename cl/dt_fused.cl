@@ -67,14 +67,16 @@
 // The cells of a column's row yy (at v + yy * stride groups) into the cache, PREFETCH_ROWS rows
 // before the top-bottom pass reads them: a column walk jumps a whole image row between two
 // reads, which the hardware prefetchers do not follow (CPUs). Clang's __builtin_prefetch
-// (a hint, no fault), since OpenCL's prefetch() is a no-op in PoCL.
+// (a hint, no fault), since OpenCL's prefetch() is a no-op in PoCL. The cells are prefetched
+// into L2 only (locality 2, prefetcht1 on x86): 16 rows of a column are 64 lines in flight, more
+// than L1's fill buffers hold (13-13.5 instead of 15 ms per view at 1242x375/128).
 #if PREFETCH_ROWS > 0 && defined(__clang__)
 #define PREFETCH_ROW(v, yy, rows, stride)                                                     \
     if ((yy) < (rows))                                                                        \
     {                                                                                         \
         __global const char* pf = (__global const char*)((v) + (size_t)(yy) * (stride) * VEC); \
         for (int o = 0; o < NUM_DISP_PAD * (int)sizeof(store_t); o += 64)                     \
-            __builtin_prefetch(pf + o);                                                       \
+            __builtin_prefetch(pf + o, 0, 2);                                                 \
     }
 // The column's weight of row yy: one cache line a row as well.
 #define PREFETCH_WEIGHT(w, yy, rows, cols, x)                                                 \

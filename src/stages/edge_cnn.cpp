@@ -65,38 +65,78 @@ struct TensorEntry
     int64_t numel = 1;
 };
 
-/** The layers' weights as one kind of matrix: Mat headers on the host, UMats on a device. */
+/** The layers' weights as one kind of matrix (Mat on the host, UMat on a device), with the fuse
+layer folded into the side outputs. The fuse is a 1x1 convolution of the S sides' 8 maps and
+every step between a side's 1x1 convolution and the fuse is linear, so fuse(up(side(x))) =
+up(F_s side(x)) summed over s, F_s being the fuse's 8 columns of side s: each side computes the
+fuse's 2 maps of its own share first and only those 2 are upsampled, instead of 8 (bilinear
+resampling also keeps constants, so the side's bias folds in too). The result is the same up to
+float rounding (the trainer computes it unfolded; the golden tests bound the difference).
+- bilinear sides: `sides` = (F_s W_s, F_s b_s), 2 maps, at the side's resolution;
+- sides with a learned transposed convolution: `sides` = (W_s, b_s), 8 maps, upsampled, then
+  `projs` = F_s (no bias) to 2 maps;
+- `fuse`: the sum of the sides' 2-map shares ([I I ... I], 2 x 2S) plus the fuse's bias. */
 template <class M>
 struct NetWeights
 {
     std::vector<std::vector<std::pair<M, M>>> convs;  //!< per stage, per layer: weight, bias
     std::vector<std::pair<M, M>> sides;
-    std::vector<M> ups;  //!< per stage: learned upsampling, or empty (bilinear)
+    std::vector<M> ups;    //!< per stage: learned upsampling, or empty (bilinear)
+    std::vector<M> projs;  //!< per stage: F_s for learned upsampling, or empty
+    M zeroBias;            //!< the projections' bias (2 zeros)
     std::pair<M, M> fuse;
 };
 
 inline void assignWeight(const Mat& src, Mat& dst) { dst = src; }         // a header, no copy
 inline void assignWeight(const Mat& src, UMat& dst) { src.copyTo(dst); }  // the one upload
 
+/** a * b in double precision, rounded once to float. */
+Mat productF32(const Mat& a, const Mat& b)
+{
+    Mat a64, b64, r;
+    a.convertTo(a64, CV_64F);
+    b.convertTo(b64, CV_64F);
+    Mat(a64 * b64).convertTo(r, CV_32F);
+    return r;
+}
+
 template <class M>
 void collectWeights(const std::vector<EdgeCnn::Stage>& stages, const EdgeCnn::Layer& fuse,
                     NetWeights<M>& nw)
 {
-    auto take = [](const EdgeCnn::Layer& l) {
+    auto take = [](const Mat& weight, const Mat& bias) {
         std::pair<M, M> p;
-        assignWeight(l.weight, p.first);
-        assignWeight(l.bias, p.second);
+        assignWeight(weight, p.first);
+        assignWeight(bias, p.second);
         return p;
     };
-    for (const EdgeCnn::Stage& s : stages)
+    const int S = int(stages.size());
+    for (int s = 0; s < S; ++s)
     {
+        const EdgeCnn::Stage& st = stages[size_t(s)];
         nw.convs.emplace_back();
-        for (const EdgeCnn::Layer& l : s.convs) nw.convs.back().push_back(take(l));
-        nw.sides.push_back(take(s.side));
+        for (const EdgeCnn::Layer& l : st.convs) nw.convs.back().push_back(take(l.weight, l.bias));
+        const Mat Fs = fuse.weight.colRange(s * kSideMaps, (s + 1) * kSideMaps);  // 2 x 8
         nw.ups.emplace_back();
-        if (!s.up.empty()) assignWeight(s.up, nw.ups.back());
+        nw.projs.emplace_back();
+        if (st.up.empty())
+            nw.sides.push_back(take(productF32(Fs, st.side.weight),
+                                    productF32(Fs, st.side.bias.t()).t()));
+        else
+        {
+            nw.sides.push_back(take(st.side.weight, st.side.bias));
+            assignWeight(st.up, nw.ups.back());
+            assignWeight(Fs.clone(), nw.projs.back());
+        }
     }
-    nw.fuse = take(fuse);
+    assignWeight(Mat::zeros(1, 2, CV_32F), nw.zeroBias);
+    Mat sum(2, 2 * S, CV_32F, Scalar(0));
+    for (int s = 0; s < S; ++s)
+    {
+        sum.at<float>(0, 2 * s) = 1.0f;
+        sum.at<float>(1, 2 * s + 1) = 1.0f;
+    }
+    nw.fuse = take(sum, fuse.bias);
 }
 
 }  // namespace
@@ -503,7 +543,8 @@ void upConv(const UMat& in, int channels, const UMat& w, int f, Size size, UMat&
 a batch of N images of the same size and type (the host path: N = 1): input, stages with their
 side outputs, fuse + sigmoid + exp, upsampling to the image size (a prior model: fuse +
 sigmoid, upsampling, then the classical weights to that power). Maps are NCHW
-(edge_cnn.hpp); the side maps' concatenation holds image n at rows n * 8S * H. */
+(edge_cnn.hpp); the sides' 2-map shares of the fuse (NetWeights) hold image n at rows
+n * 2S * H. */
 /** A prior model's classical weights (EdgeCnn::hasPrior), or none. */
 struct Prior
 {
@@ -524,7 +565,9 @@ void forward(const std::vector<EdgeCnn::Stage>& stages, const NetWeights<M>& nw,
         M xn = x.rowRange(n * 3 * half.height, (n + 1) * 3 * half.height);
         cnn::inputLayer(*imgs[n], map, mean, inputScale, xn);
     }
-    const int S = int(stages.size()), sideRows = kSideMaps * half.height;
+    // Each side's 2-map share of the fuse (NetWeights), at half resolution: side s of image n at
+    // rows (n * S + s) * sideRows.
+    const int S = int(stages.size()), sideRows = 2 * half.height;
     M concat(N * S * sideRows, half.width, CV_32F);
     int C = 3;
     for (int s = 0; s < S; ++s)
@@ -543,24 +586,28 @@ void forward(const std::vector<EdgeCnn::Stage>& stages, const NetWeights<M>& nw,
             C = stages[size_t(s)].convs[l].cout;
         }
         const auto& side = nw.sides[size_t(s)];
-        // Side s of every image: rows s * sideRows + n * S * sideRows.
         M dst = concat.rowRange(s * sideRows, (s + 1) * sideRows + (N - 1) * S * sideRows);
         if (s == 0)  // already at half resolution: the resize would be the identity
             conv1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, dst, N, S * sideRows);
-        else
+        else if (nw.ups[size_t(s)].empty())
         {
             M sm;
             conv1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, sm, N, 0);
-            if (nw.ups[size_t(s)].empty())
-                resize(sm, kSideMaps, half, dst, N, S * sideRows);
-            else
-                upConv(sm, kSideMaps, nw.ups[size_t(s)], 1 << s, half, dst, N, S * sideRows);
+            resize(sm, 2, half, dst, N, S * sideRows);
+        }
+        else
+        {
+            M sm, up;
+            conv1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, sm, N, 0);
+            upConv(sm, kSideMaps, nw.ups[size_t(s)], 1 << s, half, up, N, 0);
+            conv1(up, kSideMaps, nw.projs[size_t(s)], nw.zeroBias, cnn::ACT_NONE, 0.0f, dst, N,
+                  S * sideRows);
         }
         freshBuffer(t);
     }
     // W, or a prior model's exponents s (upsampled, then applied to the classical weights).
     M w;
-    conv1(concat, kSideMaps * S, nw.fuse.first, nw.fuse.second,
+    conv1(concat, 2 * S, nw.fuse.first, nw.fuse.second,
           prior.on ? cnn::ACT_SIGMOID_SCALE : cnn::ACT_SIGMOID_EXP, sigma, w, N, 0);
     for (int n = 0; n < N; ++n)
     {
@@ -628,6 +675,8 @@ size_t EdgeCnn::deviceMemoryUsage(void* context) const
         add(wb.second);
     }
     for (const UMat& u : d.ups) add(u);
+    for (const UMat& u : d.projs) add(u);
+    add(d.zeroBias);
     add(d.fuse.first);
     add(d.fuse.second);
     return bytes;
