@@ -35,6 +35,8 @@
 //   HALF_CONVERT   1: half storage converts whole vectors with clang's __fp16 vectors
 //                  instead of vload_halfN / vstore_halfN (clang-based CPU compilers such as
 //                  PoCL's; ignored by other compilers and for VEC 1)           default 0
+//   WIDE_COST      1: the cost kernel computes two groups of 16 costs at once in 16-bit lanes
+//                  (clang's 32-lane vectors; VEC 16, LWS_K 1; ignored otherwise)  default 0
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "matching_cost.h"
@@ -62,6 +64,9 @@
 #endif
 #ifndef HALF_CONVERT
 #define HALF_CONVERT 0
+#endif
+#ifndef WIDE_COST
+#define WIDE_COST 0
 #endif
 
 // The cells of a column's row yy (at v + yy * stride groups) into the cache, PREFETCH_ROWS rows
@@ -189,55 +194,52 @@ typedef float store_t;
 #define REV_IDX 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0
 #endif
 
-// One view packed for the cost: three planes of rows of pstride uints: the pixel (B | G << 8 |
-// R << 16, or the gray value), the low and the high 32 bits of its census code. The right view
-// (mirror = 1) is stored mirrored and padded with pad_l zero cells on the left and the rest of
-// pstride on the right: the matches x - d of VEC consecutive disparities are then VEC
-// consecutive cells, one plain vector load each, even where some leave the image (group_cost
-// replaces those lanes); split census words keep the popcount on 32-bit lanes.
+// One view packed for the cost: CN + 3 planes of rows of pstride ushorts: the channels (one
+// plane each, 0..255) and the census code in three 16-bit words. The right view (mirror = 1)
+// is stored mirrored and padded with pad_l zero cells on the left and the rest of pstride on
+// the right: the matches x - d of VEC consecutive disparities are then VEC consecutive cells,
+// one plain vector load each, even where some leave the image (group_cost replaces those
+// lanes). 16-bit words let the CPU path (WIDE_COST) compute 32 costs per instruction.
+#define PACKED_PLANES (CN + 3)
 __kernel void pack_view(__global const uchar* src, int src_step, int src_offset,
-                        __global const ulong* census, __global uint* packed, int rows, int cols,
+                        __global const ulong* census, __global ushort* packed, int rows, int cols,
                         int mirror, int pad_l, int pstride)
 {
     int xp = get_global_id(0), y = get_global_id(1);
     if (xp >= pstride || y >= rows) return;
     int x = mirror ? cols - 1 - (xp - pad_l) : xp - pad_l;
-    uint v = 0;
-    uint2 c = 0;
-    if (x >= 0 && x < cols)
-    {
-        __global const uchar* p = src + src_offset + y * src_step + x * CN;
-        for (int ch = 0; ch < CN; ++ch) v |= (uint)p[ch] << (8 * ch);
-        c = as_uint2(census[y * cols + x]);
-    }
+    bool inside = x >= 0 && x < cols;
     size_t plane = (size_t)rows * pstride, i = (size_t)y * pstride + xp;
-    packed[i] = v;
-    packed[plane + i] = c.x;
-    packed[2 * plane + i] = c.y;
+    __global const uchar* p = src + src_offset + y * src_step + x * CN;
+    for (int ch = 0; ch < CN; ++ch) packed[ch * plane + i] = inside ? p[ch] : 0;
+    ulong c = inside ? census[y * cols + x] : 0;
+    for (int k = 0; k < 3; ++k) packed[(CN + k) * plane + i] = (ushort)(c >> (16 * k));
 }
 
-// A packed view: column 0 of row y in the three planes (the right view's column 0 is its
-// mirrored image's column cols - 1).
+// A packed view: column 0 of row y in its planes (the right view's column 0 is its mirrored
+// image's column cols - 1); plane k of cell x is at p + k * plane + x.
 typedef struct
 {
-    __global const uint* pix;
-    __global const uint* lo;
-    __global const uint* hi;
+    __global const ushort* p;
+    size_t plane;
 } view_row;
 
-inline view_row packed_row(__global const uint* packed, int rows, int y, int pad_l, int pstride)
+inline view_row packed_row(__global const ushort* packed, int rows, int y, int pad_l,
+                           int pstride)
 {
-    size_t plane = (size_t)rows * pstride, i = (size_t)y * pstride + pad_l;
-    view_row r = { packed + i, packed + plane + i, packed + 2 * plane + i };
+    view_row r = { packed + (size_t)y * pstride + pad_l, (size_t)rows * pstride };
     return r;
 }
 
-inline float cost_of(uint a, uint b, uint alo, uint ahi, uint blo, uint bhi, float alpha)
+#define PLANE(v, k) ((v).p + (k) * (v).plane)  // plane k of a view row
+#define CENSUS_PLANE(v, k) PLANE(v, CN + (k))
+
+// The cost of left cell xl against right cell xr.
+inline float cost_of(view_row l, int xl, view_row r, int xr, float alpha)
 {
-    int sad = 0;
-    for (int ch = 0; ch < CN; ++ch)
-        sad += abs((int)((a >> (8 * ch)) & 255u) - (int)((b >> (8 * ch)) & 255u));
-    int ham = popcount(alo ^ blo) + popcount(ahi ^ bhi);
+    int sad = 0, ham = 0;
+    for (int ch = 0; ch < CN; ++ch) sad += abs((int)PLANE(l, ch)[xl] - (int)PLANE(r, ch)[xr]);
+    for (int k = 0; k < 3; ++k) ham += popcount((uint)(CENSUS_PLANE(l, k)[xl] ^ CENSUS_PLANE(r, k)[xr]));
     return MATCH_COST((float)sad, (float)ham, alpha);
 }
 
@@ -252,12 +254,29 @@ inline float lane_cost(view_row l, view_row r, int x, int k, int cols, int min_d
     int xl = min(max(x, max(d, 0)), min(cols - 1, cols - 1 + d));
     xl = clamp(xl, 0, cols - 1);
     int xr = cols - 1 - clamp(xl - d, 0, cols - 1);
-    return cost_of(l.pix[xl], r.pix[xr], l.lo[xl], l.hi[xl], r.lo[xr], r.hi[xr], alpha);
+    return cost_of(l, xl, r, xr, alpha);
+}
+
+// The left pixel at column x, read once for all the groups: channels and census words.
+typedef struct
+{
+    ushort ch[3];
+    ushort w[3];
+} left_cell;
+
+inline left_cell left_at(view_row l, int x)
+{
+    left_cell c;
+#pragma unroll
+    for (int ch = 0; ch < 3; ++ch) c.ch[ch] = ch < CN ? PLANE(l, ch)[x] : 0;
+#pragma unroll
+    for (int k = 0; k < 3; ++k) c.w[k] = CENSUS_PLANE(l, k)[x];
+    return c;
 }
 
 #if VEC > 1
 #define uintV CAT(uint, VEC)
-#define LOADU(p) CAT(vload, VEC)(0, p)
+#define ushortV CAT(ushort, VEC)
 
 // popcount(a) + popcount(b) per lane, bit-parallel: PoCL turns popcount() on a uint vector into
 // one scalar popcnt per lane, while these are plain vector ops on every target. Counts of 2 bits,
@@ -272,7 +291,20 @@ inline uintV popcount2(uintV a, uintV b)
     s = (s & 0x0f0f0f0fu) + ((s >> 4) & 0x0f0f0f0fu);
     return (s * 0x01010101u) >> 24;  // the sum of the bytes in the top byte
 }
+
+// Lanes of a ushort plane as ints.
+#define LOAD_WORDS(p) CAT(convert_int, VEC)(CAT(vload, VEC)(0, p))
+#define LOAD_UWORDS(p) CAT(convert_uint, VEC)(CAT(vload, VEC)(0, p))
 #endif
+
+// Lanes whose match leaves the image (x - d outside [0, cols - 1]) take edge_lo / edge_hi.
+#define EDGE_FIX(cost, x, d_lo, cols, edge_lo, edge_hi)                                       \
+    if ((x) - ((d_lo) + VEC - 1) < 0 || (x) - (d_lo) > (cols) - 1)                            \
+    {                                                                                         \
+        intV xm = (x) - ((d_lo) + LANE_K);                                                    \
+        cost = select(cost, edge_lo, xm < 0);                                                 \
+        cost = select(cost, edge_hi, xm > (cols) - 1);                                        \
+    }
 
 // The VEC costs of the group of disparities that starts at k_base, at column x. Every lane
 // matches left x; in the mirrored right row the lanes' matches are VEC consecutive cells:
@@ -280,48 +312,84 @@ inline uintV popcount2(uintV a, uintV b)
 // leaves the image take `edge_lo` (the group's costs at x = 0, for matches left of the image)
 // or `edge_hi` (at x = cols - 1, right of it): by the rule above those cells repeat exactly
 // these costs. Padded lanes keep whatever finite cost their own d gives: they never compete in
-// the WTA.
-// `a`, `alo`, `ahi`: the left pixel and its census words at x, read once for all the groups.
+// the WTA. `a`: the left pixel at x.
 inline __attribute__((always_inline)) floatV group_cost(view_row l, view_row r, int x,
                                                         int k_base, int cols, int min_disp,
                                                         float alpha, floatV edge_lo,
-                                                        floatV edge_hi, uint a, uint alo,
-                                                        uint ahi)
+                                                        floatV edge_hi, left_cell a)
 {
 #if VEC > 1
     int d_lo = min_disp + k_base;
     int j = cols - 1 - x + d_lo;  // lane 0's match, mirrored; lane i's is j + i
-    uintV b = LOADU(r.pix + j);
-    // |difference| of the channels (0..255) as ints, by sign mask: PoCL's abs() and abs_diff()
-    // on vectors split them into pairs of lanes
-#define CHANNEL(v, ch) CAT(as_int, VEC)(((v) >> (8 * (ch))) & 255u)
-#define ABS_DIFF(ch) (CHANNEL(av, ch) - CHANNEL(b, ch))
-    uintV av = a;
-    intV diff = ABS_DIFF(0), sign = diff >> 31;
-    intV sad = (diff ^ sign) - sign;
-#if CN == 3
-    diff = ABS_DIFF(1), sign = diff >> 31;
-    sad += (diff ^ sign) - sign;
-    diff = ABS_DIFF(2), sign = diff >> 31;
-    sad += (diff ^ sign) - sign;
-#endif
-#undef ABS_DIFF
-#undef CHANNEL
-    uintV ham = popcount2(alo ^ LOADU(r.lo + j), ahi ^ LOADU(r.hi + j));
+    // |difference| of the channels as ints, by sign mask: PoCL's abs() and abs_diff() on
+    // vectors split them into pairs of lanes
+    intV sad = 0;
+#pragma unroll
+    for (int ch = 0; ch < CN; ++ch)
+    {
+        intV diff = (int)a.ch[ch] - LOAD_WORDS(PLANE(r, ch) + j), sign = diff >> 31;
+        sad += (diff ^ sign) - sign;
+    }
+    // the census words: 0-15 and 16-31 as one 32-bit word, 32-47 as another
+    uintV lo = (LOAD_UWORDS(CENSUS_PLANE(r, 0) + j) | (LOAD_UWORDS(CENSUS_PLANE(r, 1) + j) << 16)) ^
+               ((uint)a.w[0] | ((uint)a.w[1] << 16));
+    uintV hi = LOAD_UWORDS(CENSUS_PLANE(r, 2) + j) ^ (uint)a.w[2];
+    uintV ham = popcount2(lo, hi);
     floatV fsad = CAT(convert_float, VEC)(sad);
     floatV fham = CAT(convert_float, VEC)(CAT(as_int, VEC)(ham));
     floatV cost = MATCH_COST(fsad, fham, alpha);
-    if (x - (d_lo + VEC - 1) < 0 || x - d_lo > cols - 1)  // some matches leave the image
-    {
-        intV xm = x - (d_lo + LANE_K);
-        cost = select(cost, edge_lo, xm < 0);
-        cost = select(cost, edge_hi, xm > cols - 1);
-    }
+    EDGE_FIX(cost, x, d_lo, cols, edge_lo, edge_hi)
     return cost;
 #else
     return lane_cost(l, r, x, k_base, cols, min_disp, alpha);
 #endif
 }
+
+#if WIDE_COST && VEC == 16 && LWS_K == 1 && defined(__clang__)
+#define WIDE_PAIRS 1
+// Two groups' 32 costs at once in 16-bit lanes (clang's vectors of 32 ushorts: one AVX-512
+// register; OpenCL's own stop at 16): the census popcount of three 16-bit words needs about
+// 30 instructions for 32 lanes instead of 26 for 16 in 32-bit lanes, the SAD 8 instead of 11.
+// The same integers as group_cost, so the same costs.
+typedef ushort ushort32w __attribute__((ext_vector_type(32), aligned(2)));
+typedef short short32w __attribute__((ext_vector_type(32)));
+#define LO16(v) __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
+#define HI16(v) __builtin_shufflevector(v, v, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, \
+                                        29, 30, 31)
+#define LOAD32(p) (*(__global const ushort32w*)(p))
+
+inline __attribute__((always_inline)) void group_cost_pair(view_row r, int x, int k_base,
+                                                           int cols, int min_disp, float alpha,
+                                                           left_cell a, floatV* c0, floatV* c1)
+{
+    int d_lo = min_disp + k_base;
+    int j = cols - 1 - x + d_lo;
+    short32w sad = 0;
+#pragma unroll
+    for (int ch = 0; ch < CN; ++ch)
+    {
+        short32w diff = (short)a.ch[ch] - __builtin_convertvector(LOAD32(PLANE(r, ch) + j), short32w);
+        short32w sign = diff >> 15;
+        sad += (diff ^ sign) - sign;
+    }
+    ushort32w s = 0;
+#pragma unroll
+    for (int k = 0; k < 3; ++k)
+    {
+        ushort32w v = LOAD32(CENSUS_PLANE(r, k) + j) ^ a.w[k];
+        v = v - ((v >> 1) & (ushort)0x5555);
+        s += (v & (ushort)0x3333) + ((v >> 2) & (ushort)0x3333);  // nibbles <= 12
+    }
+    s = (s & (ushort)0x0f0f) + ((s >> 4) & (ushort)0x0f0f);        // bytes <= 24
+    s = (s * (ushort)0x0101) >> 8;                                  // the word's sum
+    *c0 = MATCH_COST(__builtin_convertvector(LO16(sad), float16),
+                     __builtin_convertvector(LO16(s), float16), alpha);
+    *c1 = MATCH_COST(__builtin_convertvector(HI16(sad), float16),
+                     __builtin_convertvector(HI16(s), float16), alpha);
+}
+#else
+#define WIDE_PAIRS 0
+#endif
 
 // The costs of the group at a border column x (0 or cols - 1), lane by lane.
 inline floatV edge_cost(view_row l, view_row r, int x, int k_base, int cols, int min_disp,
@@ -357,8 +425,8 @@ inline void pass_right_left(__global store_t* v, __global const float* w, int co
 // consecutive cells (coalesced on GPUs, one contiguous stream per row on CPUs).
 // `volume` is only written before it is read, by the same work-item.
 __kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
-void cost_dt_horizontal(__global const uint* restrict packed_left,
-                        __global const uint* restrict packed_right, int pad_r, int pstride_r,
+void cost_dt_horizontal(__global const ushort* restrict packed_left,
+                        __global const ushort* restrict packed_right, int pad_r, int pstride_r,
                         __global const float* restrict w_hor, __global store_t* restrict volume,
                         int rows, int cols, int min_disp, float alpha)
 {
@@ -378,25 +446,44 @@ void cost_dt_horizontal(__global const uint* restrict packed_left,
         edge_hi[c] = edge_cost(l, r, cols - 1, g * VEC, cols, min_disp, alpha);
         prev[c] = edge_lo[c];  // x = 0
 #else
-        prev[c] = group_cost(l, r, 0, g, cols, min_disp, alpha, 0.0f, 0.0f, 0, 0, 0);
+        prev[c] = lane_cost(l, r, 0, g, cols, min_disp, alpha);
 #endif
         STOREV(prev[c], g, v);
     }
     for (int x = 1; x < cols; ++x)
     {
         float wx = w[x];
-        uint a = l.pix[x], alo = l.lo[x], ahi = l.hi[x];
+        left_cell a = left_at(l, x);
+#if WIDE_PAIRS
+        // LWS_K 1: group g is chunk g. Pairs of groups; an odd last group computes a second one
+        // past the range (the host pads the right row for it) and drops it.
+        for (int g = 0; g < NGROUPS; g += 2)
+        {
+            floatV c0, c1;
+            group_cost_pair(r, x, g * VEC, cols, min_disp, alpha, a, &c0, &c1);
+            EDGE_FIX(c0, x, min_disp + g * VEC, cols, edge_lo[g], edge_hi[g])
+            prev[g] = c0 + wx * (prev[g] - c0);
+            STOREV(prev[g], x * NGROUPS + g, v);
+            if (g + 1 < NGROUPS)
+            {
+                EDGE_FIX(c1, x, min_disp + (g + 1) * VEC, cols, edge_lo[g + 1], edge_hi[g + 1])
+                prev[g + 1] = c1 + wx * (prev[g + 1] - c1);
+                STOREV(prev[g + 1], x * NGROUPS + g + 1, v);
+            }
+        }
+#else
         FOR_GROUPS(c, g)
         {
 #if VEC > 1
             floatV cur = group_cost(l, r, x, g * VEC, cols, min_disp, alpha, edge_lo[c],
-                                    edge_hi[c], a, alo, ahi);
+                                    edge_hi[c], a);
 #else
-            floatV cur = group_cost(l, r, x, g, cols, min_disp, alpha, 0.0f, 0.0f, a, alo, ahi);
+            floatV cur = group_cost(l, r, x, g, cols, min_disp, alpha, 0.0f, 0.0f, a);
 #endif
             prev[c] = cur + wx * (prev[c] - cur);
             STOREV(prev[c], x * NGROUPS + g, v);
         }
+#endif
     }
     pass_right_left(v, w, cols, lid, prev);
 }

@@ -34,6 +34,7 @@ void applyOverride(const char* text, FusedTuning& t)
         { "lws", [](FusedTuning& f, long v) { f.localWidth = int(v); } },
         { "prefetch", [](FusedTuning& f, long v) { f.prefetchRows = int(v); } },
         { "hconv", [](FusedTuning& f, long v) { f.halfConvert = v != 0; } },
+        { "wide", [](FusedTuning& f, long v) { f.wideCost = v != 0; } },
     };
     std::stringstream ss(text);
     std::string item;
@@ -50,7 +51,7 @@ void applyOverride(const char* text, FusedTuning& t)
             CV_Error(Error::StsBadArg,
                      cv::format("OPENCV_DT_FUSED_TUNING: cannot read '%s' in '%s'; expected "
                                 "comma-separated vec=N, lwsk=N, half=0|1, pixvec=N, local=0|1, "
-                                "lws=N, prefetch=N, hconv=0|1",
+                                "lws=N, prefetch=N, hconv=0|1, wide=0|1",
                                 item.c_str(), text));
         field->set(t, v);
     }
@@ -70,6 +71,7 @@ FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities)
         t.localWidth = 16;
         t.prefetchRows = 16;
         t.halfConvert = true;
+        t.wideCost = true;
     }
     else
     {
@@ -123,7 +125,8 @@ std::string tuningOptions(const FusedTuning& t, int numDisparities, bool columnL
            define("HALF_STORAGE", t.halfStorage ? 1 : 0) +
            define("COLUMN_LOCAL", columnLocal ? 1 : 0) +
            define("PREFETCH_ROWS", t.prefetchRows) +
-           define("HALF_CONVERT", t.halfConvert ? 1 : 0);
+           define("HALF_CONVERT", t.halfConvert ? 1 : 0) +
+           define("WIDE_COST", t.wideCost ? 1 : 0);
 }
 
 }}}  // namespace cv::dt::ocl

@@ -22,6 +22,8 @@ struct FusedTuning
                                //!< (0: none)
     bool halfConvert = false;  //!< half storage converts whole vectors with clang's __fp16
                                //!< vectors instead of vload_halfN / vstore_halfN
+    bool wideCost = false;     //!< the cost kernel computes two groups of 16 costs at once in
+                               //!< 16-bit lanes (vec 16, lwsK 1, clang-based compilers)
 };
 
 /** The tuning for `dev` and `numDisparities`:
@@ -50,7 +52,7 @@ Half storage is on everywhere: on the CPU device it made the DT stage 17-19 % fa
 (about 1 % of them, mostly by 1/16 px). On GPUs, bound by the volume traffic it halves, it should
 pay more (not measured yet).
 The environment variable OPENCV_DT_FUSED_TUNING ("vec=8,lwsk=1,half=1,pixvec=4,local=1,lws=16,
-prefetch=16,hconv=1", any subset) overrides
+prefetch=16,hconv=1,wide=1", any subset) overrides
 the fields, for measuring alternatives; a malformed value throws cv::Exception. */
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
 

@@ -76,14 +76,16 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
     // The packed views (pack_view): the left one as it is, the right one mirrored with its rows
     // padded for the matches x - d, min_disp <= d < min_disp + DP, of every column x.
     const int padR = std::max(0, -range.minDisparity);
-    const int pstrideR = padR + cols + std::max(0, range.minDisparity + DP - 1);
+    // (+ tuning.vec: the cost kernel's wide path reads a second group past an odd last one)
+    const int pstrideR = padR + cols + std::max(0, range.minDisparity + DP - 1) + tuning.vec;
     for (int i = 0; i < 2; ++i)
     {
         const UMat& src = i == 0 ? left : right;
         const UMat& census = i == 0 ? censusLeft : censusRight;
         UMat& packed = i == 0 ? scratch.packedLeft : scratch.packedRight;
         const int pad = i == 0 ? 0 : padR, pstride = i == 0 ? cols : pstrideR;
-        packed.create(3 * rows, pstride, CV_32S);  // pixels, census low words, high words
+        // the channels, then the census in three 16-bit words (pack_view)
+        packed.create((left.channels() + 3) * rows, pstride, CV_16U);
         cv::ocl::Kernel k = ocl::getKernel("dt_fused", "pack_view", opts);
         k.args(KernelArg::ReadOnlyNoSize(src), KernelArg::PtrReadOnly(census),
                KernelArg::PtrWriteOnly(packed), rows, cols, i, pad, pstride);
@@ -132,10 +134,10 @@ Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations
     const double V = px * paddedDisparities(numDisparities, tuning.vec) *
                      (tuning.halfStorage ? 2.0 : 4.0);
     const double img = 2.0 * px * channels, census = 2.0 * px * 8, w = px * 4, disp = px * 4;
-    const double packed = 2.0 * px * 12;
+    const double packed = 2.0 * px * 2 * (channels + 3);
     Traffic t;
-    // pack_view reads the images and the census and writes both packed, 12 bytes a pixel (the
-    // padding not counted). cost_dt_horizontal: LR writes, RL reads and writes. dt_vertical_wta:
+    // pack_view reads the images and the census and writes both packed, 2 (channels + 3) bytes
+    // a pixel (the padding not counted). cost_dt_horizontal: LR writes, RL reads and writes. dt_vertical_wta:
     // TB reads and writes, BT reads (with the columns in local memory: TB reads). Each extra
     // iteration: dt_vertical_stored + dt_horizontal_stored, two passes of reads and writes each.
     t.volumeBytes = 3 * V + (columnLocal ? 1 : 3) * V + (iterations - 1) * 8 * V;
