@@ -195,11 +195,12 @@ typedef float store_t;
 #endif
 
 // One view packed for the cost: CN + 3 planes of rows of pstride ushorts: the channels (one
-// plane each, 0..255) and the census code in three 16-bit words. The right view (mirror = 1)
-// is stored mirrored and padded with pad_l zero cells on the left and the rest of pstride on
-// the right: the matches x - d of VEC consecutive disparities are then VEC consecutive cells,
+// plane each, 0..255) and the census code in three 16-bit words, padded with pad_l zero cells
+// on the left and the rest of pstride on the right. The right view (mirror = 1) is stored
+// mirrored: the matches x - d of VEC consecutive disparities are then VEC consecutive cells,
 // one plain vector load each, even where some leave the image (group_cost replaces those
-// lanes). 16-bit words let the CPU path (WIDE_COST) compute 32 costs per instruction.
+// lanes). The mirrored pair (flip(R), flip(L)) is the same two views with their roles swapped.
+// 16-bit words let the CPU path (WIDE_COST) compute 32 costs per instruction.
 #define PACKED_PLANES (CN + 3)
 __kernel void pack_view(__global const uchar* src, int src_step, int src_offset,
                         __global const ulong* census, __global ushort* packed, int rows, int cols,
@@ -426,13 +427,13 @@ inline void pass_right_left(__global store_t* v, __global const float* w, int co
 // `volume` is only written before it is read, by the same work-item.
 __kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
 void cost_dt_horizontal(__global const ushort* restrict packed_left,
-                        __global const ushort* restrict packed_right, int pad_r, int pstride_r,
+                        __global const ushort* restrict packed_right, int pad, int pstride,
                         __global const float* restrict w_hor, __global store_t* restrict volume,
                         int rows, int cols, int min_disp, float alpha)
 {
     int lid = get_local_id(0), y = get_group_id(1);
-    view_row l = packed_row(packed_left, rows, y, 0, cols);
-    view_row r = packed_row(packed_right, rows, y, pad_r, pstride_r);
+    view_row l = packed_row(packed_left, rows, y, pad, pstride);
+    view_row r = packed_row(packed_right, rows, y, pad, pstride);
     __global const float* w = w_hor + y * cols;
     __global store_t* v = volume + (size_t)y * cols * NUM_DISP_PAD;
     floatV prev[NCHUNK];

@@ -10,6 +10,7 @@
 #include "stages/stages.hpp"
 
 #include <functional>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -70,14 +71,24 @@ enum class ViewWeights
     COMPUTED   //!< wHorRight, wVertRight, from the other view's PAIR call
 };
 
+/** Whether the mirrored view reuses the previous view's packed images (the fused kernels on the
+device, stages::costAggregateWtaMirrored): then it needs no flipped census nor flip(left). */
+template <class M>
+bool reusesPackedViews(const PipelineParams& p)
+{
+    return p.fused && std::is_same<M, UMat>::value;
+}
+
 /** Disparity of reference image `a` against `b` (stages 1-4). `mirrored`: (a, b) is the
-mirrored pair of the previous call's (b, a), whose census are still in `buf`. */
+mirrored pair of the previous call's (b, a), whose census (and, see reusesPackedViews, packed
+views) are still in `buf`; `b` is then not read when reusesPackedViews. */
 template <class M>
 void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& buf, M& disp,
                    bool mirrored = false, ViewWeights weights = ViewWeights::COMPUTE,
                    const M* pairImage = nullptr)
 {
-    if (mirrored)
+    const bool reusePacked = mirrored && reusesPackedViews<M>(p);
+    if (mirrored && !reusePacked)
     {
         // Mirroring an image permutes the bits of every census descriptor alike (dx -> -dx), and
         // the costs only use Hamming distances between two descriptors: the previous view's
@@ -86,7 +97,7 @@ void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& 
         cv::flip(buf.censusA, buf.censusB, 1);
         std::swap(buf.censusA, buf.censusFlip);
     }
-    else
+    else if (!mirrored)
     {
         stages::grayscale(a, buf.grayA);
         stages::grayscale(b, buf.grayB);
@@ -116,6 +127,15 @@ void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& 
     const M& wVert = other ? buf.wVertRight : buf.wVert;
     if (p.fused)
     {
+        if constexpr (std::is_same<M, UMat>::value)
+            if (reusePacked)
+            {
+                stages::costAggregateWtaMirrored(a.size(), a.channels(), p.censusWindow, p.range,
+                                                 p.alpha, wHor, wVert, p.dtIterations,
+                                                 p.subpixel, buf.fused, disp);
+                markStage(p, "cost volume + domain transform + winner-takes-all (fused)");
+                return;
+            }
         stages::costAggregateWta(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range,
                                  p.alpha, wHor, wVert, p.dtIterations, p.subpixel, buf.fused,
                                  disp);
@@ -144,7 +164,7 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
     if (p.lrCheck)
     {
         if (!pair) cv::flip(right, buf.flipA, 1);
-        cv::flip(left, buf.flipB, 1);
+        if (!reusesPackedViews<M>(p)) cv::flip(left, buf.flipB, 1);
         viewDisparity(buf.flipA, buf.flipB, p, buf, buf.dispView, true,
                       pair ? ViewWeights::COMPUTED : ViewWeights::COMPUTE);
         cv::flip(buf.dispView, buf.dispRight, 1);

@@ -209,6 +209,54 @@ TEST_F(FusedOcl, WholeVectorHalfConversionIdenticalToVloadHalf)
         }
 }
 
+TEST_F(FusedOcl, MirroredPairFromTheSamePackedViewsInEveryShape)
+{
+    // costAggregateWtaMirrored (the right view from the left view's packed images) against the
+    // reference on the flipped pair with flipped census: identical, in every shape; the weights
+    // are the mirrored view's own.
+    const StageCase c{ { 83, 29 }, -6, 41, 3, false };
+    const Inputs in = makeInputs(c, 80);
+    stages::DisparityRange range;
+    range.minDisparity = c.minDisparity;
+    range.numDisparities = c.numDisparities;
+    Inputs flipped;
+    flip(in.right, flipped.left, 1);
+    flip(in.left, flipped.right, 1);
+    flip(in.censusRight, flipped.censusLeft, 1);
+    flip(in.censusLeft, flipped.censusRight, 1);
+    Mat wh(c.size, CV_32F), wv(c.size, CV_32F);
+    RNG(81).fill(wh, RNG::UNIFORM, 0.0f, 1.0f);
+    RNG(82).fill(wv, RNG::UNIFORM, 0.0f, 1.0f);
+    flipped.wHor = wh;
+    flipped.wVert = wv;
+    const Mat ref = referenceDisparity(flipped, range, 1, true);
+    UMat l = in.left.getUMat(ACCESS_READ), r = in.right.getUMat(ACCESS_READ);
+    UMat cl = in.censusLeft.getUMat(ACCESS_READ), cr = in.censusRight.getUMat(ACCESS_READ);
+    UMat whl = in.wHor.getUMat(ACCESS_READ), wvl = in.wVert.getUMat(ACCESS_READ);
+    UMat whr = wh.getUMat(ACCESS_READ), wvr = wv.getUMat(ACCESS_READ), dl, dr;
+    for (const dt::ocl::FusedTuning& t : allTunings(c.numDisparities))
+    {
+        stages::FusedScratch<UMat> scratch;
+        stages::costAggregateWta(l, r, cl, cr, 7, range, 0.43f, whl, wvl, 1, true, t, scratch, dl);
+        stages::costAggregateWtaMirrored(c.size, 3, 7, range, 0.43f, whr, wvr, 1, true, t, scratch,
+                                         dr);
+        EXPECT_EQ(dttest::maxAbsDiff(ref, dr.getMat(ACCESS_READ)), 0) << describe(t);
+        EXPECT_EQ(dttest::maxAbsDiff(referenceDisparity(in, range, 1, true), dl.getMat(ACCESS_READ)), 0)
+            << describe(t) << ": the left view";
+    }
+    // Without a costAggregateWta call of the same shape first: a clear error.
+    stages::FusedScratch<UMat> fresh;
+    try
+    {
+        stages::costAggregateWtaMirrored(c.size, 3, 7, range, 0.43f, whr, wvr, 1, true, fresh, dr);
+        ADD_FAILURE() << "no exception";
+    }
+    catch (const cv::Exception& e)
+    {
+        EXPECT_NE(e.msg.find("costAggregateWta call"), std::string::npos) << e.msg;
+    }
+}
+
 TEST_F(FusedOcl, SameAsSimpleKernelsOnRealPairs)
 {
     // Float storage (forced through the documented override): identical to the simple kernels.

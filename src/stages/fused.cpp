@@ -46,52 +46,50 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
                      scratch, disp);
 }
 
-void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
-                      const UMat& censusRight, int window, const DisparityRange& range,
-                      float alpha, const UMat& wHor, const UMat& wVert, int iterations,
-                      bool subpixel, const ocl::FusedTuning& tuning, FusedScratch<UMat>& scratch,
-                      UMat& disp)
+namespace {
+
+// Both views' packed rows (pack_view) have the same shape: padded on the left and the right for
+// the matches x - d, min_disp <= d < min_disp + DP, of every column x (+ tuning.vec: the cost
+// kernel's wide path reads a second group past an odd last one).
+int packPad(const DisparityRange& range) { return std::max(0, -range.minDisparity); }
+int packStride(int cols, const DisparityRange& range, const ocl::FusedTuning& tuning)
 {
-    checkInputs(left.size(), left.type(), right.size(), right.type(), censusLeft.size(),
-                censusRight.size(), wHor.size(), wVert.size(), iterations);
-    CV_Assert(left.depth() == CV_8U && (left.channels() == 1 || left.channels() == 3));
-    CV_Assert(censusLeft.type() == CV_32SC2 && censusRight.type() == CV_32SC2 &&
-              censusLeft.isContinuous() && censusRight.isContinuous());
+    const int DP = paddedDisparities(range.numDisparities, tuning.vec);
+    return packPad(range) + cols + std::max(0, range.minDisparity + DP - 1) + tuning.vec;
+}
+
+std::string fusedOptions(const ocl::FusedTuning& tuning, const DisparityRange& range, int rows,
+                         int channels, int window, bool subpixel, bool* columnLocal)
+{
+    *columnLocal = ocl::columnInLocal(tuning, cv::ocl::Device::getDefault(), rows,
+                                      range.numDisparities);
+    return ocl::tuningOptions(tuning, range.numDisparities, *columnLocal) +
+           ocl::define("CN", channels) + ocl::define("CENSUS_R", window / 2) +
+           ocl::define("SUBPIXEL", subpixel ? 1 : 0);
+}
+
+// Stages 1 + 3 + 4 of the view whose packed rows are `reference` against `match`.
+void aggregate(const UMat& reference, const UMat& match, Size size, int channels, int window,
+               const DisparityRange& range, float alpha, const UMat& wHor, const UMat& wVert,
+               int iterations, bool subpixel, const ocl::FusedTuning& tuning, UMat& volume,
+               UMat& disp)
+{
     CV_Assert(wHor.type() == CV_32F && wVert.type() == CV_32F && wHor.isContinuous() &&
-              wVert.isContinuous());
-    ocl::checkTuning(tuning);
-    const int rows = left.rows, cols = left.cols, D = range.numDisparities;
+              wVert.isContinuous() && wHor.size() == size && wVert.size() == size);
+    if (iterations < 1)
+        CV_Error(Error::StsOutOfRange,
+                 cv::format("costAggregateWta: iterations = %d; expected >= 1", iterations));
+    const int rows = size.height, cols = size.width, D = range.numDisparities;
     const int DP = paddedDisparities(D, tuning.vec);
     // The stored volume: float, or half floats in a CV_16S buffer of the same cell count.
-    UMat& volume = scratch.volume;
     volume.create(rows, cols * DP, tuning.halfStorage ? CV_16S : CV_32F);
-    disp.create(left.size(), CV_32F);
-    const bool columnLocal =
-        ocl::columnInLocal(tuning, cv::ocl::Device::getDefault(), rows, D);
-    const std::string opts = ocl::tuningOptions(tuning, D, columnLocal) +
-                             ocl::define("CN", left.channels()) +
-                             ocl::define("CENSUS_R", window / 2) +
-                             ocl::define("SUBPIXEL", subpixel ? 1 : 0);
+    disp.create(size, CV_32F);
+    bool columnLocal = false;
+    const std::string opts =
+        fusedOptions(tuning, range, rows, channels, window, subpixel, &columnLocal);
     using cv::ocl::KernelArg;
-    // The packed views (pack_view): the left one as it is, the right one mirrored with its rows
-    // padded for the matches x - d, min_disp <= d < min_disp + DP, of every column x.
-    const int padR = std::max(0, -range.minDisparity);
-    // (+ tuning.vec: the cost kernel's wide path reads a second group past an odd last one)
-    const int pstrideR = padR + cols + std::max(0, range.minDisparity + DP - 1) + tuning.vec;
-    for (int i = 0; i < 2; ++i)
-    {
-        const UMat& src = i == 0 ? left : right;
-        const UMat& census = i == 0 ? censusLeft : censusRight;
-        UMat& packed = i == 0 ? scratch.packedLeft : scratch.packedRight;
-        const int pad = i == 0 ? 0 : padR, pstride = i == 0 ? cols : pstrideR;
-        // the channels, then the census in three 16-bit words (pack_view)
-        packed.create((left.channels() + 3) * rows, pstride, CV_16U);
-        cv::ocl::Kernel k = ocl::getKernel("dt_fused", "pack_view", opts);
-        k.args(KernelArg::ReadOnlyNoSize(src), KernelArg::PtrReadOnly(census),
-               KernelArg::PtrWriteOnly(packed), rows, cols, i, pad, pstride);
-        const size_t cells[2] = { size_t(pstride), size_t(rows) };
-        ocl::launch(k, "pack_view", 2, cells);
-    }
+    const int pad = packPad(range), pstride = packStride(cols, range, tuning);
+    CV_Assert(reference.cols == pstride && match.cols == pstride);
     // One work-group per row (horizontal kernels) or column (vertical ones).
     const size_t perRow[2] = { size_t(tuning.lwsK), size_t(rows) };
     const size_t perCol[2] = { size_t(tuning.lwsK), size_t(cols) };
@@ -100,9 +98,9 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
         // The volume is write-only for the host's bookkeeping: the kernel reads back only
         // cells it has written itself.
         cv::ocl::Kernel k = ocl::getKernel("dt_fused", "cost_dt_horizontal", opts);
-        k.args(KernelArg::PtrReadOnly(scratch.packedLeft), KernelArg::PtrReadOnly(scratch.packedRight),
-               padR, pstrideR, KernelArg::PtrReadOnly(wHor), KernelArg::PtrWriteOnly(volume), rows,
-               cols, range.minDisparity, alpha);
+        k.args(KernelArg::PtrReadOnly(reference), KernelArg::PtrReadOnly(match), pad, pstride,
+               KernelArg::PtrReadOnly(wHor), KernelArg::PtrWriteOnly(volume), rows, cols,
+               range.minDisparity, alpha);
         ocl::launch(k, "cost_dt_horizontal", 2, perRow, local);
     }
     // dtIterations > 1: finish the first iteration's vertical passes and run the middle ones on
@@ -125,6 +123,74 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
         k.args(KernelArg::PtrReadWrite(volume), KernelArg::PtrReadOnly(wVert),
                KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity);
     ocl::launch(k, "dt_vertical_wta", 2, perCol, local);
+}
+
+}  // namespace
+
+void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
+                      const UMat& censusRight, int window, const DisparityRange& range,
+                      float alpha, const UMat& wHor, const UMat& wVert, int iterations,
+                      bool subpixel, const ocl::FusedTuning& tuning, FusedScratch<UMat>& scratch,
+                      UMat& disp)
+{
+    checkInputs(left.size(), left.type(), right.size(), right.type(), censusLeft.size(),
+                censusRight.size(), wHor.size(), wVert.size(), iterations);
+    CV_Assert(left.depth() == CV_8U && (left.channels() == 1 || left.channels() == 3));
+    CV_Assert(censusLeft.type() == CV_32SC2 && censusRight.type() == CV_32SC2 &&
+              censusLeft.isContinuous() && censusRight.isContinuous());
+    ocl::checkTuning(tuning);
+    const int rows = left.rows, cols = left.cols;
+    bool columnLocal = false;
+    const std::string opts =
+        fusedOptions(tuning, range, rows, left.channels(), window, subpixel, &columnLocal);
+    // Each view packed once (pack_view): the left one as it is, the right one mirrored. The
+    // mirrored pair (flip(right), flip(left)) is then the same two buffers with their roles
+    // swapped (costAggregateWtaMirrored).
+    const int pad = packPad(range), pstride = packStride(cols, range, tuning);
+    for (int i = 0; i < 2; ++i)
+    {
+        const UMat& src = i == 0 ? left : right;
+        const UMat& census = i == 0 ? censusLeft : censusRight;
+        UMat& packed = i == 0 ? scratch.packedLeft : scratch.packedRight;
+        // the channels, then the census in three 16-bit words
+        packed.create((left.channels() + 3) * rows, pstride, CV_16U);
+        cv::ocl::Kernel k = ocl::getKernel("dt_fused", "pack_view", opts);
+        k.args(cv::ocl::KernelArg::ReadOnlyNoSize(src), cv::ocl::KernelArg::PtrReadOnly(census),
+               cv::ocl::KernelArg::PtrWriteOnly(packed), rows, cols, i, pad, pstride);
+        const size_t cells[2] = { size_t(pstride), size_t(rows) };
+        ocl::launch(k, "pack_view", 2, cells);
+    }
+    aggregate(scratch.packedLeft, scratch.packedRight, left.size(), left.channels(), window,
+              range, alpha, wHor, wVert, iterations, subpixel, tuning, scratch.volume, disp);
+}
+
+void costAggregateWtaMirrored(Size size, int channels, int window, const DisparityRange& range,
+                              float alpha, const UMat& wHor, const UMat& wVert, int iterations,
+                              bool subpixel, FusedScratch<UMat>& scratch, UMat& disp)
+{
+    costAggregateWtaMirrored(size, channels, window, range, alpha, wHor, wVert, iterations,
+                             subpixel,
+                             ocl::fusedTuning(cv::ocl::Device::getDefault(), range.numDisparities),
+                             scratch, disp);
+}
+
+void costAggregateWtaMirrored(Size size, int channels, int window, const DisparityRange& range,
+                              float alpha, const UMat& wHor, const UMat& wVert, int iterations,
+                              bool subpixel, const ocl::FusedTuning& tuning,
+                              FusedScratch<UMat>& scratch, UMat& disp)
+{
+    ocl::checkTuning(tuning);
+    const int planes = (channels + 3) * size.height, pstride = packStride(size.width, range, tuning);
+    if (scratch.packedLeft.rows != planes || scratch.packedRight.rows != planes ||
+        scratch.packedLeft.cols != pstride || scratch.packedRight.cols != pstride)
+        CV_Error(Error::StsBadArg,
+                 cv::format("costAggregateWtaMirrored: the packed views are %dx%d and %dx%d; "
+                            "expected %dx%d from a costAggregateWta call on the same size, "
+                            "channels, range and tuning",
+                            scratch.packedLeft.cols, scratch.packedLeft.rows,
+                            scratch.packedRight.cols, scratch.packedRight.rows, pstride, planes));
+    aggregate(scratch.packedRight, scratch.packedLeft, size, channels, window, range, alpha, wHor,
+              wVert, iterations, subpixel, tuning, scratch.volume, disp);
 }
 
 Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations,

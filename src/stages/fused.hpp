@@ -9,8 +9,9 @@
 namespace cv { namespace dt { namespace stages {
 
 /** What costAggregateWta keeps across frames: the stored volume (the Mat path: the reference
-volume) and, on the device, both views packed for the cost kernel: each pixel as one uint and
-its census code as two, the right view mirrored in padded rows (pack_view in dt_fused.cl). */
+volume) and, on the device, both views packed for the cost kernel: the channels and the census
+code in 16-bit planes, the right view mirrored, both in padded rows (pack_view in
+dt_fused.cl). */
 template <class M>
 struct FusedScratch
 {
@@ -36,6 +37,20 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
                       float alpha, const UMat& wHor, const UMat& wVert, int iterations,
                       bool subpixel, const ocl::FusedTuning& tuning, FusedScratch<UMat>& scratch,
                       UMat& disp);
+
+/** The right view's disparity after a costAggregateWta call on UMats (left, right): the same
+as costAggregateWta(flip(right), flip(left), their census, ...) (frameDisparity's mirrored pair)
+with the right view's weights `wHor`, `wVert` (of flip(right)), from the views that call packed:
+the mirrored right view is the reference and the left view the match, so nothing is flipped or
+packed again. `size`, `channels`, `window`, `range`, and the tuning must be that call's;
+cv::Exception otherwise. */
+void costAggregateWtaMirrored(Size size, int channels, int window, const DisparityRange& range,
+                              float alpha, const UMat& wHor, const UMat& wVert, int iterations,
+                              bool subpixel, FusedScratch<UMat>& scratch, UMat& disp);
+void costAggregateWtaMirrored(Size size, int channels, int window, const DisparityRange& range,
+                              float alpha, const UMat& wHor, const UMat& wVert, int iterations,
+                              bool subpixel, const ocl::FusedTuning& tuning,
+                              FusedScratch<UMat>& scratch, UMat& disp);
 
 /** Bytes the kernels of one view read and write, for the benchmarks' bytes/s. Every read and
 write of a volume cell is counted; the images, census, weights and disparities once per kernel
