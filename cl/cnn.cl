@@ -82,6 +82,13 @@ __kernel void cnn_input(__global const uchar* img, int img_step, int img_offset,
     }
 }
 
+// The 3x3 convolutions are contracted: each weight term is one fused multiply-add (on AVX-512
+// with the weight broadcast from memory: vfmadd231ps) instead of a multiply and an add. They
+// differ from the separately rounded C++ reference by float rounding only
+// (tests/test_edge_cnn.cpp: 1e-5 relative). 13 -> 9-10 ms per frame for the shipped model at
+// 1242x375 on PoCL (both views).
+#pragma OPENCL FP_CONTRACT ON
+
 // 3x3 convolution (zero padding 1) + bias + ReLU. Work-group TW x TH pixels; each work-item
 // computes KO output channels (dimension 2 enumerates the groups of KO). KI input planes at a
 // time are staged through local memory with their one-pixel halo.
@@ -223,6 +230,8 @@ __kernel void cnn_conv3x3_relu_vec(__global const uchar* src, int src_step, int 
         }
     }
 }
+
+#pragma OPENCL FP_CONTRACT OFF
 
 // 2x2 max-pool, stride 2, floor (out = in/2). Dimension 2: the channel (a batch: N*C planes).
 __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offset, int in_rows,
