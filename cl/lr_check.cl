@@ -26,6 +26,7 @@
 #define LABEL_CORRECT 0
 #define LABEL_MISMATCH 1
 #define LABEL_OCCLUSION 2
+#define LABEL_OUTSIDE 3  // fill's one-pixel border around the labels: a walk stops there
 
 #ifndef SCAN_VEC
 #define SCAN_VEC 1
@@ -130,24 +131,33 @@ __constant float dir_y[16] = { 0.0f, 0.3826834f, 0.7071068f, 0.9238795f, 1.0f, 0
                                -0.9238795f, -1.0f, -0.9238795f, -0.7071068f, -0.3826834f };
 
 // The walks' offsets: steps[i * max_r + r - 1] = (rint(dir_x[i] r), rint(dir_y[i] r)) for
-// 1 <= r <= max_r, computed once per frame so that a walk step is a table read instead of two
-// roundings (PoCL's rint is a branchy software routine: it made the walks 4x slower). Every walk
-// leaves the image within rows + cols + 1 steps (|dx| + |dy| >= r - 1), the host's max_r.
-__kernel void fill_steps(__global int2* steps, int max_r)
+// 1 <= r <= max_r, and the same offset in the bordered labels (row stride lstride) in
+// lsteps, computed once per frame so that a walk step is a table read instead of two roundings
+// (PoCL's rint is a branchy software routine: it made the walks 4x slower). Every walk leaves
+// the image within rows + cols + 1 steps (|dx| + |dy| >= r - 1), the host's max_r, and moves
+// at most one pixel per coordinate per step (|dir| <= 1), so it always lands on the border.
+__kernel void fill_steps(__global int2* steps, __global int* lsteps, int max_r, int lstride)
 {
     int r = get_global_id(0) + 1, i = get_global_id(1);
     if (r > max_r || i >= 16) return;
-    steps[i * max_r + r - 1] =
-        (int2)((int)rint(dir_x[i] * (float)r), (int)rint(dir_y[i] * (float)r));
+    int2 o = (int2)((int)rint(dir_x[i] * (float)r), (int)rint(dir_y[i] * (float)r));
+    steps[i * max_r + r - 1] = o;
+    lsteps[i * max_r + r - 1] = o.y * lstride + o.x;
 }
 
-__kernel void fill(__global const float* disp, __global const uchar* label, __global float* out,
-                   __global const int2* steps, int max_r, int rows, int cols)
+// A pixel that is not correct and not outside: the walks go on through it.
+#define WALK_ON(l) ((l) == LABEL_MISMATCH || (l) == LABEL_OCCLUSION)
+
+// `label`: the labels with a one-pixel border of LABEL_OUTSIDE (row stride lstride), so that a
+// walk step is one offset read and one label read, without bounds checks.
+__kernel void fill(__global const float* disp, __global const uchar* label, int lstride,
+                   __global float* out, __global const int2* steps, __global const int* lsteps,
+                   int max_r, int rows, int cols)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
-    int idx = y * cols + x;
-    uchar l = label[idx];
+    int idx = y * cols + x, lidx = (y + 1) * lstride + x + 1;
+    uchar l = label[lidx];
     if (l == LABEL_CORRECT) { out[idx] = disp[idx]; return; }
     float result = disp[idx];
     bool found = false;
@@ -157,29 +167,31 @@ __kernel void fill(__global const float* disp, __global const uchar* label, __gl
         int n = 0;
         for (int i = 0; i < 16; ++i)
         {
-            __global const int2* st = steps + i * max_r;
-            for (int r = 0; r < max_r; ++r)
+            __global const int* ls = lsteps + i * max_r;
+            int r = 0;
+            while (WALK_ON(label[lidx + ls[r]])) ++r;
+            if (label[lidx + ls[r]] == LABEL_CORRECT)
             {
-                int xx = x + st[r].x, yy = y + st[r].y;
-                if ((uint)xx >= (uint)cols || (uint)yy >= (uint)rows) break;
-                if (label[yy * cols + xx] == LABEL_CORRECT)
-                {
-                    float val = disp[yy * cols + xx];
-                    int j = n++;
-                    while (j > 0 && v[j - 1] > val) { v[j] = v[j - 1]; --j; }  // insertion sort
-                    v[j] = val;
-                    break;
-                }
+                int2 st = steps[i * max_r + r];
+                float val = disp[idx + st.y * cols + st.x];
+                int j = n++;
+                while (j > 0 && v[j - 1] > val) { v[j] = v[j - 1]; --j; }  // insertion sort
+                v[j] = val;
             }
         }
         if (n > 0) { result = v[(n - 1) / 2]; found = true; }
     }
     if (!found)
     {
-        for (int xx = x - 1; xx >= 0 && !found; --xx)
-            if (label[y * cols + xx] == LABEL_CORRECT) { result = disp[y * cols + xx]; found = true; }
-        for (int xx = x + 1; xx < cols && !found; ++xx)
-            if (label[y * cols + xx] == LABEL_CORRECT) { result = disp[y * cols + xx]; found = true; }
+        int xx = x - 1;
+        while (WALK_ON(label[lidx + xx - x])) --xx;
+        if (label[lidx + xx - x] == LABEL_CORRECT) { result = disp[idx + xx - x]; found = true; }
+    }
+    if (!found)
+    {
+        int xx = x + 1;
+        while (WALK_ON(label[lidx + xx - x])) ++xx;
+        if (label[lidx + xx - x] == LABEL_CORRECT) result = disp[idx + xx - x];
     }
     out[idx] = result;
 }

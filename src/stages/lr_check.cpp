@@ -13,6 +13,8 @@ namespace cv { namespace dt { namespace stages {
 
 namespace {
 
+constexpr int kLabelOutside = 3;  // LABEL_OUTSIDE of lr_check.cl: the fill's label border
+
 // The 16 search directions of the mismatch fill; the same float literals as the kernel.
 const float kDirX[16] = { 1.0f, 0.9238795f, 0.7071068f, 0.3826834f, 0.0f, -0.3826834f,
                           -0.7071068f, -0.9238795f, -1.0f, -0.9238795f, -0.7071068f,
@@ -143,17 +145,22 @@ void fillInvalid(const UMat& disp, const UMat& labels, UMat& out)
 {
     CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
     out.create(disp.size(), CV_32F);
-    // The walks' offsets (fill_steps in lr_check.cl); OpenCV's buffer pool recycles the table.
-    const int maxR = disp.rows + disp.cols + 1;
-    UMat steps(16, maxR, CV_32SC2);
+    // The labels with a one-pixel border that stops every walk (LABEL_OUTSIDE in lr_check.cl)
+    // and the walks' offsets (fill_steps); OpenCV's buffer pool recycles both.
+    UMat bordered;
+    cv::copyMakeBorder(labels, bordered, 1, 1, 1, 1, BORDER_CONSTANT, Scalar(kLabelOutside));
+    CV_Assert(bordered.isContinuous());
+    const int maxR = disp.rows + disp.cols + 1, lstride = int(bordered.step);
+    UMat steps(16, maxR, CV_32SC2), lsteps(16, maxR, CV_32S);
     cv::ocl::Kernel ks = ocl::getKernel("lr_check", "fill_steps");
-    ks.args(cv::ocl::KernelArg::PtrWriteOnly(steps), maxR);
+    ks.args(cv::ocl::KernelArg::PtrWriteOnly(steps), cv::ocl::KernelArg::PtrWriteOnly(lsteps),
+            maxR, lstride);
     const size_t gs[2] = { size_t(maxR), 16 };
     ocl::launch(ks, "fill_steps", 2, gs);
     cv::ocl::Kernel k = ocl::getKernel("lr_check", "fill");
-    k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrReadOnly(labels),
-           cv::ocl::KernelArg::PtrWriteOnly(out), cv::ocl::KernelArg::PtrReadOnly(steps), maxR,
-           disp.rows, disp.cols);
+    k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrReadOnly(bordered),
+           lstride, cv::ocl::KernelArg::PtrWriteOnly(out), cv::ocl::KernelArg::PtrReadOnly(steps),
+           cv::ocl::KernelArg::PtrReadOnly(lsteps), maxR, disp.rows, disp.cols);
     size_t g[2];
     ocl::launch(k, "fill", 2, globalSize2D(disp.size(), g));
 }
