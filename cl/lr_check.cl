@@ -148,15 +148,122 @@ __kernel void fill_steps(__global int2* steps, __global int* lsteps, int max_r, 
 // A pixel that is not correct and not outside: the walks go on through it.
 #define WALK_ON(l) ((l) == LABEL_MISMATCH || (l) == LABEL_OCCLUSION)
 
+// The 8 lattice directions (even i: axes and diagonals) visit the lattice points p + k (dx, dy),
+// k = 1, 2, ... in order (rint(0.7071 r) takes every k, some twice), so their walk's first
+// correct pixel is the nearest correct pixel on the line through p: one scan per line finds it
+// for every pixel of the line. The scans write, for lattice direction i, the number of steps k
+// to that pixel into plane i / 2 of `dist` (rows x cols each; 0: none inside the image).
+// `lab`: the bordered labels' (0, 0).
+
+// The rows (directions 0 and 8), one work-item per row, both ways.
+__kernel void fill_scan_rows(__global const uchar* label, int lstride, __global ushort* dist,
+                             int rows, int cols)
+{
+    int y = get_global_id(0);
+    if (y >= rows) return;
+    __global const uchar* lab = label + (y + 1) * lstride + 1;
+    __global ushort* dw = dist + 4 * (size_t)rows * cols + y * cols;  // direction 8: -x
+    __global ushort* de = dist + y * cols;                            // direction 0: +x
+    int last = -1;
+    for (int x = 0; x < cols; ++x)
+    {
+        dw[x] = last < 0 ? 0 : (ushort)(x - last);
+        if (lab[x] == LABEL_CORRECT) last = x;
+    }
+    last = -1;
+    for (int x = cols - 1; x >= 0; --x)
+    {
+        de[x] = last < 0 ? 0 : (ushort)(last - x);
+        if (lab[x] == LABEL_CORRECT) last = x;
+    }
+}
+
+// 16 ushorts to any 2-byte aligned address in one vector store: PoCL's vstore16 on ushort stores
+// lane by lane.
+#if defined(__clang__)
+typedef ushort ushort16_a2 __attribute__((ext_vector_type(16), aligned(2)));
+#define STORE_USHORT16(v, p) (*(__global ushort16_a2*)(p) = (v))
+#else
+#define STORE_USHORT16(v, p) vstore16(v, 0, p)
+#endif
+
+// Columns (j = 0: directions 4 and 12), diagonals x - y = const (j = 1: 2 and 10) and
+// anti-diagonals x + y = const (j = 2: 6 and 14), scanned down and up the rows: work-item t
+// takes 16 adjacent lines, whose pixels on a row are 16 adjacent pixels (one vector; lanes
+// outside the image are skipped), so that every step reads and writes contiguous memory.
+// Line c of a family is at x = c (columns), c - (rows - 1) + y (diagonals), c - y (anti).
+__kernel void fill_scan_lines(__global const uchar* label, int lstride, __global ushort* dist,
+                              int rows, int cols)
+{
+    int t = get_global_id(0), j = get_global_id(1);
+    int lines = j == 0 ? cols : rows + cols - 1;
+    if (j >= 3 || 16 * t >= lines) return;
+    size_t plane = (size_t)rows * cols;
+    // the directions the downward and the upward scans fill
+    int down = j == 0 ? 12 : j == 1 ? 10 : 14, up = j == 0 ? 4 : j == 1 ? 2 : 6;
+    __global ushort* dd = dist + (down / 2) * plane;
+    __global ushort* du = dist + (up / 2) * plane;
+    __global const uchar* lab = label + lstride + 1;
+    const int c0 = 16 * t;
+    for (int pass = 0; pass < 2; ++pass)
+    {
+        __global ushort* d = pass == 0 ? dd : du;
+        int16 last = -1;  // the row of each line's last correct pixel
+        for (int i = 0; i < rows; ++i)
+        {
+            int y = pass == 0 ? i : rows - 1 - i;
+            // x of lane 0 on row y; lane l is at x0 + l
+            int x0 = j == 0 ? c0 : j == 1 ? c0 - (rows - 1) + y : c0 - y;
+            int16 steps = pass == 0 ? y - last : last - y;
+            ushort16 out = convert_ushort16(select((int16)0, steps, last >= 0));
+            int16 correct;
+            if (x0 >= 0 && x0 + 16 <= cols && c0 + 16 <= lines)  // the whole vector inside
+            {
+                STORE_USHORT16(out, d + y * cols + x0);
+                correct = convert_int16(vload16(0, lab + y * lstride + x0)) == LABEL_CORRECT;
+            }
+            else  // lane by lane; lanes outside never see a correct pixel
+            {
+                int cl[16];
+                for (int l = 0; l < 16; ++l)
+                {
+                    int xl = x0 + l;
+                    bool in = xl >= 0 && xl < cols && c0 + l < lines;
+                    if (in) d[y * cols + xl] = out[l];
+                    cl[l] = in && lab[y * lstride + xl] == LABEL_CORRECT ? -1 : 0;
+                }
+                correct = vload16(0, cl);
+            }
+            last = select(last, (int16)y, correct);
+        }
+    }
+}
+
+// The lower median of a mismatched pixel's values without branches: the 16 directions' values
+// (+inf where a direction found none) through Batcher's odd-even merge sort of 16 inputs; the n
+// found values are then its first n and element (n - 1) / 2 is the value the insertion sort of
+// the C++ reference picks (tests/test_median_network.cpp proves that it sorts every input).
+#define FILL_NET_16 \
+    CS(0,1) CS(2,3) CS(0,2) CS(1,3) CS(1,2) CS(4,5) CS(6,7) CS(4,6) CS(5,7) CS(5,6) CS(0,4) \
+    CS(2,6) CS(2,4) CS(1,5) CS(3,7) CS(3,5) CS(1,2) CS(3,4) CS(5,6) CS(8,9) CS(10,11) CS(8,10) \
+    CS(9,11) CS(9,10) CS(12,13) CS(14,15) CS(12,14) CS(13,15) CS(13,14) CS(8,12) CS(10,14) \
+    CS(10,12) CS(9,13) CS(11,15) CS(11,13) CS(9,10) CS(11,12) CS(13,14) CS(0,8) CS(4,12) \
+    CS(4,8) CS(2,10) CS(6,14) CS(6,10) CS(2,4) CS(6,8) CS(10,12) CS(1,9) CS(5,13) CS(5,9) \
+    CS(3,11) CS(7,15) CS(7,11) CS(3,5) CS(7,9) CS(11,13) CS(1,2) CS(3,4) CS(5,6) CS(7,8) \
+    CS(9,10) CS(11,12) CS(13,14)
+
 // `label`: the labels with a one-pixel border of LABEL_OUTSIDE (row stride lstride), so that a
-// walk step is one offset read and one label read, without bounds checks.
+// walk step is one offset read and one label read, without bounds checks. `dist`: fill_scan's
+// steps to the nearest correct pixel along the lattice directions, which need no walk.
 __kernel void fill(__global const float* disp, __global const uchar* label, int lstride,
-                   __global float* out, __global const int2* steps, __global const int* lsteps,
-                   int max_r, int rows, int cols)
+                   __global const ushort* dist, __global float* out,
+                   __global const int2* steps, __global const int* lsteps, int max_r, int rows,
+                   int cols)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
     int idx = y * cols + x, lidx = (y + 1) * lstride + x + 1;
+    size_t plane = (size_t)rows * cols;
     uchar l = label[lidx];
     if (l == LABEL_CORRECT) { out[idx] = disp[idx]; return; }
     float result = disp[idx];
@@ -167,31 +274,44 @@ __kernel void fill(__global const float* disp, __global const uchar* label, int 
         int n = 0;
         for (int i = 0; i < 16; ++i)
         {
-            __global const int* ls = lsteps + i * max_r;
-            int r = 0;
-            while (WALK_ON(label[lidx + ls[r]])) ++r;
-            if (label[lidx + ls[r]] == LABEL_CORRECT)
+            int off;  // of the nearest correct pixel from idx, if any
+            bool hit;
+            if (i % 2 == 0)
             {
-                int2 st = steps[i * max_r + r];
-                float val = disp[idx + st.y * cols + st.x];
-                int j = n++;
-                while (j > 0 && v[j - 1] > val) { v[j] = v[j - 1]; --j; }  // insertion sort
-                v[j] = val;
+                int k = dist[(i / 2) * plane + idx];
+                int2 st = steps[i * max_r];  // the direction's unit step (rint of dir * 1)
+                hit = k > 0;
+                off = k * (st.y * cols + st.x);
             }
+            else
+            {
+                __global const int* ls = lsteps + i * max_r;
+                int r = 0;
+                while (WALK_ON(label[lidx + ls[r]])) ++r;
+                hit = label[lidx + ls[r]] == LABEL_CORRECT;
+                int2 st = steps[i * max_r + r];
+                off = st.y * cols + st.x;
+            }
+            v[i] = hit ? disp[idx + off] : INFINITY;
+            n += hit;
         }
+#define CS(i, j)                                                                              \
+    {                                                                                         \
+        float a_ = v[i], b_ = v[j];                                                           \
+        v[i] = a_ < b_ ? a_ : b_;                                                             \
+        v[j] = a_ < b_ ? b_ : a_;                                                             \
+    }
+        FILL_NET_16
+#undef CS
         if (n > 0) { result = v[(n - 1) / 2]; found = true; }
     }
+    // Occlusion (or no correct pixel in any direction): the nearest correct pixel on the row,
+    // left (direction 8) first, then right (direction 0).
     if (!found)
     {
-        int xx = x - 1;
-        while (WALK_ON(label[lidx + xx - x])) --xx;
-        if (label[lidx + xx - x] == LABEL_CORRECT) { result = disp[idx + xx - x]; found = true; }
-    }
-    if (!found)
-    {
-        int xx = x + 1;
-        while (WALK_ON(label[lidx + xx - x])) ++xx;
-        if (label[lidx + xx - x] == LABEL_CORRECT) result = disp[idx + xx - x];
+        int kl = dist[4 * plane + idx], kr = dist[idx];
+        if (kl > 0) result = disp[idx - kl];
+        else if (kr > 0) result = disp[idx + kr];
     }
     out[idx] = result;
 }

@@ -1,4 +1,4 @@
-// The sorting networks of the median kernel (cl/lr_check.cl) sort every input: by the 0-1
+// The sorting networks of the median and fill kernels (cl/lr_check.cl) sort every input: by the 0-1
 // principle it suffices that they sort all 2^n inputs of zeros and ones, checked 64 at a time
 // (bit b of word i is input 64*i + b). The kernel's result then equals the reference's.
 #include "ocl/embedded_kernels.hpp"
@@ -60,9 +60,10 @@ bool sortsAllZeroOne(const std::vector<std::pair<int, int>>& net, int n)
 
 }  // namespace
 
-TEST(MedianNetwork, BothNetworksSortEveryInput)
+TEST(MedianNetwork, EveryNetworkSortsEveryInput)
 {
-    for (const auto& c : { std::make_pair("MEDIAN_NET_9", 9), std::make_pair("MEDIAN_NET_25", 25) })
+    for (const auto& c : { std::make_pair("MEDIAN_NET_9", 9), std::make_pair("MEDIAN_NET_25", 25),
+                           std::make_pair("FILL_NET_16", 16) })
     {
         const auto net = network(c.first);
         ASSERT_FALSE(net.empty()) << c.first;

@@ -157,10 +157,28 @@ void fillInvalid(const UMat& disp, const UMat& labels, UMat& out)
             maxR, lstride);
     const size_t gs[2] = { size_t(maxR), 16 };
     ocl::launch(ks, "fill_steps", 2, gs);
+    // The nearest correct pixel along the 8 lattice directions, by scans of the rows, columns
+    // and diagonals (fill_scan_rows, fill_scan_lines): steps in 16 bits.
+    if (disp.rows >= 65536 || disp.cols >= 65536)
+        CV_Error(Error::StsOutOfRange,
+                 cv::format("opencv_dt: fill of a %dx%d disparity map; expected fewer than 65536 "
+                            "rows and columns", disp.cols, disp.rows));
+    UMat dist(8 * disp.rows, disp.cols, CV_16U);
+    cv::ocl::Kernel kr = ocl::getKernel("lr_check", "fill_scan_rows");
+    kr.args(cv::ocl::KernelArg::PtrReadOnly(bordered), lstride,
+            cv::ocl::KernelArg::PtrWriteOnly(dist), disp.rows, disp.cols);
+    const size_t gr[1] = { size_t(disp.rows) };
+    ocl::launch(kr, "fill_scan_rows", 1, gr);
+    cv::ocl::Kernel kl = ocl::getKernel("lr_check", "fill_scan_lines");
+    kl.args(cv::ocl::KernelArg::PtrReadOnly(bordered), lstride,
+            cv::ocl::KernelArg::PtrWriteOnly(dist), disp.rows, disp.cols);
+    const size_t gl[2] = { size_t((disp.rows + disp.cols - 1 + 15) / 16), 3 };
+    ocl::launch(kl, "fill_scan_lines", 2, gl);
     cv::ocl::Kernel k = ocl::getKernel("lr_check", "fill");
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrReadOnly(bordered),
-           lstride, cv::ocl::KernelArg::PtrWriteOnly(out), cv::ocl::KernelArg::PtrReadOnly(steps),
-           cv::ocl::KernelArg::PtrReadOnly(lsteps), maxR, disp.rows, disp.cols);
+           lstride, cv::ocl::KernelArg::PtrReadOnly(dist), cv::ocl::KernelArg::PtrWriteOnly(out),
+           cv::ocl::KernelArg::PtrReadOnly(steps), cv::ocl::KernelArg::PtrReadOnly(lsteps), maxR,
+           disp.rows, disp.cols);
     size_t g[2];
     ocl::launch(k, "fill", 2, globalSize2D(disp.size(), g));
 }
