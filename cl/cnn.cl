@@ -15,7 +15,9 @@
 //               KO      output channels per work-item of the convolutions, default 16;
 //               KI      input planes staged per barrier by the tiled 3x3 convolution, default 1;
 //               PX      pixels per work-item of cnn_conv3x3_relu_vec (2, 3, 4, 8 or 16), default 8;
-//               PX1     pixels per work-item of cnn_conv1x1 (1, 2, 4, 8 or 16), default 1.
+//               PX1     pixels per work-item of cnn_conv1x1 (1, 2, 4, 8 or 16), default 1;
+//               PXR     pixels per work-item of cnn_input, cnn_resize, cnn_maxpool2 (1, 2, 4,
+//                       8 or 16), default 1.
 // The host picks them per device in one place (conv3x3Plan, src/stages/edge_cnn_layers.cpp).
 #pragma OPENCL FP_CONTRACT OFF
 
@@ -30,6 +32,33 @@
 #endif
 #ifndef KI
 #define KI 1
+#endif
+
+#define VCAT_(a, b) a##b
+#define VCAT(a, b) VCAT_(a, b)
+
+// Pixels per work-item of the input layer, the resize and the max-pool (-D PXR: 1, 2, 4, 8 or
+// 16; default 1): one vector of consecutive output pixels of a row (PoCL vectorizes explicit
+// vectors only), the same float operations per pixel as PXR 1.
+#ifndef PXR
+#define PXR 1
+#endif
+#if PXR > 1
+#define floatR VCAT(float, PXR)
+#define intR VCAT(int, PXR)
+#define convert_floatR VCAT(convert_float, PXR)
+#define convert_intR VCAT(convert_int, PXR)
+#define vloadR VCAT(vload, PXR)
+#define vstoreR VCAT(vstore, PXR)
+#if PXR == 2
+#define LANES_R ((int2)(0, 1))
+#elif PXR == 4
+#define LANES_R ((int4)(0, 1, 2, 3))
+#elif PXR == 8
+#define LANES_R ((int8)(0, 1, 2, 3, 4, 5, 6, 7))
+#else
+#define LANES_R ((int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
+#endif
 #endif
 
 #define ROW(base, step, offset, r) ((__global float*)((base) + (offset) + (r) * (step)))
@@ -54,6 +83,41 @@ inline float lerp2(float a, float b, float c, float d, float lx, float ly)
     return (1.0f - ly) * top + ly * bot;
 }
 
+#if PXR > 1
+// bilinear_coord for the PXR outputs dst .. dst + PXR - 1, lane by lane the same operations.
+inline void bilinear_coords(int dst, int in, int out, intR* x0, intR* x1, floatR* l)
+{
+    float scale = (float)in / (float)out;
+    floatR s = (convert_floatR(dst + LANES_R) + 0.5f) * scale - 0.5f;
+    s = select(s, (floatR)(0.0f), s < 0.0f);
+    s = select(s, (floatR)((float)(in - 1)), s > (float)(in - 1));
+    intR i = convert_intR(s);
+    *x0 = i;
+    *x1 = select(i + 1, (intR)(in - 1), i + 1 > in - 1);
+    *l = s - convert_floatR(i);
+}
+
+inline floatR lerp2R(floatR a, floatR b, floatR c, floatR d, floatR lx, float ly)
+{
+    floatR top = (1.0f - lx) * a + lx * b;
+    floatR bot = (1.0f - lx) * c + lx * d;
+    return (1.0f - ly) * top + ly * bot;
+}
+
+// Stores the lanes of v that fall inside the row (x0 + lane < cols).
+inline void store_row_R(floatR v, __global float* row, int x0, int cols)
+{
+    if (x0 + PXR <= cols)
+        vstoreR(v, 0, row + x0);
+    else
+    {
+        float t[PXR];
+        vstoreR(v, 0, t);
+        for (int i = 0; i < cols - x0; ++i) row[x0 + i] = t[i];
+    }
+}
+#endif
+
 // 8-bit image (cn channels) -> 3 planes at out_rows x out_cols; model channel c reads image
 // channel map_c, x = (p - mean_c) * scale per pixel, then bilinear downsampling.
 __kernel void cnn_input(__global const uchar* img, int img_step, int img_offset, int in_rows,
@@ -61,16 +125,19 @@ __kernel void cnn_input(__global const uchar* img, int img_step, int img_offset,
                         int out_rows, int out_cols, int map0, int map1, int map2, float mean0,
                         float mean1, float mean2, float scale)
 {
-    int x = get_global_id(0), y = get_global_id(1);
+    int x = get_global_id(0) * PXR, y = get_global_id(1);
     if (x >= out_cols || y >= out_rows) return;
-    int x0, x1, y0, y1;
-    float lx, ly;
-    bilinear_coord(x, in_cols, out_cols, &x0, &x1, &lx);
+    int y0, y1;
+    float ly;
     bilinear_coord(y, in_rows, out_rows, &y0, &y1, &ly);
     __global const uchar* r0 = img + img_offset + y0 * img_step;
     __global const uchar* r1 = img + img_offset + y1 * img_step;
     int maps[3] = { map0, map1, map2 };
     float means[3] = { mean0, mean1, mean2 };
+#if PXR == 1
+    int x0, x1;
+    float lx;
+    bilinear_coord(x, in_cols, out_cols, &x0, &x1, &lx);
     for (int c = 0; c < 3; ++c)
     {
         int m = maps[c];
@@ -80,6 +147,30 @@ __kernel void cnn_input(__global const uchar* img, int img_step, int img_offset,
         float d = ((float)r1[x1 * cn + m] - means[c]) * scale;
         ROW(dst, dst_step, dst_offset, c * out_rows + y)[x] = lerp2(a, b, e, d, lx, ly);
     }
+#else
+    intR x0v, x1v;
+    floatR lx;
+    bilinear_coords(x, in_cols, out_cols, &x0v, &x1v, &lx);
+    int i0[PXR], i1[PXR];
+    vstoreR(x0v * cn, 0, i0);
+    vstoreR(x1v * cn, 0, i1);
+    for (int c = 0; c < 3; ++c)
+    {
+        int m = maps[c];
+        float a[PXR], b[PXR], e[PXR], d[PXR];
+        for (int i = 0; i < PXR; ++i)
+        {
+            a[i] = (float)r0[i0[i] + m];
+            b[i] = (float)r0[i1[i] + m];
+            e[i] = (float)r1[i0[i] + m];
+            d[i] = (float)r1[i1[i] + m];
+        }
+        floatR va = (vloadR(0, a) - means[c]) * scale, vb = (vloadR(0, b) - means[c]) * scale;
+        floatR ve = (vloadR(0, e) - means[c]) * scale, vd = (vloadR(0, d) - means[c]) * scale;
+        store_row_R(lerp2R(va, vb, ve, vd, lx, ly), ROW(dst, dst_step, dst_offset, c * out_rows + y),
+                    x, out_cols);
+    }
+#endif
 }
 
 // The 3x3 convolutions are contracted: each weight term is one fused multiply-add (on AVX-512
@@ -156,8 +247,6 @@ void cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset,
 #ifndef PX
 #define PX 8
 #endif
-#define VCAT_(a, b) a##b
-#define VCAT(a, b) VCAT_(a, b)
 #define floatPX VCAT(float, PX)
 #define vloadPX VCAT(vload, PX)
 #define vstorePX VCAT(vstore, PX)
@@ -238,12 +327,26 @@ __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offs
                            __global uchar* dst, int dst_step, int dst_offset, int out_rows,
                            int out_cols, int channels)
 {
-    int x = get_global_id(0), y = get_global_id(1), c = get_global_id(2);
+    int x = get_global_id(0) * PXR, y = get_global_id(1), c = get_global_id(2);
     if (x >= out_cols || y >= out_rows || c >= channels) return;
     __global const float* r0 = CROW(src, src_step, src_offset, c * in_rows + 2 * y);
     __global const float* r1 = CROW(src, src_step, src_offset, c * in_rows + 2 * y + 1);
-    float m = fmax(fmax(r0[2 * x], r0[2 * x + 1]), fmax(r1[2 * x], r1[2 * x + 1]));
-    ROW(dst, dst_step, dst_offset, c * out_rows + y)[x] = m;
+    __global float* out = ROW(dst, dst_step, dst_offset, c * out_rows + y);
+#if PXR > 1
+    if (x + PXR <= out_cols)  // inputs 2x .. 2x + 2 PXR - 1: two vectors per row
+    {
+        floatR a0 = vloadR(0, r0 + 2 * x), a1 = vloadR(0, r0 + 2 * x + PXR);
+        floatR b0 = vloadR(0, r1 + 2 * x), b1 = vloadR(0, r1 + 2 * x + PXR);
+        floatR ev0 = (floatR)(a0.even, a1.even), od0 = (floatR)(a0.odd, a1.odd);
+        floatR ev1 = (floatR)(b0.even, b1.even), od1 = (floatR)(b0.odd, b1.odd);
+        vstoreR(fmax(fmax(ev0, od0), fmax(ev1, od1)), 0, out + x);
+        return;
+    }
+    for (int i = x; i < out_cols; ++i)
+        out[i] = fmax(fmax(r0[2 * i], r0[2 * i + 1]), fmax(r1[2 * i], r1[2 * i + 1]));
+#else
+    out[x] = fmax(fmax(r0[2 * x], r0[2 * x + 1]), fmax(r1[2 * x], r1[2 * x + 1]));
+#endif
 }
 
 // Pixels per work-item of cnn_conv1x1 (-D PX1: 1, 2, 4, 8 or 16; default 1): as one vector, as
@@ -393,17 +496,39 @@ __kernel void cnn_resize(__global const uchar* src, int src_step, int src_offset
                          int out_rows, int out_cols, int channels, int batch, int dst_image_rows)
 {
     const int n = get_global_id(2) / channels;
-    int x = get_global_id(0), y = get_global_id(1), c = get_global_id(2) - n * channels;
+    int x = get_global_id(0) * PXR, y = get_global_id(1), c = get_global_id(2) - n * channels;
     if (x >= out_cols || y >= out_rows || n >= batch) return;
     src_offset += n * channels * in_rows * src_step;
     dst_offset += n * dst_image_rows * dst_step;
-    int x0, x1, y0, y1;
-    float lx, ly;
-    bilinear_coord(x, in_cols, out_cols, &x0, &x1, &lx);
+    int y0, y1;
+    float ly;
     bilinear_coord(y, in_rows, out_rows, &y0, &y1, &ly);
     __global const float* r0 = CROW(src, src_step, src_offset, c * in_rows + y0);
     __global const float* r1 = CROW(src, src_step, src_offset, c * in_rows + y1);
-    ROW(dst, dst_step, dst_offset, c * out_rows + y)[x] = lerp2(r0[x0], r0[x1], r1[x0], r1[x1], lx, ly);
+    __global float* out = ROW(dst, dst_step, dst_offset, c * out_rows + y);
+#if PXR == 1
+    int x0, x1;
+    float lx;
+    bilinear_coord(x, in_cols, out_cols, &x0, &x1, &lx);
+    out[x] = lerp2(r0[x0], r0[x1], r1[x0], r1[x1], lx, ly);
+#else
+    intR x0v, x1v;
+    floatR lx;
+    bilinear_coords(x, in_cols, out_cols, &x0v, &x1v, &lx);
+    int i0[PXR], i1[PXR];
+    vstoreR(x0v, 0, i0);
+    vstoreR(x1v, 0, i1);
+    float a[PXR], b[PXR], e[PXR], d[PXR];
+    for (int i = 0; i < PXR; ++i)
+    {
+        a[i] = r0[i0[i]];
+        b[i] = r0[i1[i]];
+        e[i] = r1[i0[i]];
+        d[i] = r1[i1[i]];
+    }
+    store_row_R(lerp2R(vloadR(0, a), vloadR(0, b), vloadR(0, e), vloadR(0, d), lx, ly), out, x,
+                out_cols);
+#endif
 }
 
 // Learned side upsampling: ConvTranspose2d(channels, cout, kernel 2f, stride f, padding f/2,

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 using namespace cv;
 using namespace cv::dt;
@@ -70,6 +71,18 @@ Mat asView(const Mat& m, Mat& storage)
     return v;
 }
 
+// The pixel widths the per-pixel layers run at (OPENCV_DT_FUSED_TUNING pixvec): the device's
+// own (nullptr), the GPUs' 1 and a width between; the variable is unset again afterwards.
+const char* const kPixelWidths[] = { nullptr, "pixvec=1", "pixvec=4" };
+struct PixelWidth
+{
+    explicit PixelWidth(const char* v)
+    {
+        if (v) setenv("OPENCV_DT_FUSED_TUNING", v, 1);
+    }
+    ~PixelWidth() { unsetenv("OPENCV_DT_FUSED_TUNING"); }
+};
+
 }  // namespace
 
 class EdgeCnnLayer : public dttest::OclStageTest, public ::testing::WithParamInterface<LayerCase> {};
@@ -120,9 +133,13 @@ TEST_P(EdgeCnnLayer, MaxPoolMatchesReference)
     cnn::maxPool2(in, c.cout, ref);
     ASSERT_EQ(ref.size(), Size(c.size.width / 2, c.cout * (c.size.height / 2)));
     if (ref.empty()) return;  // 1x1 pools to nothing
-    UMat uout;
-    cnn::maxPool2(in.getUMat(ACCESS_READ), c.cout, uout);
-    EXPECT_EQ(cv::norm(ref, uout.getMat(ACCESS_READ), NORM_INF), 0.0) << c;
+    for (const char* px : kPixelWidths)
+    {
+        PixelWidth width(px);
+        UMat uout;
+        cnn::maxPool2(in.getUMat(ACCESS_READ), c.cout, uout);
+        EXPECT_EQ(cv::norm(ref, uout.getMat(ACCESS_READ), NORM_INF), 0.0) << c << " " << (px ? px : "");
+    }
 }
 
 TEST_P(EdgeCnnLayer, ResizeMatchesReference)
@@ -137,9 +154,13 @@ TEST_P(EdgeCnnLayer, ResizeMatchesReference)
     {
         Mat ref;
         cnn::resizeBilinear(in, c.cin, t, ref);
-        UMat uout;
-        cnn::resizeBilinear(in.getUMat(ACCESS_READ), c.cin, t, uout);
-        EXPECT_LE(relErr(ref, uout.getMat(ACCESS_READ)), 1e-6) << c << " to " << t;
+        for (const char* px : kPixelWidths)
+        {
+            PixelWidth width(px);
+            UMat uout;
+            cnn::resizeBilinear(in.getUMat(ACCESS_READ), c.cin, t, uout);
+            EXPECT_LE(relErr(ref, uout.getMat(ACCESS_READ)), 1e-6) << c << " to " << t << " " << (px ? px : "");
+        }
     }
 }
 
@@ -157,9 +178,13 @@ TEST_P(EdgeCnnLayer, InputMatchesReference)
         Mat ref;
         cnn::inputLayer(img, map, mean, 0.017f, ref);
         ASSERT_EQ(ref.size(), Size((c.size.width + 1) / 2, 3 * ((c.size.height + 1) / 2)));
-        UMat uout;
-        cnn::inputLayer(img.getUMat(ACCESS_READ), map, mean, 0.017f, uout);
-        EXPECT_LE(relErr(ref, uout.getMat(ACCESS_READ)), 1e-6) << c << " cn " << cn;
+        for (const char* px : kPixelWidths)
+        {
+            PixelWidth width(px);
+            UMat uout;
+            cnn::inputLayer(img.getUMat(ACCESS_READ), map, mean, 0.017f, uout);
+            EXPECT_LE(relErr(ref, uout.getMat(ACCESS_READ)), 1e-6) << c << " cn " << cn << " " << (px ? px : "");
+        }
     }
 }
 

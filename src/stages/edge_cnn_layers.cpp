@@ -168,11 +168,12 @@ void inputLayer(const UMat& img, const int srcChannel[3], const float mean[3], f
     const int ow = (img.cols + 1) / 2, oh = (img.rows + 1) / 2;
     for (int c = 0; c < 3; ++c) CV_Assert(srcChannel[c] >= 0 && srcChannel[c] < cn);
     out.create(3 * oh, ow, CV_32F);
-    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_input");
+    const int px = ocl::pixelVec(cv::ocl::Device::getDefault());  // pixels per work-item
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_input", ocl::define("PXR", px));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(img), img.rows, img.cols, cn,
            cv::ocl::KernelArg::WriteOnlyNoSize(out), oh, ow, srcChannel[0], srcChannel[1],
            srcChannel[2], mean[0], mean[1], mean[2], scale);
-    size_t global[2] = { size_t(ow), size_t(oh) };
+    size_t global[2] = { size_t((ow + px - 1) / px), size_t(oh) };
     ocl::launch(k, "cnn_input", 2, global);
 }
 
@@ -280,10 +281,11 @@ void maxPool2(const UMat& in, int channels, UMat& out)
     CV_Assert(in.type() == CV_32F);
     const int H = planeRows(in.rows, channels, "max-pool input"), oh = H / 2, ow = in.cols / 2;
     out.create(channels * oh, ow, CV_32F);
-    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_maxpool2");
+    const int px = ocl::pixelVec(cv::ocl::Device::getDefault());  // pixels per work-item
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_maxpool2", ocl::define("PXR", px));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), H, cv::ocl::KernelArg::WriteOnlyNoSize(out), oh, ow,
            channels);
-    size_t global[3] = { size_t(ow), size_t(oh), size_t(channels) };
+    size_t global[3] = { size_t((ow + px - 1) / px), size_t(oh), size_t(channels) };
     ocl::launch(k, "cnn_maxpool2", 3, global);
 }
 
@@ -420,11 +422,13 @@ void resizeBilinear(const UMat& in, int channels, Size size, UMat& out, int batc
     const int H = imagePlaneRows(in.rows, channels, batch, "resize input");
     CV_Assert(H > 0);
     const int imageRows = createBatchOutput(out, channels * size.height, size.width, batch, outImageRows);
-    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_resize");
+    const int px = ocl::pixelVec(cv::ocl::Device::getDefault());  // pixels per work-item
+    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_resize", ocl::define("PXR", px));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), H, in.cols,
            cv::ocl::KernelArg::WriteOnlyNoSize(out), size.height, size.width, channels, batch,
            imageRows);
-    size_t global[3] = { size_t(size.width), size_t(size.height), size_t(batch) * size_t(channels) };
+    size_t global[3] = { size_t((size.width + px - 1) / px), size_t(size.height),
+                         size_t(batch) * size_t(channels) };
     ocl::launch(k, "cnn_resize", 3, global);
 }
 
