@@ -35,9 +35,11 @@ struct FusedTuning
   pixels per census / median work-item (PoCL vectorizes explicit vectors only), and the column
   of dt_vertical_wta in local memory (on PoCL that is cached host memory: the top-bottom pass
   is no longer written back to the volume; 26-30 -> 22-25 ms per view at 1242x375/128), and
-  the vertical passes prefetch the cells 16 rows ahead (a column walk jumps a whole image row
-  per step, which the hardware prefetchers do not follow: 22-23 -> 16-17 ms; 8 to 32 rows are
-  all as good). GPUs keep the column in the volume (it is far larger than their local memory)
+  the vertical passes prefetch the cells 16 rows ahead into L2 (a column walk jumps a whole
+  image row per step, which the hardware prefetchers do not follow: 22-23 -> 16-17 ms, and
+  15 -> 13 ms with the L2 hint; 8 to 32 rows are all as good). The cost kernel computes two
+  groups of 16 costs at once in 16-bit lanes (wideCost: 21-23 -> 19-20 ms per view).
+  GPUs keep the column in the volume (it is far larger than their local memory)
   and no prefetch (their latency hiding is other work-items). On CPUs the half cells are
   converted a whole vector at a time (halfConvert: PoCL splits vstore_half16 into two halves and
   re-assembles them; the cost kernel is bound by its instruction count, 21.7 -> 19.4-20.4 ms per
@@ -57,7 +59,8 @@ the fields, for measuring alternatives; a malformed value throws cv::Exception. 
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
 
 /** fusedTuning(dev, any).pixelVec: pixels per work-item of the per-pixel kernels that have a
-vector path (census, median). */
+vector path (census, median, the left-right check's scan, the CNN's 1x1 convolution, input
+layer, resize and max-pool). */
 int pixelVec(const cv::ocl::Device& dev);
 
 /** Throws cv::Exception with a clear message unless `t` is a valid tuning. */
