@@ -403,6 +403,7 @@ inline floatV edge_cost(view_row l, view_row r, int x, int k_base, int cols, int
 
 // The groups of work-item `lid` in a work-group of LWS_K: lid, lid + LWS_K, ... (< NGROUPS).
 #define FOR_GROUPS(c, g)                                                                      \
+    _Pragma("unroll")                                                                         \
     for (int c = 0, g = lid; c < NCHUNK; ++c, g += LWS_K)                                     \
         if (g < NGROUPS)
 
@@ -589,11 +590,16 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
 #define TB_CELLS(y, g) LOADV((y) * stride + (g), v)
 #endif
 #if LWS_K == 1
-    float rowc[NUM_DISP_PAD];       // this work-item holds the whole column
+    // This work-item holds the whole row of the column, as vectors: one aligned store per group
+    // (PoCL splits vstoreN to a float array into pieces).
+    floatV rowcv[NGROUPS];
+    const float* rowc = (const float*)rowcv;
+#define STORE_ROWCV(v, g) (rowcv[g] = (v))
 #else
     __local float rowc[NUM_DISP_PAD];
     __local float red_cost[LWS_K];
     __local int red_k[LWS_K];
+#define STORE_ROWCV(v, g) STORE_ROWC(v, g, rowc)
 #endif
     for (int y = rows - 1; y >= 0; --y)  // bottom-top, fused with the WTA of row y
     {
@@ -611,7 +617,7 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
                 floatV cur = TB_CELLS(y, g);                                                  \
                 prev[c] = cur + wy * (prev[c] - cur);                                         \
             }                                                                                 \
-            STORE_ROWC(prev[c], g, rowc);  /* for the parabola's neighbours */                \
+            STORE_ROWCV(prev[c], g);  /* for the parabola's neighbours */                     \
             intV k = g * VEC + LANE_K;                                                        \
             floatV cost = MASKED ? PICK(prev[c], (floatV)INFINITY, OUTSIDE(k, k0, k1)) : prev[c]; \
             intV better = LESS(cost, lane_cost);                                              \
