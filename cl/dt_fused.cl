@@ -459,6 +459,7 @@ void cost_dt_horizontal(__global const ushort* restrict packed_left,
 #if WIDE_PAIRS
         // LWS_K 1: group g is chunk g. Pairs of groups; an odd last group computes a second one
         // past the range (the host pads the right row for it) and drops it.
+#pragma unroll
         for (int g = 0; g < NGROUPS; g += 2)
         {
             floatV c0, c1;
