@@ -200,6 +200,7 @@ void cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset,
     src_offset += n * cin * rows * src_step;
     dst_offset += n * cout * rows * dst_step;
     float acc[KO];
+#pragma unroll
     for (int k = 0; k < KO; ++k) acc[k] = 0.0f;
     for (int ci0 = 0; ci0 < cin; ci0 += KI)
     {
@@ -220,6 +221,7 @@ void cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset,
             float t[9];
             for (int dy = 0; dy < 3; ++dy)
                 for (int dx = 0; dx < 3; ++dx) t[dy * 3 + dx] = tile[q][ly + dy][lx + dx];
+#pragma unroll
             for (int k = 0; k < KO; ++k)
             {
                 int co = min(co0 + k, cout - 1);
@@ -232,6 +234,7 @@ void cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset,
         barrier(CLK_LOCAL_MEM_FENCE);
     }
     if (x >= cols || y >= rows) return;
+#pragma unroll
     for (int k = 0; k < KO; ++k)
     {
         int co = co0 + k;
@@ -265,7 +268,9 @@ __kernel void cnn_conv3x3_relu_vec(__global const uchar* src, int src_step, int 
     dst_offset += n * cout * rows * dst_step;
     // Inside: the PX + 2 inputs x0-1 .. x0+PX are all in the row (no zero padding to apply).
     const bool inside = x0 >= 1 && x0 + PX + 1 <= cols;
+    // KO accumulators in registers: the loops over k are unrolled (KO is a constant).
     floatPX acc[KO];
+#pragma unroll
     for (int k = 0; k < KO; ++k) acc[k] = (floatPX)(0.0f);
     for (int ci = 0; ci < cin; ++ci)
         for (int dy = 0; dy < 3; ++dy)
@@ -292,6 +297,7 @@ __kernel void cnn_conv3x3_relu_vec(__global const uchar* src, int src_step, int 
                 b = vloadPX(0, v + 1);
                 c = vloadPX(0, v + 2);
             }
+#pragma unroll
             for (int k = 0; k < KO; ++k)
             {
                 const int co = min(co0 + k, cout - 1);
@@ -303,6 +309,7 @@ __kernel void cnn_conv3x3_relu_vec(__global const uchar* src, int src_step, int 
                 acc[k] = s;
             }
         }
+#pragma unroll
     for (int k = 0; k < KO; ++k)
     {
         const int co = co0 + k;
@@ -423,6 +430,7 @@ __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offse
     dst_offset += n * dst_image_rows * dst_step;
     const bool whole = x + PX1 <= cols;  // else the row's last pixels, through a private copy
     float1x1 acc[KO];
+#pragma unroll
     for (int k = 0; k < KO; ++k) acc[k] = 0.0f;
     for (int ci = 0; ci < cin; ++ci)
     {
@@ -436,12 +444,14 @@ __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offse
             for (int i = 0; i < PX1; ++i) t[i] = i < cols - x ? r[i] : 0.0f;
             v = LOAD1X1(t);
         }
+#pragma unroll
         for (int k = 0; k < KO; ++k)
         {
             int co = min(co0 + k, cout - 1);
             acc[k] += weight[co * cin + ci] * v;
         }
     }
+#pragma unroll
     for (int k = 0; k < KO; ++k)
     {
         int co = co0 + k;
