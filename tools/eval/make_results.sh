@@ -4,6 +4,8 @@
 #   tools/eval/make_results.sh [BUILD_DIR]         (default build-eval; must already be built:
 #                                                   cmake -S . -B build-eval && make -C build-eval -j2 stereo_dt_eval opencv_dt_perf)
 # Environment: PERF_FILTER (benchmark regex, default the 1242x375/128 and 640x480/64 rows),
+#              PERF_REPS (repetitions of those rows, default 5: the table gives each row's fastest,
+#              the estimate least disturbed by other load, and the median),
 #              WEIGHTS=FILE (adds the dt_learned rows; the model of the benchmarks' _CNN rows too), PERF_MIN_TIME (default 0.5), PERF_BIG=0 (skip 1242x375/256 and 1920x1080/256, which
 #              run one iteration each), SKIP_PERF=1 (accuracy only).
 set -euo pipefail
@@ -16,6 +18,7 @@ OUT=$ROOT/docs/results.md
 TMP=$(mktemp -d)
 FILTER=${PERF_FILTER:-'/(1242x375/128|640x480/64)/'}
 MINTIME=${PERF_MIN_TIME:-0.5}
+REPS=${PERF_REPS:-5}
 mkdir -p "$ROOT/docs"
 cd "$ROOT"
 
@@ -23,7 +26,7 @@ cd "$ROOT"
 LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo '?')
 if [ "${SKIP_PERF:-0}" != 1 ]; then
   export OPENCV_DT_PERF_WEIGHTS=${WEIGHTS:-${OPENCV_DT_PERF_WEIGHTS:-}}  # the _CNN rows' model
-  "$PERF" --benchmark_filter="$FILTER" --benchmark_min_time="$MINTIME" \
+  "$PERF" --benchmark_filter="$FILTER" --benchmark_min_time="$MINTIME" --benchmark_repetitions="$REPS" \
           --benchmark_out="$TMP/perf.json" --benchmark_out_format=json > "$TMP/perf.txt" 2>&1
   "$PERF" --benchmark_filter='^(Conv3x3|EdgeCnn)_' --benchmark_min_time="$MINTIME" \
           --benchmark_out="$TMP/perf_cnn.json" --benchmark_out_format=json >> "$TMP/perf.txt" 2>&1
@@ -51,7 +54,7 @@ COMMIT="$(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 
   echo "cmake -S . -B build-eval && make -C build-eval -j2 stereo_dt_eval opencv_dt_perf"
   echo "tools/eval/make_results.sh build-eval        # this whole file; or separately:"
   echo "build-eval/tools/eval/stereo_dt_eval data/index.json --csv=accuracy.csv --json=accuracy.json"
-  echo "build-eval/perf/opencv_dt_perf --benchmark_filter='$FILTER' --benchmark_min_time=$MINTIME"
+  echo "build-eval/perf/opencv_dt_perf --benchmark_filter='$FILTER' --benchmark_min_time=$MINTIME --benchmark_repetitions=$REPS"
   echo "build-eval/perf/opencv_dt_perf --benchmark_filter='^(Conv3x3|EdgeCnn)_' --benchmark_min_time=$MINTIME   # the edge CNN alone"
   echo "build-eval/perf/opencv_dt_perf --benchmark_filter='/(1242x375/256|1920x1080/256)/' --benchmark_min_time=0   # one iteration"
   echo '```'
@@ -69,13 +72,23 @@ COMMIT="$(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 
     echo
     echo "Load average before the benchmarks: $LOAD_BEFORE (on a machine shared with other jobs the timings are noisy; compare rows of one run only)."
     echo
-    echo "\`opencv_dt_perf\` (Google Benchmark, real time, min_time ${MINTIME}s (the /256 rows: one iteration); input: the KITTI 000046_10 pair scaled to cover each size and centre-cropped). DT = whole StereoDTMatcher::compute() with its defaults (both views' costs, DT aggregation, WTA, LR check, fill, median) and the classical edge weights; DT_*_CNN = the same with learned weights: ${OPENCV_DT_PERF_WEIGHTS:-a paper-sized network with random weights (widths 32/64/128/256/256, layers 2/2/3/3/3, 3.7 M parameters)} (\$OPENCV_DT_PERF_WEIGHTS, else the paper-sized one). ratio = time / DT_UMat time at the same size and range."
+    echo "\`opencv_dt_perf\` (Google Benchmark, real time, min_time ${MINTIME}s, ${REPS} repetitions: \"time ms\" is the fastest repetition, the estimate least disturbed by other load, \"median\" the median (the /256 rows: one iteration); input: the KITTI 000046_10 pair scaled to cover each size and centre-cropped). DT = whole StereoDTMatcher::compute() with its defaults (both views' costs, DT aggregation, WTA, LR check, fill, median) and the classical edge weights; DT_*_CNN = the same with learned weights: ${OPENCV_DT_PERF_WEIGHTS:-a paper-sized network with random weights (widths 32/64/128/256/256, layers 2/2/3/3/3, 3.7 M parameters)} (\$OPENCV_DT_PERF_WEIGHTS, else the paper-sized one). ratio = time / DT_UMat time at the same size and range."
     echo
     python3 - "$TMP"/perf*.json <<'PY' || { echo '```'; cat "$TMP/perf.txt"; echo '```'; }
 import json, sys, re
 js = [json.load(open(f)) for f in sys.argv[1:]]
 j = js[0]
 allrows = [b for x in js for b in x["benchmarks"] if b.get("run_type", "iteration") == "iteration"]
+# Repetitions of a row: keep the fastest (least disturbed by other load) and note the median.
+byname = {}
+for b in allrows:
+    byname.setdefault(b.get("run_name", b["name"]), []).append(b)
+allrows = []
+for reps in byname.values():
+    times = sorted(r["real_time"] for r in reps)
+    best = min(reps, key=lambda r: r["real_time"])
+    best["_median"] = times[len(times) // 2] if len(times) % 2 else 0.5 * (times[len(times) // 2 - 1] + times[len(times) // 2])
+    allrows.append(best)
 cnn = [b for b in allrows if re.match(r"(Conv3x3|EdgeCnn)_", b["name"])]
 rows = [b for b in allrows if b not in cnn]
 ref = {}
@@ -83,12 +96,13 @@ for b in rows:
     m = re.match(r"(\w+)/(\d+x\d+/\d+)", b["name"])
     b["_m"], b["_c"] = m.group(1), m.group(2)
     if b["_m"] == "DT_UMat": ref[b["_c"]] = b["real_time"]
-print("| size/ndisp | method | time ms | iterations | Mpix/s | Mpix*disp/s | ratio vs DT_UMat | ran on |")
-print("|---|---|---:|---:|---:|---:|---:|---|")
+print("| size/ndisp | method | time ms | median ms | iterations | Mpix/s | Mpix*disp/s | ratio vs DT_UMat | ran on |")
+print("|---|---|---:|---:|---:|---:|---:|---:|---|")
 for b in rows:
     r = ref.get(b["_c"])
-    print("| %s | %s | %.1f | %d | %.2f | %.1f | %s | %s |" % (b["_c"], b["_m"], b["real_time"], b["iterations"],
-          b.get("Mpix", 0), b.get("Mpix*disp", 0), "%.2f" % (b["real_time"] / r) if r else "-", b.get("label", "")))
+    print("| %s | %s | %.1f | %.1f | %d | %.2f | %.1f | %s | %s |" % (b["_c"], b["_m"], b["real_time"], b["_median"],
+          b["iterations"], b.get("Mpix", 0), b.get("Mpix*disp", 0), "%.2f" % (b["real_time"] / r) if r else "-",
+          b.get("label", "")))
 # Device time per stage (OpenCL profiling events, one profiled compute() per row) and memory.
 dev = [b for b in rows if "ms:device" in b]
 if dev:
