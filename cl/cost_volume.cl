@@ -19,6 +19,7 @@
 #define PIX_CAT(a, b) PIX_CAT_(a, b)
 #define PIX_UCHAR PIX_CAT(uchar, PIX_VEC)
 #define PIX_ULONG PIX_CAT(ulong, PIX_VEC)
+#define PIX_UINT PIX_CAT(uint, PIX_VEC)
 #define PIX_LOAD PIX_CAT(vload, PIX_VEC)
 #endif
 
@@ -69,15 +70,26 @@ __kernel void census(__global const uchar* gray, __global ulong* bits, int rows,
         y + CENSUS_R < rows)
     {
         PIX_UCHAR c = PIX_LOAD(0, gray + y * cols + x0);
-        PIX_ULONG b = 0;
+        // The code in two 32-bit words per lane (one vector register each on AVX-512, instead of
+        // two for 64-bit lanes): the first CENSUS_BITS - 32 neighbours into `hi`, the others into
+        // `lo`, each shifting in its bit; n < c is -1 per true lane, so w * 2 - (n < c) adds it.
+        PIX_UINT lo = 0, hi = 0;
+        int i = 0;  // the neighbour's index in row-major order (a constant once unrolled)
+#pragma unroll
         for (int dy = -CENSUS_R; dy <= CENSUS_R; ++dy)
+#pragma unroll
             for (int dx = -CENSUS_R; dx <= CENSUS_R; ++dx)
             {
                 if (dx == 0 && dy == 0) continue;
                 PIX_UCHAR n = PIX_LOAD(0, gray + (y + dy) * cols + x0 + dx);
-                // n < c is -1 per true lane: its low bit as the new bit
-                b = (b << 1) | (PIX_CAT(convert_ulong, PIX_VEC)(PIX_CAT(as_uchar, PIX_VEC)(n < c)) & 1);
+                PIX_UINT m = PIX_CAT(as_uint, PIX_VEC)(PIX_CAT(convert_int, PIX_VEC)(n < c));
+                if (i < CENSUS_BITS - 32)
+                    hi = (hi << 1) - m;
+                else
+                    lo = (lo << 1) - m;
+                ++i;
             }
+        PIX_ULONG b = PIX_CAT(convert_ulong, PIX_VEC)(lo) | (PIX_CAT(convert_ulong, PIX_VEC)(hi) << 32);
         PIX_CAT(vstore, PIX_VEC)(b, 0, bits + y * cols + x0);
         return;
     }
