@@ -392,9 +392,11 @@ __kernel void median(__global const float* src, __global float* dst, int rows, i
     if (x0 >= MEDIAN_R && x0 + PIX_VEC - 1 + MEDIAN_R < cols && y >= MEDIAN_R &&
         y + MEDIAN_R < rows)
     {
-        PIX_FLOAT v[MEDIAN_N];
-        PIX_INT n = 0;
+        PIX_FLOAT v[MEDIAN_N];  // in registers: the loops are unrolled, the network's indices
+        PIX_INT n = 0;          // constant
+#pragma unroll
         for (int dy = -MEDIAN_R; dy <= MEDIAN_R; ++dy)
+#pragma unroll
             for (int dx = -MEDIAN_R; dx <= MEDIAN_R; ++dx)
             {
                 PIX_FLOAT val = PIX_LOAD(0, src + (y + dy) * cols + x0 + dx);
@@ -408,6 +410,7 @@ __kernel void median(__global const float* src, __global float* dst, int rows, i
         MEDIAN_NET
         PIX_INT mid = (n - 1) / 2;
         PIX_FLOAT m = v[0];
+#pragma unroll
         for (int i = 1; i < MEDIAN_N; ++i) m = mid == i ? v[i] : m;
         PIX_FLOAT c = PIX_LOAD(0, src + y * cols + x0);
         PIX_STORE(c < invalid_below ? c : m, 0, dst + y * cols + x0);
