@@ -1,12 +1,23 @@
 # opencv_dt_perf: Google Benchmark timings of StereoDTMatcher::compute() next to OpenCV's
 # StereoSGBM (MODE_SGBM_3WAY) and StereoBM on the same input and disparity range.
+# OPENCV_DT_PERF_IMGCODECS=OFF: no opencv_imgcodecs (whose image libraries are ~150 MB): the input
+# pair then comes from OPENCV_DT_PERF_INPUT (a cv::FileStorage file) or is synthetic; for
+# machines without OpenCV's packages (tools/device/gpu_bench.sh).
+option(OPENCV_DT_PERF_IMGCODECS "opencv_dt_perf reads the KITTI pair's PNGs with opencv_imgcodecs" ON)
 find_package(benchmark REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+if(OPENCV_DT_PERF_IMGCODECS)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+  set(OPENCV_DT_PERF_CODECS opencv_imgcodecs)
+else()
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d)
+  set(OPENCV_DT_PERF_CODECS)
+endif()
 
 add_executable(opencv_dt_perf perf_stereo.cpp perf_bandwidth.cpp perf_cnn.cpp)
 find_package(nlohmann_json 3 REQUIRED)
-target_link_libraries(opencv_dt_perf PRIVATE opencv_dt opencv_imgcodecs opencv_imgproc opencv_calib3d
+target_link_libraries(opencv_dt_perf PRIVATE opencv_dt ${OPENCV_DT_PERF_CODECS} opencv_imgproc opencv_calib3d
                                              nlohmann_json::nlohmann_json benchmark::benchmark)
+target_compile_definitions(opencv_dt_perf PRIVATE OPENCV_DT_PERF_IMGCODECS=$<BOOL:${OPENCV_DT_PERF_IMGCODECS}>)
 # The "_CNN" rows write their random model with the tests' safetensors writer.
 target_include_directories(opencv_dt_perf PRIVATE ${PROJECT_SOURCE_DIR}/tests
                                                   ${PROJECT_SOURCE_DIR}/src)  # the bandwidth and CNN rows time stages

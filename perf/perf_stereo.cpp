@@ -8,7 +8,11 @@
 // temporary file: the speed does not depend on the values.
 //
 // Input: data/kitti2015/000046_10 (left/right.png), scaled to cover each size and centre-cropped;
-// OPENCV_DT_PERF_SYNTHETIC=1 (or a missing file) uses synthetic textured images instead.
+// OPENCV_DT_PERF_INPUT=FILE reads the pair from a cv::FileStorage file instead (Mats "left" and
+// "right", BGR; tools/device/pack_pair writes one), which needs no opencv_imgcodecs: builds with
+// -DOPENCV_DT_PERF_IMGCODECS=OFF read only that (for machines without OpenCV's image libraries,
+// tools/device/gpu_bench.sh); OPENCV_DT_PERF_SYNTHETIC=1 (or a missing file) uses synthetic
+// textured images instead.
 // OPENCV_DT_DATA_DIR overrides the data folder. OPENCV_DT_PERF_TINY=1 registers only small sizes
 // with one iteration (CI smoke test `perf.smoke`, not a timing).
 // Counters (rates, printed with "/s"): Mpix = width*height/time/1e6, Mpix*disp = width*height*
@@ -25,7 +29,9 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/ocl.hpp>
+#if OPENCV_DT_PERF_IMGCODECS
 #include <opencv2/imgcodecs.hpp>
+#endif
 #include <opencv2/imgproc.hpp>
 
 #include <benchmark/benchmark.h>
@@ -91,10 +97,32 @@ Pair makePair(cv::Size sz, int ndisp)
     if (!tried && !envOn("OPENCV_DT_PERF_SYNTHETIC"))
     {
         tried = true;
-        L = cv::imread(dataDir() + "/kitti2015/000046_10/left.png", cv::IMREAD_COLOR);
-        R = cv::imread(dataDir() + "/kitti2015/000046_10/right.png", cv::IMREAD_COLOR);
+        const char* input = std::getenv("OPENCV_DT_PERF_INPUT");
+        if (input && *input)
+        {
+            cv::FileStorage fs(input, cv::FileStorage::READ);
+            if (fs.isOpened())
+            {
+                fs["left"] >> L;
+                fs["right"] >> R;
+            }
+            if (L.empty() || R.empty() || L.type() != CV_8UC3 || R.size() != L.size() || R.type() != L.type())
+            {
+                std::cerr << "opencv_dt_perf: OPENCV_DT_PERF_INPUT '" << input
+                          << "' holds no 8-bit BGR pair 'left', 'right' of one size\n";
+                std::exit(2);
+            }
+        }
+#if OPENCV_DT_PERF_IMGCODECS
+        else
+        {
+            L = cv::imread(dataDir() + "/kitti2015/000046_10/left.png", cv::IMREAD_COLOR);
+            R = cv::imread(dataDir() + "/kitti2015/000046_10/right.png", cv::IMREAD_COLOR);
+        }
+#endif
         if (L.empty() || R.empty())
-            std::cerr << "opencv_dt_perf: KITTI pair not found under " << dataDir() << ", using synthetic images\n";
+            std::cerr << "opencv_dt_perf: KITTI pair not found under " << dataDir()
+                      << " (or built without imgcodecs and no OPENCV_DT_PERF_INPUT), using synthetic images\n";
     }
     Pair p;
     if (!L.empty() && !R.empty())
@@ -291,7 +319,9 @@ int main(int argc, char** argv)
         benchmark::AddCustomContext("opencv.version", CV_VERSION);
         benchmark::AddCustomContext("opencv.threads", std::to_string(cv::getNumThreads()));
         benchmark::AddCustomContext("opencv.ocl", cv::ocl::useOpenCL() ? cv::ocl::Device::getDefault().name() : "off");
-        benchmark::AddCustomContext("input", envOn("OPENCV_DT_PERF_SYNTHETIC") ? "synthetic" : "kitti2015/000046_10 (scaled+cropped)");
+        benchmark::AddCustomContext("input", envOn("OPENCV_DT_PERF_SYNTHETIC") ? "synthetic"
+                                             : std::getenv("OPENCV_DT_PERF_INPUT") ? std::getenv("OPENCV_DT_PERF_INPUT")
+                                             : "kitti2015/000046_10 (scaled+cropped)");
         m->setWeights(learnedWeights());
         benchmark::AddCustomContext("opencv_dt.learned_weights", m->getWeightsInfo());
     }
