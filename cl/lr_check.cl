@@ -5,8 +5,6 @@
 // write exactly min_disp - 1). Labels: 0 = correct, 1 = mismatch, 2 = occlusion (or no value).
 // Options (-D): MEDIAN_R  radius of the median window (1 or 2), default 1.
 //               PIX_VEC   pixels per work-item of the median (1, 4, 8 or 16), default 1.
-//               SCAN_VEC  disparities per step of lr_check's consistency scan (1, 4, 8, 16),
-//                         default 1.
 #pragma OPENCL FP_CONTRACT OFF
 
 #ifndef MEDIAN_R
@@ -28,22 +26,6 @@
 #define LABEL_OCCLUSION 2
 #define LABEL_OUTSIDE 3  // fill's one-pixel border around the labels: a walk stops there
 
-#ifndef SCAN_VEC
-#define SCAN_VEC 1
-#endif
-#if SCAN_VEC > 1
-#define SCAN_FLOAT PIX_CAT(float, SCAN_VEC)
-#define SCAN_INT PIX_CAT(int, SCAN_VEC)
-#define SCAN_LOAD PIX_CAT(vload, SCAN_VEC)
-#if SCAN_VEC == 4
-#define SCAN_LANES ((float4)(0, 1, 2, 3))
-#elif SCAN_VEC == 8
-#define SCAN_LANES ((float8)(0, 1, 2, 3, 4, 5, 6, 7))
-#elif SCAN_VEC == 16
-#define SCAN_LANES ((float16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
-#endif
-#endif
-
 // rint(v) for |v| < 2^22: adding 1.5 * 2^23 leaves no fraction bits, so the sum is rounded to an
 // integer in the default mode (to nearest, ties to even) exactly as rint rounds; PoCL's rint is
 // a branchy software routine per call.
@@ -53,28 +35,46 @@ inline float rint_small(float v)
     return (v + magic) - magic;
 }
 
-// Whether some integer disparity min_disp + k, k in [k_from, k_to), is consistent with the
-// right view at x: |d - dR(x - d)| <= max_diff.
-inline bool consistent_in(__global const float* dr, int x, int cols, int min_disp, int k_from,
-                          int k_to, float invalid_below, float max_diff)
+// The mismatch test below asks, for a pixel x that failed its own check, whether some integer
+// disparity d of the range is consistent with the right view: |d - dR(x - d)| <= max_diff. Seen
+// from the right pixel xr = x - d, that is x = xr + d for the integers d near dR(xr): lr_hits
+// marks, one work-item per row, every x some right pixel makes consistent, so that lr_check
+// reads one byte instead of scanning the range (which took 85 % of its time). The same
+// comparisons as the scan of the C++ reference, so the same labels.
+__kernel void lr_hits(__global const float* disp_right, __global uchar* hit, int rows, int cols,
+                      int min_disp, int num_disp, float max_diff)
 {
-    for (int k = k_from; k < k_to; ++k)
+    int y = get_global_id(0);
+    if (y >= rows) return;
+    __global const float* dr = disp_right + y * cols;
+    __global uchar* h = hit + y * cols;
+    for (int x = 0; x < cols; ++x) h[x] = 0;
+    float invalid_below = (float)min_disp - 0.5f;
+    int d_max = min_disp + num_disp - 1;
+    for (int xr = 0; xr < cols; ++xr)
     {
-        int d = min_disp + k, xx = x - d;
-        if (xx < 0 || xx >= cols) continue;
-        if (dr[xx] >= invalid_below && fabs((float)d - dr[xx]) <= max_diff) return true;
+        float v = dr[xr];
+        if (!(v >= invalid_below)) continue;
+        // candidates around [v - max_diff, v + max_diff] (a superset: truncation, one more each
+        // way), clamped to the range before the conversion; the exact test picks the hits
+        float lo_f = v - max_diff, hi_f = v + max_diff;
+        lo_f = lo_f < (float)min_disp ? (float)min_disp : lo_f;  // (PoCL's fmin/fmax are calls)
+        hi_f = hi_f > (float)d_max ? (float)d_max : hi_f;
+        int lo = max(min_disp, (int)lo_f - 1), hi = min(d_max, (int)hi_f + 1);
+        for (int d = lo; d <= hi; ++d)
+        {
+            int x = xr + d;
+            if (x >= 0 && x < cols && fabs((float)d - v) <= max_diff) h[x] = 1;
+        }
     }
-    return false;
 }
 
 // Correct when |dL(x) - dR(x - dL(x))| <= max_diff (subpixel values as they are). Otherwise a
-// mismatch when some other integer disparity d of the range is consistent
-// (|d - dR(x - d)| <= max_diff), else an occlusion. With SCAN_VEC > 1 (CPUs) the scan tests
-// SCAN_VEC disparities at once where their matches are all inside the row: VEC consecutive
-// right pixels, one vector load (|a - b| <= m as a - b <= m and b - a <= m: the same test).
+// mismatch when some other integer disparity d of the range is consistent (lr_hits), else an
+// occlusion. Straight-line code: PoCL vectorizes it across work-items.
 __kernel void lr_check(__global const float* disp_left, __global const float* disp_right,
-                       __global uchar* label, int rows, int cols, int min_disp, int num_disp,
-                       float max_diff)
+                       __global const uchar* hit, __global uchar* label, int rows, int cols,
+                       int min_disp, float max_diff)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
@@ -85,35 +85,12 @@ __kernel void lr_check(__global const float* disp_left, __global const float* di
     if (dl >= invalid_below)
     {
         int xr = (int)rint_small((float)x - dl);  // |x - dl| < 2^22 for any image and range
-        if (xr >= 0 && xr < cols && dr[xr] >= invalid_below &&
-            fabs(dl - dr[xr]) <= max_diff)
+        bool inside = xr >= 0 && xr < cols;
+        float v = dr[clamp(xr, 0, cols - 1)];
+        if (inside && v >= invalid_below && fabs(dl - v) <= max_diff)
             l = LABEL_CORRECT;
-        else
-        {
-            bool found = false;
-            int k = 0;
-#if SCAN_VEC > 1
-            for (; k + SCAN_VEC <= num_disp && !found; k += SCAN_VEC)
-            {
-                int d_lo = min_disp + k, d_hi = d_lo + SCAN_VEC - 1;
-                if (x - d_hi < 0 || x - d_lo >= cols)  // some matches leave the row
-                {
-                    found = consistent_in(dr, x, cols, min_disp, k, k + SCAN_VEC, invalid_below,
-                                          max_diff);
-                    continue;
-                }
-                // lane i: d = d_hi - i, matched at x - d_hi + i
-                SCAN_FLOAT v = SCAN_LOAD(0, dr + x - d_hi);
-                SCAN_FLOAT d = (float)d_hi - SCAN_LANES;
-                SCAN_INT ok = (v >= invalid_below) & (d - v <= max_diff) & (v - d <= max_diff);
-                found = any(ok);
-            }
-#endif
-            if (!found)
-                found = consistent_in(dr, x, cols, min_disp, k, num_disp, invalid_below,
-                                      max_diff);
-            if (found) l = LABEL_MISMATCH;
-        }
+        else if (hit[y * cols + x])
+            l = LABEL_MISMATCH;
     }
     label[y * cols + x] = l;
 }

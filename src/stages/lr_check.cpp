@@ -88,13 +88,18 @@ void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& 
     CV_Assert(dispLeft.type() == CV_32F && dispRight.type() == CV_32F &&
               dispLeft.size() == dispRight.size());
     labels.create(dispLeft.size(), CV_8UC1);
-    // The consistency scan tests the device's vector width of disparities at once (tuning.hpp).
-    const int scanVec = ocl::pixelVec(cv::ocl::Device::getDefault());
-    cv::ocl::Kernel k = ocl::getKernel("lr_check", "lr_check",
-                                       ocl::define("SCAN_VEC", scanVec == 2 ? 1 : scanVec));
+    // Which left pixels some right pixel makes consistent (lr_hits, one work-item per row);
+    // OpenCV's buffer pool recycles the map.
+    UMat hits(dispLeft.size(), CV_8UC1);
+    cv::ocl::Kernel kh = ocl::getKernel("lr_check", "lr_hits");
+    kh.args(cv::ocl::KernelArg::PtrReadOnly(dispRight), cv::ocl::KernelArg::PtrWriteOnly(hits),
+            dispLeft.rows, dispLeft.cols, range.minDisparity, range.numDisparities, maxDiff);
+    const size_t gh[1] = { size_t(dispLeft.rows) };
+    ocl::launch(kh, "lr_hits", 1, gh);
+    cv::ocl::Kernel k = ocl::getKernel("lr_check", "lr_check");
     k.args(cv::ocl::KernelArg::PtrReadOnly(dispLeft), cv::ocl::KernelArg::PtrReadOnly(dispRight),
-           cv::ocl::KernelArg::PtrWriteOnly(labels), dispLeft.rows, dispLeft.cols,
-           range.minDisparity, range.numDisparities, maxDiff);
+           cv::ocl::KernelArg::PtrReadOnly(hits), cv::ocl::KernelArg::PtrWriteOnly(labels),
+           dispLeft.rows, dispLeft.cols, range.minDisparity, maxDiff);
     size_t g[2];
     ocl::launch(k, "lr_check", 2, globalSize2D(dispLeft.size(), g));
 }
