@@ -77,6 +77,36 @@ TEST_P(LrCheckStage, OpenCLMatchesReferenceExactly)
 
 INSTANTIATE_TEST_SUITE_P(AwkwardSizes, LrCheckStage, ::testing::ValuesIn(dttest::stageCases()));
 
+using LrCheckOcl = dttest::OclStageTest;
+
+TEST_F(LrCheckOcl, DegenerateSizesAndTolerancesMatchReference)
+{
+    // Single rows and columns, tiny maps (the fill's scans cover rows + cols - 1 diagonals in
+    // groups of 16 lines; lr_hits marks from every right pixel), tolerance 0 and a wide one,
+    // noisy maps so that all three labels occur.
+    for (Size sz : { Size(1, 1), Size(7, 1), Size(1, 9), Size(2, 3), Size(17, 19), Size(33, 2) })
+        for (float maxDiff : { 0.0f, 1.0f, 40.0f })
+            for (int minDisp : { -4, 0 })
+            {
+                stages::DisparityRange range{ minDisp, 9 };
+                Mat dl(sz, CV_32F), dr(sz, CV_32F);
+                RNG rng(uint64_t(sz.area() * 131 + int(maxDiff) * 7 + minDisp + 100));
+                rng.fill(dl, RNG::UNIFORM, float(minDisp) - 1.0f, float(minDisp + 9));
+                rng.fill(dr, RNG::UNIFORM, float(minDisp) - 1.0f, float(minDisp + 9));
+                Mat lab, filled, ulab, ufilled;
+                stages::lrCheck(dl, dr, range, maxDiff, lab);
+                stages::fillInvalid(dl, lab, filled);
+                UMat udl = dl.getUMat(ACCESS_READ), udr = dr.getUMat(ACCESS_READ), ul, uf;
+                stages::lrCheck(udl, udr, range, maxDiff, ul);
+                stages::fillInvalid(udl, ul, uf);
+                EXPECT_EQ(dttest::maxAbsDiff(lab, ul.getMat(ACCESS_READ)), 0) << sz << " " << maxDiff << " " << minDisp;
+                EXPECT_EQ(dttest::maxAbsDiff(filled, uf.getMat(ACCESS_READ)), 0) << sz << " " << maxDiff << " " << minDisp;
+                if (sz == Size(17, 19) && maxDiff == 1.0f)  // the case exercises every label
+                    for (int l : { stages::LABEL_CORRECT, stages::LABEL_MISMATCH, stages::LABEL_OCCLUSION })
+                        EXPECT_GT(countNonZero(lab == l), 0) << "label " << l << " min " << minDisp;
+            }
+}
+
 TEST(LrCheckReference, LabelsAndFillRules)
 {
     // One row, range 0..3. Left map: x=4 has d=2 and the right map agrees at x-2=2 -> correct.
