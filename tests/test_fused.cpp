@@ -170,6 +170,24 @@ TEST_F(FusedOcl, TiesGoToTheSmallestDisparityInEveryShape)
     }
 }
 
+TEST_F(FusedOcl, TinyImagesIdenticalToReferenceInEveryShape)
+{
+    // One or two columns or rows, and ranges wider than the image (slices with no match at all):
+    // the wide path's second group, the packed rows' padding and the border selects at their
+    // smallest. One range size, so that every shape builds its programs once.
+    for (const StageCase& c : { StageCase{ { 1, 1 }, 0, 17, 3, false }, StageCase{ { 2, 3 }, -2, 17, 1, false },
+                                StageCase{ { 3, 2 }, 0, 17, 3, false }, StageCase{ { 5, 1 }, -9, 17, 3, false } })
+    {
+        const Inputs in = makeInputs(c, 90);
+        stages::DisparityRange range;
+        range.minDisparity = c.minDisparity;
+        range.numDisparities = c.numDisparities;
+        const Mat ref = referenceDisparity(in, range, 1, true);
+        for (const dt::ocl::FusedTuning& t : allTunings(c.numDisparities))
+            EXPECT_EQ(dttest::maxAbsDiff(ref, fusedDisparity(in, range, 1, true, t)), 0) << c << " " << describe(t);
+    }
+}
+
 TEST_F(FusedOcl, HalfStorageStaysCloseToReference)
 {
     const StageCase c{ { 631, 479 }, -5, 64, 3, false };
