@@ -59,8 +59,7 @@ the fields, for measuring alternatives; a malformed value throws cv::Exception. 
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
 
 /** fusedTuning(dev, any).pixelVec: pixels per work-item of the per-pixel kernels that have a
-vector path (census, median, the left-right check's scan, the CNN's 1x1 convolution, input
-layer, resize and max-pool). */
+vector path (census, median, the CNN's 1x1 convolution, input layer, resize and max-pool). */
 int pixelVec(const cv::ocl::Device& dev);
 
 /** Throws cv::Exception with a clear message unless `t` is a valid tuning. */
