@@ -37,6 +37,22 @@
 #define VCAT_(a, b) a##b
 #define VCAT(a, b) VCAT_(a, b)
 
+// Stores vector v of N floats (VSTORE: its vstoreN, or a scalar store for N = 1) at row[x0 ..]:
+// in one go where the whole vector fits, else only its lanes before `cols`, through a copy.
+#define VSTORE_SCALAR(v, i, p) ((p)[i] = (v))
+#define STORE_ROW_PREFIX(v, N, VSTORE, row, x0, cols)                                         \
+    do                                                                                        \
+    {                                                                                         \
+        if ((x0) + (N) <= (cols))                                                             \
+            VSTORE(v, 0, (row) + (x0));                                                       \
+        else                                                                                  \
+        {                                                                                     \
+            float t_[N];                                                                      \
+            VSTORE(v, 0, t_);                                                                 \
+            for (int i_ = 0; i_ < (cols) - (x0); ++i_) (row)[(x0) + i_] = t_[i_];             \
+        }                                                                                     \
+    } while (0)
+
 // Pixels per work-item of the input layer, the resize and the max-pool (-D PXR: 1, 2, 4, 8 or
 // 16; default 1): one vector of consecutive output pixels of a row (PoCL vectorizes explicit
 // vectors only), the same float operations per pixel as PXR 1.
@@ -104,18 +120,6 @@ inline floatR lerp2R(floatR a, floatR b, floatR c, floatR d, floatR lx, float ly
     return (1.0f - ly) * top + ly * bot;
 }
 
-// Stores the lanes of v that fall inside the row (x0 + lane < cols).
-inline void store_row_R(floatR v, __global float* row, int x0, int cols)
-{
-    if (x0 + PXR <= cols)
-        vstoreR(v, 0, row + x0);
-    else
-    {
-        float t[PXR];
-        vstoreR(v, 0, t);
-        for (int i = 0; i < cols - x0; ++i) row[x0 + i] = t[i];
-    }
-}
 #endif
 
 // 8-bit image (cn channels) -> 3 planes at out_rows x out_cols; model channel c reads image
@@ -167,8 +171,8 @@ __kernel void cnn_input(__global const uchar* img, int img_step, int img_offset,
         }
         floatR va = (vloadR(0, a) - means[c]) * scale, vb = (vloadR(0, b) - means[c]) * scale;
         floatR ve = (vloadR(0, e) - means[c]) * scale, vd = (vloadR(0, d) - means[c]) * scale;
-        store_row_R(lerp2R(va, vb, ve, vd, lx, ly), ROW(dst, dst_step, dst_offset, c * out_rows + y),
-                    x, out_cols);
+        __global float* out = ROW(dst, dst_step, dst_offset, c * out_rows + y);
+        STORE_ROW_PREFIX(lerp2R(va, vb, ve, vd, lx, ly), PXR, vstoreR, out, x, out_cols);
     }
 #endif
 }
@@ -316,14 +320,7 @@ __kernel void cnn_conv3x3_relu_vec(__global const uchar* src, int src_step, int 
         if (co >= cout) break;
         const floatPX o = fmax(acc[k] + bias[co], (floatPX)(0.0f));
         __global float* d = ROW(dst, dst_step, dst_offset, co * rows + y);
-        if (x0 + PX <= cols)
-            vstorePX(o, 0, d + x0);
-        else
-        {
-            float v[PX];
-            vstorePX(o, 0, v);
-            for (int i = 0; i < cols - x0; ++i) d[x0 + i] = v[i];
-        }
+        STORE_ROW_PREFIX(o, PX, vstorePX, d, x0, cols);
     }
 }
 
@@ -365,7 +362,7 @@ __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offs
 #define float1x1 float
 #define int1x1 int
 #define LOAD1X1(p) (*(p))
-#define STORE1X1(v, p) (*(p) = (v))
+#define VSTORE1X1 VSTORE_SCALAR
 #define CONVERT_INT1X1(v) ((int)(v))
 #define CONVERT_FLOAT1X1(v) ((float)(v))
 #define AS_FLOAT1X1(v) as_float(v)
@@ -374,7 +371,7 @@ __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offs
 #define float1x1 VCAT(float, PX1)
 #define int1x1 VCAT(int, PX1)
 #define LOAD1X1(p) VCAT(vload, PX1)(0, p)
-#define STORE1X1(v, p) VCAT(vstore, PX1)(v, 0, p)
+#define VSTORE1X1 VCAT(vstore, PX1)
 #define CONVERT_INT1X1(v) VCAT(convert_int, PX1)(v)
 #define CONVERT_FLOAT1X1(v) VCAT(convert_float, PX1)(v)
 #define AS_FLOAT1X1(v) VCAT(as_float, PX1)(v)
@@ -464,15 +461,8 @@ __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offse
         }
         else if (act == 2)  // a prior model's exponent: sigma * sigmoid(z)
             z = sigma * (1.0f / (1.0f + exp_arith(-z)));
-        __global float* d = ROW(dst, dst_step, dst_offset, co * rows + y) + x;
-        if (whole)
-            STORE1X1(z, d);
-        else
-        {
-            float t[PX1];
-            STORE1X1(z, t);
-            for (int i = 0; i < cols - x; ++i) d[i] = t[i];
-        }
+        __global float* d = ROW(dst, dst_step, dst_offset, co * rows + y);
+        STORE_ROW_PREFIX(z, PX1, VSTORE1X1, d, x, cols);
     }
 }
 
@@ -536,8 +526,8 @@ __kernel void cnn_resize(__global const uchar* src, int src_step, int src_offset
         e[i] = r1[i0[i]];
         d[i] = r1[i1[i]];
     }
-    store_row_R(lerp2R(vloadR(0, a), vloadR(0, b), vloadR(0, e), vloadR(0, d), lx, ly), out, x,
-                out_cols);
+    STORE_ROW_PREFIX(lerp2R(vloadR(0, a), vloadR(0, b), vloadR(0, e), vloadR(0, d), lx, ly),
+                     PXR, vstoreR, out, x, out_cols);
 #endif
 }
 

@@ -201,7 +201,6 @@ typedef float store_t;
 // one plain vector load each, even where some leave the image (group_cost replaces those
 // lanes). The mirrored pair (flip(R), flip(L)) is the same two views with their roles swapped.
 // 16-bit words let the CPU path (WIDE_COST) compute 32 costs per instruction.
-#define PACKED_PLANES (CN + 3)
 __kernel void pack_view(__global const uchar* src, int src_step, int src_offset,
                         __global const ulong* census, __global ushort* packed, int rows, int cols,
                         int mirror, int pad_l, int pstride)
@@ -277,7 +276,6 @@ inline left_cell left_at(view_row l, int x)
 
 #if VEC > 1
 #define uintV CAT(uint, VEC)
-#define ushortV CAT(ushort, VEC)
 
 // popcount(a) + popcount(b) per lane, bit-parallel: PoCL turns popcount() on a uint vector into
 // one scalar popcnt per lane, while these are plain vector ops on every target. Counts of 2 bits,

@@ -116,9 +116,7 @@ TEST_P(FusedStage, IdenticalToReferenceInEveryShape)
 {
     const StageCase c = GetParam();
     const Inputs in = makeInputs(c, 40);
-    stages::DisparityRange range;
-    range.minDisparity = c.minDisparity;
-    range.numDisparities = c.numDisparities;
+    const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
     // Every shape on the small cases; on the large (slow) ones the device's own and the GPU
     // shape, and the second iteration with the device's own only. Integer disparities with the
     // device's shape: each further combination is one more program to build.
@@ -143,9 +141,7 @@ TEST_F(FusedOcl, TiesGoToTheSmallestDisparityInEveryShape)
     // Constant images tie every disparity; two-level images tie many: the WTA's order of
     // reduction must still pick the first minimum, like wta.cl (random costs almost never tie).
     const StageCase c{ { 61, 17 }, -3, 20, 3, false };
-    stages::DisparityRange range;
-    range.minDisparity = c.minDisparity;
-    range.numDisparities = c.numDisparities;
+    const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
     for (int levels : { 1, 2 })
     {
         Inputs in = makeInputs(c, 70);
@@ -179,9 +175,7 @@ TEST_F(FusedOcl, TinyImagesIdenticalToReferenceInEveryShape)
                                 StageCase{ { 3, 2 }, 0, 17, 3, false }, StageCase{ { 5, 1 }, -9, 17, 3, false } })
     {
         const Inputs in = makeInputs(c, 90);
-        stages::DisparityRange range;
-        range.minDisparity = c.minDisparity;
-        range.numDisparities = c.numDisparities;
+        const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
         const Mat ref = referenceDisparity(in, range, 1, true);
         for (const dt::ocl::FusedTuning& t : allTunings(c.numDisparities))
             EXPECT_EQ(dttest::maxAbsDiff(ref, fusedDisparity(in, range, 1, true, t)), 0) << c << " " << describe(t);
@@ -192,9 +186,7 @@ TEST_F(FusedOcl, HalfStorageStaysCloseToReference)
 {
     const StageCase c{ { 631, 479 }, -5, 64, 3, false };
     const Inputs in = makeInputs(c, 50);
-    stages::DisparityRange range;
-    range.minDisparity = c.minDisparity;
-    range.numDisparities = c.numDisparities;
+    const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
     const Mat ref = referenceDisparity(in, range, 1, true);
     for (const dt::ocl::FusedTuning& t : { tuning(16, 1, true), tuning(1, 64, true) })
     {
@@ -213,9 +205,7 @@ TEST_F(FusedOcl, WholeVectorHalfConversionIdenticalToVloadHalf)
     // column of dt_vertical_wta) and in the stored passes of a second iteration.
     const StageCase c{ { 203, 61 }, -4, 37, 3, false };
     const Inputs in = makeInputs(c, 60);
-    stages::DisparityRange range;
-    range.minDisparity = c.minDisparity;
-    range.numDisparities = c.numDisparities;
+    const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
     for (dt::ocl::FusedTuning t : { tuning(16, 1, true, true, 4), tuning(8, 2, true), tuning(4, 4, true, true) })
         for (int iterations : { 1, 2 })
         {
@@ -234,9 +224,7 @@ TEST_F(FusedOcl, MirroredPairFromTheSamePackedViewsInEveryShape)
     // are the mirrored view's own.
     const StageCase c{ { 83, 29 }, -6, 41, 3, false };
     const Inputs in = makeInputs(c, 80);
-    stages::DisparityRange range;
-    range.minDisparity = c.minDisparity;
-    range.numDisparities = c.numDisparities;
+    const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
     Inputs flipped;
     flip(in.right, flipped.left, 1);
     flip(in.left, flipped.right, 1);

@@ -68,11 +68,12 @@ std::string fusedOptions(const ocl::FusedTuning& tuning, const DisparityRange& r
            ocl::define("SUBPIXEL", subpixel ? 1 : 0);
 }
 
-// Stages 1 + 3 + 4 of the view whose packed rows are `reference` against `match`.
-void aggregate(const UMat& reference, const UMat& match, Size size, int channels, int window,
-               const DisparityRange& range, float alpha, const UMat& wHor, const UMat& wVert,
-               int iterations, bool subpixel, const ocl::FusedTuning& tuning, UMat& volume,
-               UMat& disp)
+// Stages 1 + 3 + 4 of the view whose packed rows are `reference` against `match`, with the
+// caller's fusedOptions.
+void aggregate(const UMat& reference, const UMat& match, Size size, const DisparityRange& range,
+               float alpha, const UMat& wHor, const UMat& wVert, int iterations,
+               const ocl::FusedTuning& tuning, const std::string& opts, bool columnLocal,
+               UMat& volume, UMat& disp)
 {
     CV_Assert(wHor.type() == CV_32F && wVert.type() == CV_32F && wHor.isContinuous() &&
               wVert.isContinuous() && wHor.size() == size && wVert.size() == size);
@@ -84,9 +85,6 @@ void aggregate(const UMat& reference, const UMat& match, Size size, int channels
     // The stored volume: float, or half floats in a CV_16S buffer of the same cell count.
     volume.create(rows, cols * DP, tuning.halfStorage ? CV_16S : CV_32F);
     disp.create(size, CV_32F);
-    bool columnLocal = false;
-    const std::string opts =
-        fusedOptions(tuning, range, rows, channels, window, subpixel, &columnLocal);
     using cv::ocl::KernelArg;
     const int pad = packPad(range), pstride = packStride(cols, range, tuning);
     CV_Assert(reference.cols == pstride && match.cols == pstride);
@@ -160,8 +158,8 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
         const size_t cells[2] = { size_t(pstride), size_t(rows) };
         ocl::launch(k, "pack_view", 2, cells);
     }
-    aggregate(scratch.packedLeft, scratch.packedRight, left.size(), left.channels(), window,
-              range, alpha, wHor, wVert, iterations, subpixel, tuning, scratch.volume, disp);
+    aggregate(scratch.packedLeft, scratch.packedRight, left.size(), range, alpha, wHor, wVert,
+              iterations, tuning, opts, columnLocal, scratch.volume, disp);
 }
 
 void costAggregateWtaMirrored(Size size, int channels, int window, const DisparityRange& range,
@@ -189,8 +187,11 @@ void costAggregateWtaMirrored(Size size, int channels, int window, const Dispari
                             "channels, range and tuning",
                             scratch.packedLeft.cols, scratch.packedLeft.rows,
                             scratch.packedRight.cols, scratch.packedRight.rows, pstride, planes));
-    aggregate(scratch.packedRight, scratch.packedLeft, size, channels, window, range, alpha, wHor,
-              wVert, iterations, subpixel, tuning, scratch.volume, disp);
+    bool columnLocal = false;
+    const std::string opts =
+        fusedOptions(tuning, range, size.height, channels, window, subpixel, &columnLocal);
+    aggregate(scratch.packedRight, scratch.packedLeft, size, range, alpha, wHor, wVert,
+              iterations, tuning, opts, columnLocal, scratch.volume, disp);
 }
 
 Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations,
@@ -203,9 +204,10 @@ Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations
     const double packed = 2.0 * px * 2 * (channels + 3);
     Traffic t;
     // pack_view reads the images and the census and writes both packed, 2 (channels + 3) bytes
-    // a pixel (the padding not counted). cost_dt_horizontal: LR writes, RL reads and writes. dt_vertical_wta:
-    // TB reads and writes, BT reads (with the columns in local memory: TB reads). Each extra
-    // iteration: dt_vertical_stored + dt_horizontal_stored, two passes of reads and writes each.
+    // a pixel (the padding not counted). cost_dt_horizontal: LR writes, RL reads and writes.
+    // dt_vertical_wta: TB reads and writes, BT reads (with the columns in local memory: TB
+    // reads). Each extra iteration: dt_vertical_stored + dt_horizontal_stored, two passes of
+    // reads and writes each.
     t.volumeBytes = 3 * V + (columnLocal ? 1 : 3) * V + (iterations - 1) * 8 * V;
     t.otherBytes = (img + census + packed) + (packed + w) + (w + disp) + (iterations - 1) * 2 * w;
     return t;
