@@ -6,7 +6,8 @@
 //
 // Options (-D), each with a default so the file compiles standalone:
 //   CN, CENSUS_R  as in matching_cost.h                                  default 3, 3
-//   PIX_VEC       pixels per work-item of the census (1, 2, 4, 8, 16)    default 1
+//   PIX_VEC       pixels per work-item of the grayscale and the census (1, 2, 4, 8, 16)
+//                                                                       default 1
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "matching_cost.h"
@@ -24,18 +25,50 @@
 #endif
 
 // BGR -> gray with OpenCV's fixed-point BT.601 weights (cvtColor's integer path: 14 bits).
+inline uchar gray_of(__global const uchar* p)
+{
+#if CN == 3
+    return (uchar)((p[0] * 1868u + p[1] * 9617u + p[2] * 4899u + (1u << 13)) >> 14);
+#else
+    return p[0];
+#endif
+}
+
+#if PIX_VEC == 16 && defined(__clang__)
+// Unaligned clang vectors: PoCL splits vload16 / vstore16 of uchar into single bytes.
+typedef uchar gray_u8x16 __attribute__((ext_vector_type(16), aligned(1)));
+typedef uchar gray_u8x48 __attribute__((ext_vector_type(48), aligned(1)));
+typedef uint gray_u32x16 __attribute__((ext_vector_type(16)));
+#endif
+
+// One work-item per PIX_VEC pixels of a row; 16 (clang-based CPU compilers) are read and
+// written as whole vectors, the channels de-interleaved by shuffles.
 __kernel void grayscale(__global const uchar* src, int src_step, int src_offset,
                         __global uchar* gray, int rows, int cols)
 {
-    int x = get_global_id(0), y = get_global_id(1);
-    if (x >= cols || y >= rows) return;
-    __global const uchar* p = src + src_offset + y * src_step + x * CN;
+    int x0 = get_global_id(0) * PIX_VEC, y = get_global_id(1);
+    if (x0 >= cols || y >= rows) return;
+    __global const uchar* p = src + src_offset + y * src_step + x0 * CN;
+#if PIX_VEC == 16 && defined(__clang__)
+    if (x0 + 16 <= cols)
+    {
 #if CN == 3
-    uint v = (p[0] * 1868u + p[1] * 9617u + p[2] * 4899u + (1u << 13)) >> 14;
+        gray_u8x48 raw = *(__global const gray_u8x48*)p;
+        gray_u32x16 b = __builtin_convertvector(__builtin_shufflevector(raw, raw, 0, 3, 6, 9, 12,
+                            15, 18, 21, 24, 27, 30, 33, 36, 39, 42, 45), gray_u32x16);
+        gray_u32x16 g = __builtin_convertvector(__builtin_shufflevector(raw, raw, 1, 4, 7, 10, 13,
+                            16, 19, 22, 25, 28, 31, 34, 37, 40, 43, 46), gray_u32x16);
+        gray_u32x16 r = __builtin_convertvector(__builtin_shufflevector(raw, raw, 2, 5, 8, 11, 14,
+                            17, 20, 23, 26, 29, 32, 35, 38, 41, 44, 47), gray_u32x16);
+        gray_u32x16 v = (b * 1868u + g * 9617u + r * 4899u + (1u << 13)) >> 14;
+        *(__global gray_u8x16*)(gray + y * cols + x0) = __builtin_convertvector(v, gray_u8x16);
 #else
-    uint v = p[0];
+        *(__global gray_u8x16*)(gray + y * cols + x0) = *(__global const gray_u8x16*)p;
 #endif
-    gray[y * cols + x] = (uchar)v;
+        return;
+    }
+#endif
+    for (int x = x0; x < min(x0 + PIX_VEC, cols); ++x, p += CN) gray[y * cols + x] = gray_of(p);
 }
 
 // Census: one bit per neighbour of the (2R+1)^2 window in row-major order, the centre skipped,

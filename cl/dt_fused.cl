@@ -37,6 +37,10 @@
 //                  PoCL's; ignored by other compilers and for VEC 1)           default 0
 //   WIDE_COST      1: the cost kernel computes two groups of 16 costs at once in 16-bit lanes
 //                  (clang's 32-lane vectors; VEC 16, LWS_K 1; ignored otherwise)  default 0
+//   PACK_VEC       cells per work-item of pack_view: 16 (clang-based CPU compilers: whole
+//                  vectors) or 1                                              default 1
+//   VPOPCNTW       1: the wide cost counts the census bits with x86's vpopcntw (AVX512_BITALG;
+//                  the host must check the CPU has it)                        default 0
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "matching_cost.h"
@@ -67,6 +71,12 @@
 #endif
 #ifndef WIDE_COST
 #define WIDE_COST 0
+#endif
+#ifndef VPOPCNTW
+#define VPOPCNTW 0
+#endif
+#ifndef PACK_VEC
+#define PACK_VEC 1
 #endif
 
 // The cells of a column's row yy (at v + yy * stride groups) into the cache, PREFETCH_ROWS rows
@@ -201,12 +211,11 @@ typedef float store_t;
 // one plain vector load each, even where some leave the image (group_cost replaces those
 // lanes). The mirrored pair (flip(R), flip(L)) is the same two views with their roles swapped.
 // 16-bit words let the CPU path (WIDE_COST) compute 32 costs per instruction.
-__kernel void pack_view(__global const uchar* src, int src_step, int src_offset,
-                        __global const ulong* census, __global ushort* packed, int rows, int cols,
-                        int mirror, int pad_l, int pstride)
+// One cell of pack_view: packed cell xp of row y.
+inline void pack_cell(__global const uchar* src, int src_step, int src_offset,
+                      __global const ulong* census, __global ushort* packed, int rows, int cols,
+                      int mirror, int pad_l, int pstride, int xp, int y)
 {
-    int xp = get_global_id(0), y = get_global_id(1);
-    if (xp >= pstride || y >= rows) return;
     int x = mirror ? cols - 1 - (xp - pad_l) : xp - pad_l;
     bool inside = x >= 0 && x < cols;
     size_t plane = (size_t)rows * pstride, i = (size_t)y * pstride + xp;
@@ -214,6 +223,61 @@ __kernel void pack_view(__global const uchar* src, int src_step, int src_offset,
     for (int ch = 0; ch < CN; ++ch) packed[ch * plane + i] = inside ? p[ch] : 0;
     ulong c = inside ? census[y * cols + x] : 0;
     for (int k = 0; k < 3; ++k) packed[(CN + k) * plane + i] = (ushort)(c >> (16 * k));
+}
+
+#if PACK_VEC == 16 && defined(__clang__)
+#define PACK_WHOLE 1
+// Unaligned clang vectors: PoCL splits vload16 / vstore16 of uchar and ushort into single
+// elements; plain vector loads and stores of these types are one instruction each.
+typedef uchar uchar16u __attribute__((ext_vector_type(16), aligned(1)));
+typedef uchar uchar48u __attribute__((ext_vector_type(48), aligned(1)));
+typedef ushort ushort16u __attribute__((ext_vector_type(16), aligned(2)));
+typedef ulong ulong16u __attribute__((ext_vector_type(16), aligned(8)));
+#define PACK_REV(v)                                                                           \
+    __builtin_shufflevector(v, v, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0)
+#define PACK_STORE(k, v)                                                                      \
+    (*(__global ushort16u*)(packed + (k) * plane + i) = mirror ? PACK_REV(v) : (v))
+#else
+#define PACK_WHOLE 0
+#endif
+
+// PACK_VEC cells per work-item. A run of 16 cells inside the image (most of them) is read and
+// written as whole vectors: the channels de-interleaved by shuffles, the census words by shifts,
+// reversed for the mirrored view; the other cells one by one.
+__kernel void pack_view(__global const uchar* src, int src_step, int src_offset,
+                        __global const ulong* census, __global ushort* packed, int rows, int cols,
+                        int mirror, int pad_l, int pstride)
+{
+    int xp0 = get_global_id(0) * PACK_VEC, y = get_global_id(1);
+    if (xp0 >= pstride || y >= rows) return;
+#if PACK_WHOLE
+    // the lowest image column of the run: cell xp0 + j is column xa + j, or xa + 15 - j mirrored
+    int xa = mirror ? cols - 16 - (xp0 - pad_l) : xp0 - pad_l;
+    if (xp0 + 16 <= pstride && xa >= 0 && xa + 16 <= cols)
+    {
+        size_t plane = (size_t)rows * pstride, i = (size_t)y * pstride + xp0;
+        __global const uchar* p = src + src_offset + y * src_step + xa * CN;
+#if CN == 3
+        uchar48u raw = *(__global const uchar48u*)p;
+        PACK_STORE(0, __builtin_convertvector(__builtin_shufflevector(raw, raw, 0, 3, 6, 9, 12, 15,
+                       18, 21, 24, 27, 30, 33, 36, 39, 42, 45), ushort16u));
+        PACK_STORE(1, __builtin_convertvector(__builtin_shufflevector(raw, raw, 1, 4, 7, 10, 13, 16,
+                       19, 22, 25, 28, 31, 34, 37, 40, 43, 46), ushort16u));
+        PACK_STORE(2, __builtin_convertvector(__builtin_shufflevector(raw, raw, 2, 5, 8, 11, 14, 17,
+                       20, 23, 26, 29, 32, 35, 38, 41, 44, 47), ushort16u));
+#else
+        PACK_STORE(0, __builtin_convertvector(*(__global const uchar16u*)p, ushort16u));
+#endif
+        ulong16u c = *(__global const ulong16u*)(census + y * cols + xa);
+        PACK_STORE(CN, __builtin_convertvector(c, ushort16u));
+        PACK_STORE(CN + 1, __builtin_convertvector(c >> 16, ushort16u));
+        PACK_STORE(CN + 2, __builtin_convertvector(c >> 32, ushort16u));
+        return;
+    }
+#endif
+    for (int xp = xp0; xp < min(xp0 + PACK_VEC, pstride); ++xp)
+        pack_cell(src, src_step, src_offset, census, packed, rows, cols, mirror, pad_l, pstride,
+                  xp, y);
 }
 
 // A packed view: column 0 of row y in its planes (the right view's column 0 is its mirrored
@@ -357,6 +421,23 @@ typedef short short32w __attribute__((ext_vector_type(32)));
                                         29, 30, 31)
 #define LOAD32(p) (*(__global const ushort32w*)(p))
 
+#if VPOPCNTW && defined(__x86_64__) && defined(__AVX512BW__)
+#define USE_VPOPCNTW 1
+// The bit counts of 32 words in one instruction (AVX512_BITALG: Ice Lake and later, Zen 4)
+// instead of the 9 of the bit-parallel sum; 30 -> 9 instructions for the three census words.
+// Inline assembly, because the compiler may target an older CPU than the one it runs on (PoCL
+// 3.1 compiles for skylake-avx512 on a Sapphire Rapids, and rejects -m options): the host
+// enables this only after it has checked the CPU (ocl/tuning.cpp).
+inline __attribute__((always_inline)) ushort32w popcount_words(ushort32w v)
+{
+    ushort32w r;
+    __asm__("vpopcntw %1, %0" : "=v"(r) : "v"(v));
+    return r;
+}
+#else
+#define USE_VPOPCNTW 0
+#endif
+
 inline __attribute__((always_inline)) void group_cost_pair(view_row r, int x, int k_base,
                                                            int cols, int min_disp, float alpha,
                                                            left_cell a, floatV* c0, floatV* c1)
@@ -372,6 +453,10 @@ inline __attribute__((always_inline)) void group_cost_pair(view_row r, int x, in
         sad += (diff ^ sign) - sign;
     }
     ushort32w s = 0;
+#if USE_VPOPCNTW
+#pragma unroll
+    for (int k = 0; k < 3; ++k) s += popcount_words(LOAD32(CENSUS_PLANE(r, k) + j) ^ a.w[k]);
+#else
 #pragma unroll
     for (int k = 0; k < 3; ++k)
     {
@@ -381,6 +466,7 @@ inline __attribute__((always_inline)) void group_cost_pair(view_row r, int x, in
     }
     s = (s & (ushort)0x0f0f) + ((s >> 4) & (ushort)0x0f0f);        // bytes <= 24
     s = (s * (ushort)0x0101) >> 8;                                  // the word's sum
+#endif
     *c0 = MATCH_COST(__builtin_convertvector(LO16(sad), float16),
                      __builtin_convertvector(LO16(s), float16), alpha);
     *c1 = MATCH_COST(__builtin_convertvector(HI16(sad), float16),
@@ -450,29 +536,46 @@ void cost_dt_horizontal(__global const ushort* restrict packed_left,
 #endif
         STOREV(prev[c], g, v);
     }
+#if WIDE_PAIRS
+    // LWS_K 1: group g is chunk g. Pairs of groups; an odd last group computes a second one
+    // past the range (the host pads the right row for it) and drops it. FIX: some group's
+    // matches may leave the image at x; the columns in between, [xa, xb), have every match of
+    // every group inside and run without the test (about a fifth of the loop's instructions,
+    // most of them scalar).
+#define WIDE_STEP(x, FIX)                                                                     \
+    {                                                                                         \
+        float wx = w[x];                                                                      \
+        left_cell a = left_at(l, x);                                                          \
+        _Pragma("unroll")                                                                     \
+        for (int g = 0; g < NGROUPS; g += 2)                                                  \
+        {                                                                                     \
+            floatV c0, c1;                                                                    \
+            group_cost_pair(r, x, g * VEC, cols, min_disp, alpha, a, &c0, &c1);               \
+            if (FIX) EDGE_FIX(c0, x, min_disp + g * VEC, cols, edge_lo[g], edge_hi[g])         \
+            prev[g] = c0 + wx * (prev[g] - c0);                                               \
+            STOREV(prev[g], x * NGROUPS + g, v);                                              \
+            if (g + 1 < NGROUPS)                                                              \
+            {                                                                                 \
+                if (FIX) EDGE_FIX(c1, x, min_disp + (g + 1) * VEC, cols, edge_lo[g + 1],       \
+                                  edge_hi[g + 1])                                             \
+                prev[g + 1] = c1 + wx * (prev[g + 1] - c1);                                   \
+                STOREV(prev[g + 1], x * NGROUPS + g + 1, v);                                  \
+            }                                                                                 \
+        }                                                                                     \
+    }
+    // EDGE_FIX is a no-op for every group iff x - (min_disp + NUM_DISP_PAD - 1) >= 0 and
+    // x - min_disp <= cols - 1.
+    const int xa = clamp(min_disp + NUM_DISP_PAD - 1, 1, cols);
+    const int xb = clamp(cols + min_disp, xa, cols);
+    for (int x = 1; x < xa; ++x) WIDE_STEP(x, 1)
+    for (int x = xa; x < xb; ++x) WIDE_STEP(x, 0)
+    for (int x = xb; x < cols; ++x) WIDE_STEP(x, 1)
+#undef WIDE_STEP
+#else
     for (int x = 1; x < cols; ++x)
     {
         float wx = w[x];
         left_cell a = left_at(l, x);
-#if WIDE_PAIRS
-        // LWS_K 1: group g is chunk g. Pairs of groups; an odd last group computes a second one
-        // past the range (the host pads the right row for it) and drops it.
-#pragma unroll
-        for (int g = 0; g < NGROUPS; g += 2)
-        {
-            floatV c0, c1;
-            group_cost_pair(r, x, g * VEC, cols, min_disp, alpha, a, &c0, &c1);
-            EDGE_FIX(c0, x, min_disp + g * VEC, cols, edge_lo[g], edge_hi[g])
-            prev[g] = c0 + wx * (prev[g] - c0);
-            STOREV(prev[g], x * NGROUPS + g, v);
-            if (g + 1 < NGROUPS)
-            {
-                EDGE_FIX(c1, x, min_disp + (g + 1) * VEC, cols, edge_lo[g + 1], edge_hi[g + 1])
-                prev[g + 1] = c1 + wx * (prev[g + 1] - c1);
-                STOREV(prev[g + 1], x * NGROUPS + g + 1, v);
-            }
-        }
-#else
         FOR_GROUPS(c, g)
         {
 #if VEC > 1
@@ -484,8 +587,8 @@ void cost_dt_horizontal(__global const ushort* restrict packed_left,
             prev[c] = cur + wx * (prev[c] - cur);
             STOREV(prev[c], x * NGROUPS + g, v);
         }
-#endif
     }
+#endif
     pass_right_left(v, w, cols, lid, prev);
 }
 
@@ -511,16 +614,17 @@ void dt_horizontal_stored(__global store_t* volume, __global const float* w_hor,
     pass_right_left(v, w, cols, lid, prev);
 }
 
-// Top-bottom pass of the column at `v` (the volume at column x), each row's cells stored at
-// out + y * out_stride (in groups): back into the volume, or into local memory (COLUMN_LOCAL).
-// Leaves the cells of the last row in `prev`. A macro: `out` may be global or local.
-#define TOP_BOTTOM_PASS(out, out_stride)                                                      \
+// Top-bottom pass of the column at `v` (the volume at column x), each row's cells stored by
+// STORE(cells, group index, out) at out + y * out_stride (in groups): back into the volume, or
+// into local memory (COLUMN_LOCAL). Leaves the cells of the last row in `prev`. A macro: `out`
+// may be global or local.
+#define TOP_BOTTOM_PASS(out, out_stride, STORE)                                               \
     do                                                                                        \
     {                                                                                         \
         FOR_GROUPS(c, g)                                                                      \
         {                                                                                     \
             prev[c] = LOADV(g, v);                                                            \
-            STOREV(prev[c], g, out);                                                          \
+            STORE(prev[c], g, out);                                                           \
         }                                                                                     \
         for (int y = 1; y < rows; ++y)                                                        \
         {                                                                                     \
@@ -531,7 +635,7 @@ void dt_horizontal_stored(__global store_t* volume, __global const float* w_hor,
             {                                                                                 \
                 floatV cur = LOADV(y * stride + g, v);                                        \
                 prev[c] = cur + wy * (prev[c] - cur);                                         \
-                STOREV(prev[c], y * (out_stride) + g, out);                                   \
+                STORE(prev[c], y * (out_stride) + g, out);                                    \
             }                                                                                 \
         }                                                                                     \
     } while (0)
@@ -545,7 +649,7 @@ void dt_vertical_stored(__global store_t* volume, __global const float* w_vert,
     size_t stride = (size_t)cols * NGROUPS;
     __global store_t* v = volume + (size_t)x * NUM_DISP_PAD;
     floatV prev[NCHUNK];
-    TOP_BOTTOM_PASS(v, stride);
+    TOP_BOTTOM_PASS(v, stride, STOREV);
     for (int y = rows - 2; y >= 0; --y)
     {
         float wy = w_vert[(y + 1) * cols + x];
@@ -562,7 +666,7 @@ __kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
 void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
                      __global float* disp, int rows, int cols, int min_disp
 #if COLUMN_LOCAL
-                     , __local store_t* column
+                     , __local floatV* column
 #endif
                      )
 {
@@ -580,12 +684,14 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
     const bool interior = NUM_DISP_PAD == NUM_DISP && k0 == 0 && k1 == NUM_DISP - 1;
     floatV prev[NCHUNK];
 #if COLUMN_LOCAL
-    // Top-bottom into local memory, rounded as the volume would be: each work-item reads back
-    // only its own groups, so no barrier; the volume is only read.
-    TOP_BOTTOM_PASS(column, NGROUPS);
-#define TB_CELLS(y, g) LOADV((y) * NGROUPS + (g), column)
+    // Top-bottom into local memory, as floats (no conversions: the pass is bound by its
+    // instruction count once the volume's reads are prefetched): each work-item reads back only
+    // its own groups, so no barrier; the volume is only read.
+#define STORE_COLUMN(cells, i, p) ((p)[i] = (cells))
+    TOP_BOTTOM_PASS(column, NGROUPS, STORE_COLUMN);
+#define TB_CELLS(y, g) (column[(y) * NGROUPS + (g)])
 #else
-    TOP_BOTTOM_PASS(v, stride);
+    TOP_BOTTOM_PASS(v, stride, STOREV);
 #define TB_CELLS(y, g) LOADV((y) * stride + (g), v)
 #endif
 #if LWS_K == 1

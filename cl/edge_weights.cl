@@ -6,7 +6,8 @@
 // with intensities in 0..255 units. The learned CNN replaces this stage with the same outputs.
 // W depends only on the integer sum of differences: edge_weights looks it up in a table.
 //
-// Options (-D): CN  channels of the image (1 or 3), default 3.
+// Options (-D): CN       channels of the image (1 or 3), default 3;
+//               PIX_VEC  pixels per work-item of edge_weights (1..16), default 1.
 #pragma OPENCL FP_CONTRACT OFF
 
 #ifndef CN
@@ -23,26 +24,88 @@ __kernel void edge_weight_table(__global float* table, float a, float b)
     if (s < TABLE_SIZE) table[s] = exp(-(a + b * (float)s));
 }
 
+#ifndef PIX_VEC
+#define PIX_VEC 1
+#endif
+
+#if PIX_VEC == 16 && defined(__clang__)
+#define EDGE_WHOLE 1
+// Unaligned clang vectors: PoCL splits vload16 of uchar into single bytes.
+typedef uchar edge_u8x16 __attribute__((ext_vector_type(16), aligned(1)));
+typedef uchar edge_u8x48 __attribute__((ext_vector_type(48), aligned(1)));
+typedef int edge_i32x16 __attribute__((ext_vector_type(16)));
+typedef float edge_f32x16 __attribute__((ext_vector_type(16), aligned(4)));
+
+// The channel sums of |I(p) - I(q)| of 16 pixels at p and their neighbours at q.
+inline edge_i32x16 channel_sums(__global const uchar* p, __global const uchar* q)
+{
+#if CN == 3
+    edge_u8x48 a = *(__global const edge_u8x48*)p, b = *(__global const edge_u8x48*)q;
+#define EDGE_CH(v, c)                                                                         \
+    __builtin_convertvector(__builtin_shufflevector(v, v, c, c + 3, c + 6, c + 9, c + 12,       \
+                                                    c + 15, c + 18, c + 21, c + 24, c + 27,   \
+                                                    c + 30, c + 33, c + 36, c + 39, c + 42,   \
+                                                    c + 45), edge_i32x16)
+    edge_i32x16 d0 = EDGE_CH(a, 0) - EDGE_CH(b, 0), d1 = EDGE_CH(a, 1) - EDGE_CH(b, 1);
+    edge_i32x16 d2 = EDGE_CH(a, 2) - EDGE_CH(b, 2);
+#undef EDGE_CH
+    // |d| by sign mask (PoCL's abs() on vectors works on pairs of lanes)
+    return ((d0 ^ (d0 >> 31)) - (d0 >> 31)) + ((d1 ^ (d1 >> 31)) - (d1 >> 31)) +
+           ((d2 ^ (d2 >> 31)) - (d2 >> 31));
+#else
+    edge_i32x16 d = __builtin_convertvector(*(__global const edge_u8x16*)p, edge_i32x16) -
+                    __builtin_convertvector(*(__global const edge_u8x16*)q, edge_i32x16);
+    edge_i32x16 sign = d >> 31;
+    return (d ^ sign) - sign;
+#endif
+}
+#else
+#define EDGE_WHOLE 0
+#endif
+
+// One work-item per PIX_VEC pixels of a row; 16 whose neighbours all exist (clang-based CPU
+// compilers) are read as whole vectors, the channels de-interleaved by shuffles, and the table
+// read lane by lane.
 __kernel void edge_weights(__global const uchar* img, int img_step, int img_offset,
                            __global float* w_hor, __global float* w_vert, int rows, int cols,
                            __global const float* table)  // edge_weight_table's
 {
-    int x = get_global_id(0), y = get_global_id(1);
-    if (x >= cols || y >= rows) return;
-    __global const uchar* p = img + img_offset + y * img_step + x * CN;
-    float wh = 0.0f, wv = 0.0f;
-    if (x > 0)
+    int x0 = get_global_id(0) * PIX_VEC, y = get_global_id(1);
+    if (x0 >= cols || y >= rows) return;
+#if EDGE_WHOLE
+    if (x0 > 0 && y > 0 && x0 + 16 <= cols)
     {
-        int s = 0;
-        for (int c = 0; c < CN; ++c) s += abs((int)p[c] - (int)p[c - CN]);
-        wh = table[s];
+        __global const uchar* p = img + img_offset + y * img_step + x0 * CN;
+        edge_i32x16 sh = channel_sums(p, p - CN), sv = channel_sums(p, p - img_step);
+        edge_f32x16 wh, wv;
+#pragma unroll
+        for (int i = 0; i < 16; ++i)
+        {
+            wh[i] = table[sh[i]];
+            wv[i] = table[sv[i]];
+        }
+        *(__global edge_f32x16*)(w_hor + y * cols + x0) = wh;
+        *(__global edge_f32x16*)(w_vert + y * cols + x0) = wv;
+        return;
     }
-    if (y > 0)
+#endif
+    for (int x = x0; x < min(x0 + PIX_VEC, cols); ++x)
     {
-        int s = 0;
-        for (int c = 0; c < CN; ++c) s += abs((int)p[c] - (int)p[c - img_step]);
-        wv = table[s];
+        __global const uchar* p = img + img_offset + y * img_step + x * CN;
+        float wh = 0.0f, wv = 0.0f;
+        if (x > 0)
+        {
+            int s = 0;
+            for (int c = 0; c < CN; ++c) s += abs((int)p[c] - (int)p[c - CN]);
+            wh = table[s];
+        }
+        if (y > 0)
+        {
+            int s = 0;
+            for (int c = 0; c < CN; ++c) s += abs((int)p[c] - (int)p[c - img_step]);
+            wv = table[s];
+        }
+        w_hor[y * cols + x] = wh;
+        w_vert[y * cols + x] = wv;
     }
-    w_hor[y * cols + x] = wh;
-    w_vert[y * cols + x] = wv;
 }

@@ -20,11 +20,13 @@
 // The cost of a match from its SAD (0..255*CN) and its census Hamming distance
 // (0..CENSUS_BITS), given as floats (scalars or vectors):
 //   alpha * SAD/(255*CN) + (1 - alpha) * hamming/CENSUS_BITS, both terms in [0, 1],
-// in this order of operations everywhere (the C++ reference and the trainer too), so that with
-// contraction off every path rounds alike.
+// computed as SAD * wsad + hamming * wham with the two weights rounded to float first
+// (wsad = alpha * (1/(255*CN)), wham = (1 - alpha) * (1/CENSUS_BITS): uniform, so two multiplies
+// and an add per cell), in this order of operations everywhere (the C++ reference and the
+// trainer too), so that with contraction off every path rounds alike.
 #define MATCH_COST(fsad, fham, alpha)                                                         \
-    ((alpha) * ((fsad) * (1.0f / (255.0f * CN))) +                                            \
-     (1.0f - (alpha)) * ((fham) * (1.0f / CENSUS_BITS)))
+    ((fsad) * ((alpha) * (1.0f / (255.0f * CN))) +                                            \
+     (fham) * ((1.0f - (alpha)) * (1.0f / CENSUS_BITS)))
 
 // Sub-pixel refinement of a winner-takes-all: the offset of the vertex of the parabola through
 // the costs at k - 1, k and k + 1 (cm, c0, cp) from k, or 0 when it is not convex.

@@ -81,23 +81,31 @@ dt::ocl::FusedTuning tuning(int vec, int lwsK, bool half = false, bool columnLoc
     return t;
 }
 
-// The device's own choice, the GPU shape (one disparity per work-item, 64 per column), and
-// shapes where groups do not divide the range or a work-item owns several groups; two of them
-// keep dt_vertical_wta's columns in local memory and two prefetch rows ahead (as the CPU's own
-// choice does).
+// The device's own choice (where it counts the census bits with vpopcntw, also without it), the
+// GPU shape (one disparity per work-item, 64 per column), and shapes where groups do not divide
+// the range or a work-item owns several groups; two of them keep dt_vertical_wta's columns in
+// local memory and two prefetch rows ahead (as the CPU's own choice does).
 // (Float storage: the exact comparisons; half storage has its own tests.)
 std::vector<dt::ocl::FusedTuning> allTunings(int numDisparities)
 {
     dt::ocl::FusedTuning own = dt::ocl::fusedTuning(cv::ocl::Device::getDefault(), numDisparities);
     own.halfStorage = false;
-    return { own, tuning(1, 64), tuning(4, 4, false, true), tuning(16, 1, false, false, 3),
-             tuning(8, 2, false, true, 5) };
+    std::vector<dt::ocl::FusedTuning> shapes = { own, tuning(1, 64), tuning(4, 4, false, true),
+                                                 tuning(16, 1, false, false, 3),
+                                                 tuning(8, 2, false, true, 5) };
+    if (own.vpopcntw)
+    {
+        shapes.push_back(own);
+        shapes.back().vpopcntw = false;  // the bit-parallel count of the wide path
+    }
+    return shapes;
 }
 
 std::string describe(const dt::ocl::FusedTuning& t)
 {
-    return cv::format("vec %d lwsK %d half %d local %d hconv %d", t.vec, t.lwsK,
-                      int(t.halfStorage), int(t.columnLocal), int(t.halfConvert));
+    return cv::format("vec %d lwsK %d half %d local %d hconv %d wide %d vpopcnt %d", t.vec,
+                      t.lwsK, int(t.halfStorage), int(t.columnLocal), int(t.halfConvert),
+                      int(t.wideCost), int(t.vpopcntw));
 }
 
 double agreeing(const Mat& a, const Mat& b, float tol)
@@ -342,13 +350,23 @@ TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
     ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
     const dt::ocl::FusedTuning d = dt::ocl::fusedTuning(dev, 64);
     EXPECT_TRUE(d.halfStorage);  // the default (tuning.hpp says why)
-    // CPUs get whole SIMD registers and no work-group reduction, GPUs coalesced single lanes.
+    // CPUs get whole SIMD registers and no work-group reduction, GPUs coalesced single lanes;
+    // vpopcntw only where the host CPU has it.
     if (dev.type() & cv::ocl::Device::TYPE_CPU)
         EXPECT_TRUE(d.vec >= 8 && d.lwsK == 1 && d.pixelVec == d.vec && d.columnLocal &&
-                    d.localWidth == 16 && d.prefetchRows > 0 && d.halfConvert);
+                    d.localWidth == 16 && d.prefetchRows > 0 && d.halfConvert &&
+                    d.vpopcntw == dt::ocl::hostHasBitalg());
     else
         EXPECT_TRUE(d.vec == 1 && d.lwsK == 64 && d.pixelVec == 1 && !d.columnLocal &&
-                    d.localWidth == 0 && d.prefetchRows == 0 && !d.halfConvert);
+                    d.localWidth == 0 && d.prefetchRows == 0 && !d.halfConvert && !d.vpopcntw);
+    ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vpopcnt=0", 1), 0);
+    EXPECT_FALSE(dt::ocl::fusedTuning(dev, 64).vpopcntw);
+    if (!dt::ocl::hostHasBitalg())
+    {   // asked for on a CPU without it: a clear error instead of an illegal instruction
+        ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vpopcnt=1", 1), 0);
+        EXPECT_THROW(dt::ocl::fusedTuning(dev, 64), cv::Exception);
+    }
+    ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
 }
 
 TEST_F(FusedOcl, ColumnInLocalOnlyWhenItFits)
@@ -358,7 +376,8 @@ TEST_F(FusedOcl, ColumnInLocalOnlyWhenItFits)
     const int fitting = int(dev.localMemSize() / 256);
     EXPECT_TRUE(dt::ocl::columnInLocal(tuning(16, 1, false, true), dev, fitting, 64));
     EXPECT_FALSE(dt::ocl::columnInLocal(tuning(16, 1, false, true), dev, fitting + 1, 64));
-    EXPECT_TRUE(dt::ocl::columnInLocal(tuning(16, 1, true, true), dev, fitting + 1, 64)) << "half";
+    // The column holds float cells whatever the volume's (no conversions in the vertical passes).
+    EXPECT_FALSE(dt::ocl::columnInLocal(tuning(16, 1, true, true), dev, fitting + 1, 64)) << "half";
     EXPECT_FALSE(dt::ocl::columnInLocal(tuning(16, 1, false, false), dev, 10, 64)) << "not asked";
     // With several work-items per column the kernel's own local arrays count too.
     EXPECT_FALSE(dt::ocl::columnInLocal(tuning(4, 4, false, true), dev, fitting, 64));
@@ -425,6 +444,40 @@ TEST_F(FusedOcl, CensusIdenticalInEveryPixelWidth)
             UMat out;
             stages::census(gray.getUMat(ACCESS_READ), window, out);
             EXPECT_EQ(norm(ref, out.getMat(ACCESS_READ), NORM_INF), 0) << window << " " << pixvec;
+        }
+        ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
+    }
+}
+
+TEST_F(FusedOcl, GrayscaleAndEdgeWeightsIdenticalInEveryPixelWidth)
+{
+    // Their whole-vector paths (16 pixels, CPUs) and one-pixel paths (GPUs, row tails, the
+    // first row and column of the edge weights), on ROIs of both channel counts: the grayscale
+    // identical to the C++ reference, the edge weights identical to the one-pixel path (both
+    // read the device's exp() table; the C++ reference's exp() may differ in the last bit,
+    // test_edge_weights.cpp).
+    for (int type : { CV_8UC3, CV_8UC1 })
+    {
+        Mat big = dttest::randomImage(Size(90, 30), type, 96);
+        const Mat img = big(Rect(5, 3, 71, 19));
+        Mat gray, whOne, wvOne;
+        stages::grayscale(img, gray);
+        for (const char* pixvec : { "pixvec=1", "pixvec=4", "pixvec=16" })
+        {
+            ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", pixvec, 1), 0);
+            UMat ugray, uwh, uwv;
+            stages::grayscale(img.getUMat(ACCESS_READ), ugray);
+            stages::edgeWeights(img.getUMat(ACCESS_READ), 60.0f, 60.0f, uwh, uwv);
+            EXPECT_EQ(norm(gray, ugray.getMat(ACCESS_READ), NORM_INF), 0) << type << " " << pixvec;
+            if (whOne.empty())
+            {
+                uwh.copyTo(whOne);
+                uwv.copyTo(wvOne);
+                EXPECT_GT(countNonZero(whOne != 0.0f), 71 * 19 / 2) << "weights all 0?";
+                continue;
+            }
+            EXPECT_EQ(dttest::maxAbsDiff(whOne, uwh.getMat(ACCESS_READ)), 0) << type << " " << pixvec;
+            EXPECT_EQ(dttest::maxAbsDiff(wvOne, uwv.getMat(ACCESS_READ)), 0) << type << " " << pixvec;
         }
         ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
     }

@@ -35,6 +35,7 @@ void applyOverride(const char* text, FusedTuning& t)
         { "prefetch", [](FusedTuning& f, long v) { f.prefetchRows = int(v); } },
         { "hconv", [](FusedTuning& f, long v) { f.halfConvert = v != 0; } },
         { "wide", [](FusedTuning& f, long v) { f.wideCost = v != 0; } },
+        { "vpopcnt", [](FusedTuning& f, long v) { f.vpopcntw = v != 0; } },
     };
     std::stringstream ss(text);
     std::string item;
@@ -51,13 +52,22 @@ void applyOverride(const char* text, FusedTuning& t)
             CV_Error(Error::StsBadArg,
                      cv::format("OPENCV_DT_FUSED_TUNING: cannot read '%s' in '%s'; expected "
                                 "comma-separated vec=N, lwsk=N, half=0|1, pixvec=N, local=0|1, "
-                                "lws=N, prefetch=N, hconv=0|1, wide=0|1",
+                                "lws=N, prefetch=N, hconv=0|1, wide=0|1, vpopcnt=0|1",
                                 item.c_str(), text));
         field->set(t, v);
     }
 }
 
 }  // namespace
+
+bool hostHasBitalg()
+{
+#if defined(__x86_64__) && defined(__GNUC__)
+    return __builtin_cpu_supports("avx512bitalg") && __builtin_cpu_supports("avx512bw");
+#else
+    return false;
+#endif
+}
 
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities)
 {
@@ -72,6 +82,7 @@ FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities)
         t.prefetchRows = 16;
         t.halfConvert = true;
         t.wideCost = true;
+        t.vpopcntw = hostHasBitalg();  // a CPU device runs on the host
     }
     else
     {
@@ -104,6 +115,10 @@ void checkTuning(const FusedTuning& t)
         CV_Error(Error::StsOutOfRange,
                  cv::format("opencv_dt: work-group width %d; expected 0 (the driver's choice) to "
                             "1024", t.localWidth));
+    if (t.vpopcntw && !hostHasBitalg())
+        CV_Error(Error::StsNotImplemented,
+                 "opencv_dt: the vpopcntw cost path needs a CPU with AVX512_BITALG, which this "
+                 "host lacks; expected vpopcnt=0");
     if (t.lwsK < 1 || t.lwsK > 256 || (t.lwsK & (t.lwsK - 1)) != 0)
         CV_Error(Error::StsOutOfRange,
                  cv::format("opencv_dt: fused-kernel work-group size %d; expected a power of two "
@@ -113,7 +128,7 @@ void checkTuning(const FusedTuning& t)
 bool columnInLocal(const FusedTuning& t, const cv::ocl::Device& dev, int rows, int numDisparities)
 {
     const size_t padded = size_t((numDisparities + t.vec - 1) / t.vec * t.vec);
-    const size_t column = size_t(rows) * padded * (t.halfStorage ? 2 : 4);
+    const size_t column = size_t(rows) * padded * 4;  // float cells, whatever the volume's
     // dt_vertical_wta's own local arrays (LWS_K > 1): a row of costs and the reduction
     const size_t own = t.lwsK > 1 ? padded * 4 + size_t(t.lwsK) * 8 : 0;
     return t.columnLocal && column + own <= dev.localMemSize();
@@ -126,7 +141,8 @@ std::string tuningOptions(const FusedTuning& t, int numDisparities, bool columnL
            define("COLUMN_LOCAL", columnLocal ? 1 : 0) +
            define("PREFETCH_ROWS", t.prefetchRows) +
            define("HALF_CONVERT", t.halfConvert ? 1 : 0) +
-           define("WIDE_COST", t.wideCost ? 1 : 0);
+           define("WIDE_COST", t.wideCost ? 1 : 0) + define("VPOPCNTW", t.vpopcntw ? 1 : 0) +
+           define("PACK_VEC", t.pixelVec == 16 ? 16 : 1);
 }
 
 }}}  // namespace cv::dt::ocl

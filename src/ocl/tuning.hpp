@@ -13,7 +13,8 @@ struct FusedTuning
     int vec = 1;               //!< disparities per work-item vector: 1, 2, 4, 8 or 16
     int lwsK = 64;             //!< work-items per column of dt_vertical_wta (power of two, 1..256)
     bool halfStorage = true;   //!< store the volume as half floats (vload_half / vstore_half)
-    int pixelVec = 1;          //!< pixels per work-item of the census and the median: 1..16
+    int pixelVec = 1;          //!< pixels per work-item of the per-pixel kernels (pixelVec()):
+                               //!< 1..16 (16: pack_view writes 16 cells at once too)
     bool columnLocal = false;  //!< dt_vertical_wta keeps its column's top-bottom pass in local
                                //!< memory when it fits, instead of writing it to the volume
     int localWidth = 0;        //!< work-group width of the kernels launched without one
@@ -24,7 +25,13 @@ struct FusedTuning
                                //!< vectors instead of vload_halfN / vstore_halfN
     bool wideCost = false;     //!< the cost kernel computes two groups of 16 costs at once in
                                //!< 16-bit lanes (vec 16, lwsK 1, clang-based compilers)
+    bool vpopcntw = false;     //!< the wide cost counts census bits with x86's vpopcntw: only
+                               //!< where the host CPU has AVX512_BITALG (hostHasBitalg)
 };
+
+/** Whether the host CPU has AVX512_BITALG (vpopcntw), which the wide cost path of CPU devices
+(the host itself) may use. */
+bool hostHasBitalg();
 
 /** The tuning for `dev` and `numDisparities`:
 - GPUs: one disparity per work-item (vec 1), so consecutive work-items read consecutive floats
@@ -32,9 +39,12 @@ struct FusedTuning
   census / median work-item;
 - CPUs: a whole SIMD register of disparities per work-item (16 floats with AVX-512, else 8),
   one work-item per column (lwsK 1: the WTA stays in private memory, no barriers), and as many
-  pixels per census / median work-item (PoCL vectorizes explicit vectors only), and the column
+  pixels per grayscale / census / edge-weight / median / pack_view work-item (PoCL vectorizes
+  explicit vectors only; with whole clang vectors the pack 1.25 -> 0.47 ms a view, the
+  grayscale 0.5 -> 0.15, the edge weights 0.74 -> 0.30), and the column
   of dt_vertical_wta in local memory (on PoCL that is cached host memory: the top-bottom pass
-  is no longer written back to the volume; 26-30 -> 22-25 ms per view at 1242x375/128), and
+  is no longer written back to the volume; 26-30 -> 22-25 ms per view at 1242x375/128; as
+  float cells, without conversions: 10.4-10.8 -> 8.7-9.4 ms), and
   the vertical passes prefetch the cells 16 rows ahead into L2 (a column walk jumps a whole
   image row per step, which the hardware prefetchers do not follow: 22-23 -> 16-17 ms, and
   15 -> 13 ms with the L2 hint; 8 to 32 rows are all as good). The cost kernel computes two
@@ -43,7 +53,8 @@ struct FusedTuning
   and no prefetch (their latency hiding is other work-items). On CPUs the half cells are
   converted a whole vector at a time (halfConvert: PoCL splits vstore_half16 into two halves and
   re-assembles them; the cost kernel is bound by its instruction count, 21.7 -> 19.4-20.4 ms per
-  view).
+  view). Where the CPU has AVX512_BITALG, the wide cost counts the census bits with vpopcntw
+  (15.9 -> 13.0 ms per view at 1242x375/128).
   Kernels launched without a work-group size get LOCAL_WIDTH-wide work-groups on CPUs: PoCL
   vectorizes across the work-items of a group, and its own choice for odd sizes (1242 = 2 * 27 *
   23 columns) gave groups that vectorized badly (the CNN's resize 5.4 -> 0.8 ms, the left-right
@@ -54,19 +65,21 @@ Half storage is on everywhere: on the CPU device it made the DT stage 17-19 % fa
 (about 1 % of them, mostly by 1/16 px). On GPUs, bound by the volume traffic it halves, it should
 pay more (not measured yet).
 The environment variable OPENCV_DT_FUSED_TUNING ("vec=8,lwsk=1,half=1,pixvec=4,local=1,lws=16,
-prefetch=16,hconv=1,wide=1", any subset) overrides
+prefetch=16,hconv=1,wide=1,vpopcnt=1", any subset) overrides
 the fields, for measuring alternatives; a malformed value throws cv::Exception. */
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
 
 /** fusedTuning(dev, any).pixelVec: pixels per work-item of the per-pixel kernels that have a
-vector path (census, median, the CNN's 1x1 convolution, input layer, resize and max-pool). */
+vector path (grayscale, census, classical edge weights, median, the CNN's 1x1 convolution,
+input layer, resize and max-pool). */
 int pixelVec(const cv::ocl::Device& dev);
 
 /** Throws cv::Exception with a clear message unless `t` is a valid tuning. */
 void checkTuning(const FusedTuning& t);
 
 /** Whether dt_vertical_wta keeps a column of `rows` cells of `numDisparities` in local memory
-with `t` on `dev`: t.columnLocal and the column fits in the device's local memory. */
+with `t` on `dev`: t.columnLocal and the column (float cells, whatever the volume's) fits in
+the device's local memory. */
 bool columnInLocal(const FusedTuning& t, const cv::ocl::Device& dev, int rows, int numDisparities);
 
 /** The -D options of cl/dt_fused.cl for `t` and `numDisparities`, with COLUMN_LOCAL =

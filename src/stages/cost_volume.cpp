@@ -36,10 +36,13 @@ void grayscale(const UMat& src, UMat& gray)
 {
     CV_Assert(src.depth() == CV_8U && (src.channels() == 1 || src.channels() == 3));
     gray.create(src.size(), CV_8UC1);
-    cv::ocl::Kernel k = ocl::getKernel("cost_volume", "grayscale", costOptions(src.channels(), 7));
+    // PIX_VEC pixels of a row per work-item (the device's tuning, see ocl/tuning.hpp).
+    const int pixVec = ocl::pixelVec(cv::ocl::Device::getDefault());
+    cv::ocl::Kernel k = ocl::getKernel("cost_volume", "grayscale",
+                                       costOptions(src.channels(), 7) + ocl::define("PIX_VEC", pixVec));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(src), cv::ocl::KernelArg::PtrWriteOnly(gray),
            src.rows, src.cols);
-    size_t global[2] = { size_t(src.cols), size_t(src.rows) };
+    size_t global[2] = { size_t((src.cols + pixVec - 1) / pixVec), size_t(src.rows) };
     ocl::launch(k, "grayscale", 2, global);
 }
 
@@ -94,7 +97,8 @@ void costVolume(const Mat& left, const Mat& right, const Mat& censusLeft, const 
     CV_Assert(censusLeft.size() == left.size() && censusRight.size() == left.size());
     const int bitsCount = window * window - 1;
     const float sadScale = 1.0f / (255.0f * float(cn)), hamScale = 1.0f / float(bitsCount);
-    const float beta = 1.0f - alpha;
+    // MATCH_COST of cl/matching_cost.h: the two weights rounded to float, then one multiply each
+    const float sadWeight = alpha * sadScale, hamWeight = (1.0f - alpha) * hamScale;
     volume.create(rows, cols * D, CV_32F);
     parallel_for_(Range(0, rows), [&](const Range& r) {
         for (int y = r.start; y < r.end; ++y)
@@ -113,7 +117,7 @@ void costVolume(const Mat& left, const Mat& right, const Mat& censusLeft, const 
                     int sad = 0;
                     for (int c = 0; c < cn; ++c) sad += std::abs(int(pl[xl * cn + c]) - int(pr[xr * cn + c]));
                     const int ham = __builtin_popcountll(cl[xl] ^ cr[xr]);
-                    v[x * D + k] = alpha * (float(sad) * sadScale) + beta * (float(ham) * hamScale);
+                    v[x * D + k] = float(sad) * sadWeight + float(ham) * hamWeight;
                 }
         }
     });

@@ -2,6 +2,7 @@
 #include "stages/stages.hpp"
 
 #include "ocl/program.hpp"
+#include "ocl/tuning.hpp"
 
 #include <cmath>
 
@@ -73,11 +74,14 @@ void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wH
     kt.args(cv::ocl::KernelArg::PtrWriteOnly(table), a, b);
     const size_t entries[1] = { size_t(table.cols) };
     ocl::launch(kt, "edge_weight_table", 1, entries);
-    cv::ocl::Kernel k = ocl::getKernel("edge_weights", "edge_weights", opts);
+    // PIX_VEC pixels of a row per work-item (the device's tuning, see ocl/tuning.hpp).
+    const int pixVec = ocl::pixelVec(cv::ocl::Device::getDefault());
+    cv::ocl::Kernel k = ocl::getKernel("edge_weights", "edge_weights",
+                                       opts + ocl::define("PIX_VEC", pixVec));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(img), cv::ocl::KernelArg::PtrWriteOnly(wHor),
            cv::ocl::KernelArg::PtrWriteOnly(wVert), img.rows, img.cols,
            cv::ocl::KernelArg::PtrReadOnly(table));
-    size_t global[2] = { size_t(img.cols), size_t(img.rows) };
+    size_t global[2] = { size_t((img.cols + pixVec - 1) / pixVec), size_t(img.rows) };
     ocl::launch(k, "edge_weights", 2, global);
 }
 

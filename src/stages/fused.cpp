@@ -116,7 +116,7 @@ void aggregate(const UMat& reference, const UMat& match, Size size, const Dispar
     if (columnLocal)  // the top-bottom pass stays in local memory: the volume is only read
         k.args(KernelArg::PtrReadOnly(volume), KernelArg::PtrReadOnly(wVert),
                KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity,
-               KernelArg::Local(volume.elemSize() * size_t(rows) * size_t(DP)));
+               KernelArg::Local(sizeof(float) * size_t(rows) * size_t(DP)));  // float cells
     else
         k.args(KernelArg::PtrReadWrite(volume), KernelArg::PtrReadOnly(wVert),
                KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity);
@@ -155,7 +155,9 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
         cv::ocl::Kernel k = ocl::getKernel("dt_fused", "pack_view", opts);
         k.args(cv::ocl::KernelArg::ReadOnlyNoSize(src), cv::ocl::KernelArg::PtrReadOnly(census),
                cv::ocl::KernelArg::PtrWriteOnly(packed), rows, cols, i, pad, pstride);
-        const size_t cells[2] = { size_t(pstride), size_t(rows) };
+        // PACK_VEC (tuningOptions) cells per work-item
+        const int packVec = tuning.pixelVec == 16 ? 16 : 1;
+        const size_t cells[2] = { size_t((pstride + packVec - 1) / packVec), size_t(rows) };
         ocl::launch(k, "pack_view", 2, cells);
     }
     aggregate(scratch.packedLeft, scratch.packedRight, left.size(), range, alpha, wHor, wVert,

@@ -3,6 +3,7 @@ grayscale, census over a clamped window, and the matching cost
 
     alpha * SAD / (255 * channels) + (1 - alpha) * hamming / (window^2 - 1)
 
+(computed as SAD * w_sad + hamming * w_ham, the two weights rounded to float32 first)
 with the library's out-of-image rule (the cell of x whose match x - d leaves the right image takes
 the cost of the nearest column whose match is inside). Every float operation is done in float32
 in the library's order, so the volumes are bitwise equal to the C++ reference.
@@ -63,6 +64,9 @@ def cost_volume(left: np.ndarray, right: np.ndarray, ndisp: int, min_disparity: 
     beta = np.float32(1.0) - alpha32
     sad_scale = np.float32(1.0) / (np.float32(255.0) * np.float32(cn))
     ham_scale = np.float32(1.0) / np.float32(window * window - 1)
+    # the library's MATCH_COST: the weights rounded to float32, then one multiply each
+    sad_weight = alpha32 * sad_scale
+    ham_weight = beta * ham_scale
     vol = torch.empty((ndisp, h, w), dtype=torch.float32)
     x = torch.arange(w)
     for k in range(ndisp):
@@ -71,9 +75,7 @@ def cost_volume(left: np.ndarray, right: np.ndarray, ndisp: int, min_disparity: 
         xr = xl - d
         sad = (L[:, xl, :] - R[:, xr, :]).abs().sum(dim=2)
         ham = _POPCOUNT8[(cl[:, :, xl] ^ cr[:, :, xr]).long()].to(torch.int32).sum(dim=0)
-        a = sad.to(torch.float32) * float(sad_scale)
-        b = ham.to(torch.float32) * float(ham_scale)
-        vol[k] = a * float(alpha32) + b * float(beta)
+        vol[k] = sad.to(torch.float32) * float(sad_weight) + ham.to(torch.float32) * float(ham_weight)
     return vol
 
 

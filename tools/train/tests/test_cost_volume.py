@@ -25,8 +25,10 @@ def naive_cell(left, right, x, y, d, alpha, window):
     sad = int(np.abs(left[y, xl].astype(int) - right[y, xr].astype(int)).sum())
     ham = int((census(gl, xl) != census(gr, xr)).sum())
     a = np.float32(alpha)
-    return a * (np.float32(sad) * (np.float32(1) / (np.float32(255) * np.float32(cn)))) + \
-        (np.float32(1) - a) * (np.float32(ham) * (np.float32(1) / np.float32(window * window - 1)))
+    # MATCH_COST of cl/matching_cost.h, in its float32 order: weights first, then one multiply each
+    w_sad = a * (np.float32(1) / (np.float32(255) * np.float32(cn)))
+    w_ham = (np.float32(1) - a) * (np.float32(1) / np.float32(window * window - 1))
+    return np.float32(sad) * w_sad + np.float32(ham) * w_ham
 
 
 @pytest.mark.parametrize("channels,size,ndisp,mind,window", [
