@@ -8,6 +8,10 @@
 //                        right-left pass over what this work-item has just written (still hot)
 //   dt_vertical_wta      top-bottom pass stored, bottom-top pass fused with the WTA over d:
 //                        the final volume is never written
+//   dt_vertical_wta_pipelined   the same for CPUs (LWS_K 1, COLUMN_LOCAL) over runs of
+//                        columns, the top-bottom pass of the next column interleaved with the
+//                        bottom-top pass of this one
+//   pack_view            a view's channels and census in the 16-bit planes of the cost kernel
 //   dt_horizontal_stored / dt_vertical_stored   the passes on the stored volume, for
 //                        dtIterations > 1 (only the last iteration is fused with the WTA)
 //
@@ -785,3 +789,121 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
 #endif
     }
 }
+
+#if LWS_K == 1 && COLUMN_LOCAL
+// dt_vertical_wta for CPUs (one work-item per column, the column in local memory), software-
+// pipelined over COLS_PER_ITEM adjacent columns: the top-bottom pass of column x + 1 runs in
+// the same loop as the bottom-top pass and WTA of column x, into the other of two local
+// columns. The top-bottom pass waits on the volume's reads (one column walk, at the copy rate),
+// the bottom-top pass and WTA on arithmetic; interleaved, each fills the other's stalls. The
+// same operations on the same cells as dt_vertical_wta, so the same disparities.
+
+// The bottom-top step of one row y of a column (STEP: not on row rows - 1, which keeps its
+// top-bottom cells) and its WTA over d; `prev`: row y + 1's cells (row rows - 1: its own top-
+// bottom cells), `tb`: row y's top-bottom cells. Returns the disparity of row y.
+inline __attribute__((always_inline)) float bt_wta_row(floatV* prev, __local const floatV* tb,
+                                                       float wy, bool step, bool interior,
+                                                       int k0, int k1, int min_disp)
+{
+    floatV rowcv[NGROUPS];  // the row's cells, for the parabola's neighbours
+    const float* rowc = (const float*)rowcv;
+    floatV lane_cost = INFINITY;
+    intV lane_k = NUM_DISP;
+#define BT_WTA_CELLS(MASKED, STEP)                                                            \
+    _Pragma("unroll")                                                                         \
+    for (int g = 0; g < NGROUPS; ++g)                                                         \
+    {                                                                                         \
+        if (STEP)                                                                             \
+        {                                                                                     \
+            floatV cur = tb[g];                                                               \
+            prev[g] = cur + wy * (prev[g] - cur);                                             \
+        }                                                                                     \
+        rowcv[g] = prev[g];                                                                   \
+        intV k = g * VEC + LANE_K;                                                            \
+        floatV cost = MASKED ? PICK(prev[g], (floatV)INFINITY, OUTSIDE(k, k0, k1)) : prev[g]; \
+        intV better = LESS(cost, lane_cost);                                                  \
+        lane_cost = PICK(lane_cost, cost, better);                                            \
+        lane_k = PICK(lane_k, k, better);                                                     \
+    }
+    if (interior && step) { BT_WTA_CELLS(0, 1) }
+    else if (interior) { BT_WTA_CELLS(0, 0) }
+    else if (step) { BT_WTA_CELLS(1, 1) }
+    else { BT_WTA_CELLS(1, 0) }
+#undef BT_WTA_CELLS
+#if VEC == 1
+    float best_cost = lane_cost;
+    int best = lane_k;
+#else
+    // the smallest cost over the lanes, then the smallest k among the lanes that have it
+    float best_cost = HMIN(lane_cost);
+    int best = HMIN(PICK((intV)NUM_DISP, lane_k, lane_cost == best_cost));
+#endif
+    float d = (float)(min_disp + best);
+#if SUBPIXEL
+    if (best > k0 && best < k1) d += parabola_offset(rowc[best - 1], best_cost, rowc[best + 1]);
+#endif
+    return d;
+}
+
+// Row y of the top-bottom pass of column xn into `out` (rows x NGROUPS vectors), the running
+// cells in `tb`.
+inline __attribute__((always_inline)) void tb_row(floatV* tb, __global const store_t* volume,
+                                                  __global const float* w_vert, int rows,
+                                                  int cols, int xn, int y, __local floatV* out)
+{
+    size_t stride = (size_t)cols * NGROUPS;
+    __global const store_t* v = volume + (size_t)xn * NUM_DISP_PAD;
+    if (y == 0)
+    {
+        _Pragma("unroll")
+        for (int g = 0; g < NGROUPS; ++g) out[g] = tb[g] = LOADV(g, v);
+        return;
+    }
+    float wy = w_vert[y * cols + xn];
+    PREFETCH_ROW(v, y + PREFETCH_ROWS, rows, stride);
+    PREFETCH_WEIGHT(w_vert, y + PREFETCH_ROWS, rows, cols, xn);
+    _Pragma("unroll")
+    for (int g = 0; g < NGROUPS; ++g)
+    {
+        floatV cur = LOADV(y * stride + g, v);
+        tb[g] = cur + wy * (tb[g] - cur);
+        out[y * NGROUPS + g] = tb[g];
+    }
+}
+
+// One work-item per COLS_PER_ITEM columns (the host's `cols_per_item`); `columns`: two local
+// columns of rows x NGROUPS vectors.
+__kernel __attribute__((reqd_work_group_size(1, 1, 1)))
+void dt_vertical_wta_pipelined(__global const store_t* volume, __global const float* w_vert,
+                               __global float* disp, int rows, int cols, int min_disp,
+                               int cols_per_item, __local floatV* columns)
+{
+    int x0 = get_group_id(1) * cols_per_item, x_end = min(cols, x0 + cols_per_item);
+    if (x0 >= cols) return;
+    const size_t column = (size_t)rows * NGROUPS;
+    floatV tb[NGROUPS], bt[NGROUPS];
+    for (int y = 0; y < rows; ++y) tb_row(tb, volume, w_vert, rows, cols, x0, y, columns);
+    for (int x = x0; x < x_end; ++x)
+    {
+        __local const floatV* col = columns + ((x - x0) & 1) * column;
+        __local floatV* next = columns + ((x - x0 + 1) & 1) * column;
+        const bool has_next = x + 1 < x_end;
+        // Disparities whose match lies inside the right image; the same for every row.
+        int k0 = max(0, x - (cols - 1) - min_disp), k1 = min(NUM_DISP - 1, x - min_disp);
+        const bool interior = NUM_DISP_PAD == NUM_DISP && k0 == 0 && k1 == NUM_DISP - 1;
+        _Pragma("unroll")
+        for (int g = 0; g < NGROUPS; ++g) bt[g] = col[(rows - 1) * NGROUPS + g];
+        for (int i = 0; i < rows; ++i)
+        {
+            if (has_next) tb_row(tb, volume, w_vert, rows, cols, x + 1, i, next);
+            int y = rows - 1 - i;
+            if (k0 > k1)  // nothing of this column is ever used
+                disp[y * cols + x] = (float)(min_disp - 1);
+            else
+                disp[y * cols + x] =
+                    bt_wta_row(bt, col + y * NGROUPS, i > 0 ? w_vert[(y + 1) * cols + x] : 0.0f,
+                               i > 0, interior, k0, k1, min_disp);
+        }
+    }
+}
+#endif

@@ -190,6 +190,22 @@ TEST_F(FusedOcl, TinyImagesIdenticalToReferenceInEveryShape)
     }
 }
 
+TEST_F(FusedOcl, ColumnsTooTallForTwoInLocalMemory)
+{
+    // With one work-item per column and the column in local memory, dt_vertical_wta_pipelined
+    // keeps two columns there; where only one fits, dt_vertical_wta runs instead: a column of
+    // 64 float cells a row, rows between half and all of the local memory's.
+    const cv::ocl::Device& dev = cv::ocl::Device::getDefault();
+    const int rows = int(dev.localMemSize() / (64 * 4) * 3 / 4);
+    const StageCase c{ { 7, rows }, -1, 64, 3, false };
+    dt::ocl::FusedTuning t = tuning(16, 1, false, true, 4);
+    ASSERT_TRUE(dt::ocl::columnInLocal(t, dev, rows, 64));
+    ASSERT_GT(2 * size_t(rows) * 64 * 4, dev.localMemSize());
+    const Inputs in = makeInputs(c, 97);
+    const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
+    EXPECT_EQ(dttest::maxAbsDiff(referenceDisparity(in, range, 1, true), fusedDisparity(in, range, 1, true, t)), 0);
+}
+
 TEST_F(FusedOcl, HalfStorageStaysCloseToReference)
 {
     const StageCase c{ { 631, 479 }, -5, 64, 3, false };

@@ -112,6 +112,21 @@ void aggregate(const UMat& reference, const UMat& match, Size size, const Dispar
         kh.args(KernelArg::PtrReadWrite(volume), KernelArg::PtrReadOnly(wHor), rows, cols);
         ocl::launch(kh, "dt_horizontal_stored", 2, perRow, local);
     }
+    // CPUs (lwsK 1, the column in local memory): the pipelined kernel when two columns fit
+    const size_t columnBytes = sizeof(float) * size_t(rows) * size_t(DP);
+    if (tuning.lwsK == 1 && columnLocal &&
+        2 * columnBytes <= cv::ocl::Device::getDefault().localMemSize())
+    {
+        const int perItem = 16;  // columns per work-item: its first top-bottom pass runs alone
+        cv::ocl::Kernel k = ocl::getKernel("dt_fused", "dt_vertical_wta_pipelined", opts);
+        k.args(KernelArg::PtrReadOnly(volume), KernelArg::PtrReadOnly(wVert),
+               KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity, perItem,
+               KernelArg::Local(2 * columnBytes));
+        const size_t items[2] = { 1, size_t((cols + perItem - 1) / perItem) };
+        const size_t one[2] = { 1, 1 };
+        ocl::launch(k, "dt_vertical_wta_pipelined", 2, items, one);
+        return;
+    }
     cv::ocl::Kernel k = ocl::getKernel("dt_fused", "dt_vertical_wta", opts);
     if (columnLocal)  // the top-bottom pass stays in local memory: the volume is only read
         k.args(KernelArg::PtrReadOnly(volume), KernelArg::PtrReadOnly(wVert),
