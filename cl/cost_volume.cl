@@ -11,6 +11,7 @@
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "matching_cost.h"
+#include "pixel_vectors.h"
 
 #ifndef PIX_VEC
 #define PIX_VEC 1
@@ -34,13 +35,6 @@ inline uchar gray_of(__global const uchar* p)
 #endif
 }
 
-#if PIX_VEC == 16 && defined(__clang__)
-// Unaligned clang vectors: PoCL splits vload16 / vstore16 of uchar into single bytes.
-typedef uchar gray_u8x16 __attribute__((ext_vector_type(16), aligned(1)));
-typedef uchar gray_u8x48 __attribute__((ext_vector_type(48), aligned(1)));
-typedef uint gray_u32x16 __attribute__((ext_vector_type(16)));
-#endif
-
 // One work-item per PIX_VEC pixels of a row; 16 (clang-based CPU compilers) are read and
 // written as whole vectors, the channels de-interleaved by shuffles.
 __kernel void grayscale(__global const uchar* src, int src_step, int src_offset,
@@ -53,17 +47,12 @@ __kernel void grayscale(__global const uchar* src, int src_step, int src_offset,
     if (x0 + 16 <= cols)
     {
 #if CN == 3
-        gray_u8x48 raw = *(__global const gray_u8x48*)p;
-        gray_u32x16 b = __builtin_convertvector(__builtin_shufflevector(raw, raw, 0, 3, 6, 9, 12,
-                            15, 18, 21, 24, 27, 30, 33, 36, 39, 42, 45), gray_u32x16);
-        gray_u32x16 g = __builtin_convertvector(__builtin_shufflevector(raw, raw, 1, 4, 7, 10, 13,
-                            16, 19, 22, 25, 28, 31, 34, 37, 40, 43, 46), gray_u32x16);
-        gray_u32x16 r = __builtin_convertvector(__builtin_shufflevector(raw, raw, 2, 5, 8, 11, 14,
-                            17, 20, 23, 26, 29, 32, 35, 38, 41, 44, 47), gray_u32x16);
-        gray_u32x16 v = (b * 1868u + g * 9617u + r * 4899u + (1u << 13)) >> 14;
-        *(__global gray_u8x16*)(gray + y * cols + x0) = __builtin_convertvector(v, gray_u8x16);
+        u8x48_u raw = *(__global const u8x48_u*)p;
+        u32x16 v = (CHANNEL_OF_16(raw, 0, u32x16) * 1868u + CHANNEL_OF_16(raw, 1, u32x16) * 9617u +
+                    CHANNEL_OF_16(raw, 2, u32x16) * 4899u + (1u << 13)) >> 14;
+        *(__global u8x16_u*)(gray + y * cols + x0) = __builtin_convertvector(v, u8x16_u);
 #else
-        *(__global gray_u8x16*)(gray + y * cols + x0) = *(__global const gray_u8x16*)p;
+        *(__global u8x16_u*)(gray + y * cols + x0) = *(__global const u8x16_u*)p;
 #endif
         return;
     }

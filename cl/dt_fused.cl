@@ -48,6 +48,7 @@
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "matching_cost.h"
+#include "pixel_vectors.h"
 
 #ifndef NUM_DISP
 #define NUM_DISP 64
@@ -208,13 +209,6 @@ typedef float store_t;
 #define REV_IDX 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0
 #endif
 
-// One view packed for the cost: CN + 3 planes of rows of pstride ushorts: the channels (one
-// plane each, 0..255) and the census code in three 16-bit words, padded with pad_l zero cells
-// on the left and the rest of pstride on the right. The right view (mirror = 1) is stored
-// mirrored: the matches x - d of VEC consecutive disparities are then VEC consecutive cells,
-// one plain vector load each, even where some leave the image (group_cost replaces those
-// lanes). The mirrored pair (flip(R), flip(L)) is the same two views with their roles swapped.
-// 16-bit words let the CPU path (WIDE_COST) compute 32 costs per instruction.
 // One cell of pack_view: packed cell xp of row y.
 inline void pack_cell(__global const uchar* src, int src_step, int src_offset,
                       __global const ulong* census, __global ushort* packed, int rows, int cols,
@@ -230,21 +224,22 @@ inline void pack_cell(__global const uchar* src, int src_step, int src_offset,
 }
 
 #if PACK_VEC == 16 && defined(__clang__)
-#define PACK_WHOLE 1
-// Unaligned clang vectors: PoCL splits vload16 / vstore16 of uchar and ushort into single
-// elements; plain vector loads and stores of these types are one instruction each.
-typedef uchar uchar16u __attribute__((ext_vector_type(16), aligned(1)));
-typedef uchar uchar48u __attribute__((ext_vector_type(48), aligned(1)));
-typedef ushort ushort16u __attribute__((ext_vector_type(16), aligned(2)));
-typedef ulong ulong16u __attribute__((ext_vector_type(16), aligned(8)));
+#define PACK_WHOLE 1  // through pixel_vectors.h's types
 #define PACK_REV(v)                                                                           \
     __builtin_shufflevector(v, v, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0)
 #define PACK_STORE(k, v)                                                                      \
-    (*(__global ushort16u*)(packed + (k) * plane + i) = mirror ? PACK_REV(v) : (v))
+    (*(__global u16x16_u*)(packed + (k) * plane + i) = mirror ? PACK_REV(v) : (v))
 #else
 #define PACK_WHOLE 0
 #endif
 
+// One view packed for the cost: CN + 3 planes of rows of pstride ushorts: the channels (one
+// plane each, 0..255) and the census code in three 16-bit words, padded with pad_l zero cells
+// on the left and the rest of pstride on the right. The right view (mirror = 1) is stored
+// mirrored: the matches x - d of VEC consecutive disparities are then VEC consecutive cells,
+// one plain vector load each, even where some leave the image (group_cost replaces those
+// lanes). The mirrored pair (flip(R), flip(L)) is the same two views with their roles swapped.
+// 16-bit words let the CPU path (WIDE_COST) compute 32 costs per instruction.
 // PACK_VEC cells per work-item. A run of 16 cells inside the image (most of them) is read and
 // written as whole vectors: the channels de-interleaved by shuffles, the census words by shifts,
 // reversed for the mirrored view; the other cells one by one.
@@ -262,20 +257,17 @@ __kernel void pack_view(__global const uchar* src, int src_step, int src_offset,
         size_t plane = (size_t)rows * pstride, i = (size_t)y * pstride + xp0;
         __global const uchar* p = src + src_offset + y * src_step + xa * CN;
 #if CN == 3
-        uchar48u raw = *(__global const uchar48u*)p;
-        PACK_STORE(0, __builtin_convertvector(__builtin_shufflevector(raw, raw, 0, 3, 6, 9, 12, 15,
-                       18, 21, 24, 27, 30, 33, 36, 39, 42, 45), ushort16u));
-        PACK_STORE(1, __builtin_convertvector(__builtin_shufflevector(raw, raw, 1, 4, 7, 10, 13, 16,
-                       19, 22, 25, 28, 31, 34, 37, 40, 43, 46), ushort16u));
-        PACK_STORE(2, __builtin_convertvector(__builtin_shufflevector(raw, raw, 2, 5, 8, 11, 14, 17,
-                       20, 23, 26, 29, 32, 35, 38, 41, 44, 47), ushort16u));
+        u8x48_u raw = *(__global const u8x48_u*)p;
+        PACK_STORE(0, CHANNEL_OF_16(raw, 0, u16x16_u));
+        PACK_STORE(1, CHANNEL_OF_16(raw, 1, u16x16_u));
+        PACK_STORE(2, CHANNEL_OF_16(raw, 2, u16x16_u));
 #else
-        PACK_STORE(0, __builtin_convertvector(*(__global const uchar16u*)p, ushort16u));
+        PACK_STORE(0, __builtin_convertvector(*(__global const u8x16_u*)p, u16x16_u));
 #endif
-        ulong16u c = *(__global const ulong16u*)(census + y * cols + xa);
-        PACK_STORE(CN, __builtin_convertvector(c, ushort16u));
-        PACK_STORE(CN + 1, __builtin_convertvector(c >> 16, ushort16u));
-        PACK_STORE(CN + 2, __builtin_convertvector(c >> 32, ushort16u));
+        u64x16_u c = *(__global const u64x16_u*)(census + y * cols + xa);
+        PACK_STORE(CN, __builtin_convertvector(c, u16x16_u));
+        PACK_STORE(CN + 1, __builtin_convertvector(c >> 16, u16x16_u));
+        PACK_STORE(CN + 2, __builtin_convertvector(c >> 32, u16x16_u));
         return;
     }
 #endif

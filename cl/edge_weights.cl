@@ -10,6 +10,8 @@
 //               PIX_VEC  pixels per work-item of edge_weights (1..16), default 1.
 #pragma OPENCL FP_CONTRACT OFF
 
+#include "pixel_vectors.h"
+
 #ifndef CN
 #define CN 3
 #endif
@@ -30,32 +32,22 @@ __kernel void edge_weight_table(__global float* table, float a, float b)
 
 #if PIX_VEC == 16 && defined(__clang__)
 #define EDGE_WHOLE 1
-// Unaligned clang vectors: PoCL splits vload16 of uchar into single bytes.
-typedef uchar edge_u8x16 __attribute__((ext_vector_type(16), aligned(1)));
-typedef uchar edge_u8x48 __attribute__((ext_vector_type(48), aligned(1)));
-typedef int edge_i32x16 __attribute__((ext_vector_type(16)));
-typedef float edge_f32x16 __attribute__((ext_vector_type(16), aligned(4)));
 
 // The channel sums of |I(p) - I(q)| of 16 pixels at p and their neighbours at q.
-inline edge_i32x16 channel_sums(__global const uchar* p, __global const uchar* q)
+inline i32x16 channel_sums(__global const uchar* p, __global const uchar* q)
 {
 #if CN == 3
-    edge_u8x48 a = *(__global const edge_u8x48*)p, b = *(__global const edge_u8x48*)q;
-#define EDGE_CH(v, c)                                                                         \
-    __builtin_convertvector(__builtin_shufflevector(v, v, c, c + 3, c + 6, c + 9, c + 12,       \
-                                                    c + 15, c + 18, c + 21, c + 24, c + 27,   \
-                                                    c + 30, c + 33, c + 36, c + 39, c + 42,   \
-                                                    c + 45), edge_i32x16)
-    edge_i32x16 d0 = EDGE_CH(a, 0) - EDGE_CH(b, 0), d1 = EDGE_CH(a, 1) - EDGE_CH(b, 1);
-    edge_i32x16 d2 = EDGE_CH(a, 2) - EDGE_CH(b, 2);
-#undef EDGE_CH
+    u8x48_u a = *(__global const u8x48_u*)p, b = *(__global const u8x48_u*)q;
+    i32x16 d0 = CHANNEL_OF_16(a, 0, i32x16) - CHANNEL_OF_16(b, 0, i32x16);
+    i32x16 d1 = CHANNEL_OF_16(a, 1, i32x16) - CHANNEL_OF_16(b, 1, i32x16);
+    i32x16 d2 = CHANNEL_OF_16(a, 2, i32x16) - CHANNEL_OF_16(b, 2, i32x16);
     // |d| by sign mask (PoCL's abs() on vectors works on pairs of lanes)
     return ((d0 ^ (d0 >> 31)) - (d0 >> 31)) + ((d1 ^ (d1 >> 31)) - (d1 >> 31)) +
            ((d2 ^ (d2 >> 31)) - (d2 >> 31));
 #else
-    edge_i32x16 d = __builtin_convertvector(*(__global const edge_u8x16*)p, edge_i32x16) -
-                    __builtin_convertvector(*(__global const edge_u8x16*)q, edge_i32x16);
-    edge_i32x16 sign = d >> 31;
+    i32x16 d = __builtin_convertvector(*(__global const u8x16_u*)p, i32x16) -
+               __builtin_convertvector(*(__global const u8x16_u*)q, i32x16);
+    i32x16 sign = d >> 31;
     return (d ^ sign) - sign;
 #endif
 }
@@ -76,16 +68,16 @@ __kernel void edge_weights(__global const uchar* img, int img_step, int img_offs
     if (x0 > 0 && y > 0 && x0 + 16 <= cols)
     {
         __global const uchar* p = img + img_offset + y * img_step + x0 * CN;
-        edge_i32x16 sh = channel_sums(p, p - CN), sv = channel_sums(p, p - img_step);
-        edge_f32x16 wh, wv;
+        i32x16 sh = channel_sums(p, p - CN), sv = channel_sums(p, p - img_step);
+        f32x16_u wh, wv;
 #pragma unroll
         for (int i = 0; i < 16; ++i)
         {
             wh[i] = table[sh[i]];
             wv[i] = table[sv[i]];
         }
-        *(__global edge_f32x16*)(w_hor + y * cols + x0) = wh;
-        *(__global edge_f32x16*)(w_vert + y * cols + x0) = wv;
+        *(__global f32x16_u*)(w_hor + y * cols + x0) = wh;
+        *(__global f32x16_u*)(w_vert + y * cols + x0) = wv;
         return;
     }
 #endif

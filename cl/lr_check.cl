@@ -7,6 +7,8 @@
 //               PIX_VEC   pixels per work-item of the median (1, 4, 8 or 16), default 1.
 #pragma OPENCL FP_CONTRACT OFF
 
+#include "pixel_vectors.h"
+
 #ifndef MEDIAN_R
 #define MEDIAN_R 1
 #endif
@@ -158,8 +160,7 @@ __kernel void fill_scan_rows(__global const uchar* label, int lstride, __global 
 // 16 ushorts to any 2-byte aligned address in one vector store: PoCL's vstore16 on ushort stores
 // lane by lane.
 #if defined(__clang__)
-typedef ushort ushort16_a2 __attribute__((ext_vector_type(16), aligned(2)));
-#define STORE_USHORT16(v, p) (*(__global ushort16_a2*)(p) = (v))
+#define STORE_USHORT16(v, p) (*(__global u16x16_u*)(p) = (v))
 #else
 #define STORE_USHORT16(v, p) vstore16(v, 0, p)
 #endif

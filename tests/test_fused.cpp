@@ -201,6 +201,7 @@ TEST_F(FusedOcl, ColumnsTooTallForTwoInLocalMemory)
     dt::ocl::FusedTuning t = tuning(16, 1, false, true, 4);
     ASSERT_TRUE(dt::ocl::columnInLocal(t, dev, rows, 64));
     ASSERT_GT(2 * size_t(rows) * 64 * 4, dev.localMemSize());
+    ASSERT_FALSE(dt::ocl::pipelinedColumns(t, dev, rows, 64));
     const Inputs in = makeInputs(c, 97);
     const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
     EXPECT_EQ(dttest::maxAbsDiff(referenceDisparity(in, range, 1, true), fusedDisparity(in, range, 1, true, t)), 0);
@@ -397,6 +398,11 @@ TEST_F(FusedOcl, ColumnInLocalOnlyWhenItFits)
     EXPECT_FALSE(dt::ocl::columnInLocal(tuning(16, 1, false, false), dev, 10, 64)) << "not asked";
     // With several work-items per column the kernel's own local arrays count too.
     EXPECT_FALSE(dt::ocl::columnInLocal(tuning(4, 4, false, true), dev, fitting, 64));
+    // The pipelined vertical kernel (one work-item per column only) keeps two columns.
+    EXPECT_TRUE(dt::ocl::pipelinedColumns(tuning(16, 1, false, true), dev, fitting / 2, 64));
+    EXPECT_FALSE(dt::ocl::pipelinedColumns(tuning(16, 1, false, true), dev, fitting / 2 + 1, 64));
+    EXPECT_FALSE(dt::ocl::pipelinedColumns(tuning(4, 4, false, true), dev, 10, 64)) << "lwsK 4";
+    EXPECT_FALSE(dt::ocl::pipelinedColumns(tuning(16, 1, false, false), dev, 10, 64)) << "not asked";
 }
 
 TEST(FusedTraffic, FusedMovesFewerVolumeBytesThanSimple)

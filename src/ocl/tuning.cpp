@@ -125,14 +125,28 @@ void checkTuning(const FusedTuning& t)
                             "in 1..256", t.lwsK));
 }
 
+size_t columnBytes(const FusedTuning& t, int rows, int numDisparities)
+{
+    const size_t padded = size_t((numDisparities + t.vec - 1) / t.vec * t.vec);
+    return size_t(rows) * padded * sizeof(float);
+}
+
 bool columnInLocal(const FusedTuning& t, const cv::ocl::Device& dev, int rows, int numDisparities)
 {
     const size_t padded = size_t((numDisparities + t.vec - 1) / t.vec * t.vec);
-    const size_t column = size_t(rows) * padded * 4;  // float cells, whatever the volume's
     // dt_vertical_wta's own local arrays (LWS_K > 1): a row of costs and the reduction
     const size_t own = t.lwsK > 1 ? padded * 4 + size_t(t.lwsK) * 8 : 0;
-    return t.columnLocal && column + own <= dev.localMemSize();
+    return t.columnLocal && columnBytes(t, rows, numDisparities) + own <= dev.localMemSize();
 }
+
+bool pipelinedColumns(const FusedTuning& t, const cv::ocl::Device& dev, int rows,
+                      int numDisparities)
+{
+    return t.lwsK == 1 && columnInLocal(t, dev, rows, numDisparities) &&
+           2 * columnBytes(t, rows, numDisparities) <= dev.localMemSize();
+}
+
+int packVec(const FusedTuning& t) { return t.pixelVec == 16 ? 16 : 1; }
 
 std::string tuningOptions(const FusedTuning& t, int numDisparities, bool columnLocal)
 {
@@ -142,7 +156,7 @@ std::string tuningOptions(const FusedTuning& t, int numDisparities, bool columnL
            define("PREFETCH_ROWS", t.prefetchRows) +
            define("HALF_CONVERT", t.halfConvert ? 1 : 0) +
            define("WIDE_COST", t.wideCost ? 1 : 0) + define("VPOPCNTW", t.vpopcntw ? 1 : 0) +
-           define("PACK_VEC", t.pixelVec == 16 ? 16 : 1);
+           define("PACK_VEC", packVec(t));
 }
 
 }}}  // namespace cv::dt::ocl

@@ -82,6 +82,18 @@ with `t` on `dev`: t.columnLocal and the column (float cells, whatever the volum
 the device's local memory. */
 bool columnInLocal(const FusedTuning& t, const cv::ocl::Device& dev, int rows, int numDisparities);
 
+/** Whether dt_vertical_wta_pipelined serves (lwsK 1, the column in local memory): it keeps two
+columns (columnBytes each) in local memory, so they must fit. */
+bool pipelinedColumns(const FusedTuning& t, const cv::ocl::Device& dev, int rows,
+                      int numDisparities);
+
+/** Bytes of dt_vertical_wta's local column: `rows` rows of the padded disparities, float cells
+whatever the volume's. */
+size_t columnBytes(const FusedTuning& t, int rows, int numDisparities);
+
+/** Cells per work-item of pack_view (PACK_VEC): 16 with pixelVec 16, else 1. */
+int packVec(const FusedTuning& t);
+
 /** The -D options of cl/dt_fused.cl for `t` and `numDisparities`, with COLUMN_LOCAL =
 `columnLocal` (columnInLocal). */
 std::string tuningOptions(const FusedTuning& t, int numDisparities, bool columnLocal = false);

@@ -113,15 +113,14 @@ void aggregate(const UMat& reference, const UMat& match, Size size, const Dispar
         ocl::launch(kh, "dt_horizontal_stored", 2, perRow, local);
     }
     // CPUs (lwsK 1, the column in local memory): the pipelined kernel when two columns fit
-    const size_t columnBytes = sizeof(float) * size_t(rows) * size_t(DP);
-    if (tuning.lwsK == 1 && columnLocal &&
-        2 * columnBytes <= cv::ocl::Device::getDefault().localMemSize())
+    const size_t column = ocl::columnBytes(tuning, rows, D);
+    if (columnLocal && ocl::pipelinedColumns(tuning, cv::ocl::Device::getDefault(), rows, D))
     {
         const int perItem = 16;  // columns per work-item: its first top-bottom pass runs alone
         cv::ocl::Kernel k = ocl::getKernel("dt_fused", "dt_vertical_wta_pipelined", opts);
         k.args(KernelArg::PtrReadOnly(volume), KernelArg::PtrReadOnly(wVert),
                KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity, perItem,
-               KernelArg::Local(2 * columnBytes));
+               KernelArg::Local(2 * column));
         const size_t items[2] = { 1, size_t((cols + perItem - 1) / perItem) };
         const size_t one[2] = { 1, 1 };
         ocl::launch(k, "dt_vertical_wta_pipelined", 2, items, one);
@@ -131,7 +130,7 @@ void aggregate(const UMat& reference, const UMat& match, Size size, const Dispar
     if (columnLocal)  // the top-bottom pass stays in local memory: the volume is only read
         k.args(KernelArg::PtrReadOnly(volume), KernelArg::PtrReadOnly(wVert),
                KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity,
-               KernelArg::Local(sizeof(float) * size_t(rows) * size_t(DP)));  // float cells
+               KernelArg::Local(column));
     else
         k.args(KernelArg::PtrReadWrite(volume), KernelArg::PtrReadOnly(wVert),
                KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity);
@@ -170,8 +169,7 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
         cv::ocl::Kernel k = ocl::getKernel("dt_fused", "pack_view", opts);
         k.args(cv::ocl::KernelArg::ReadOnlyNoSize(src), cv::ocl::KernelArg::PtrReadOnly(census),
                cv::ocl::KernelArg::PtrWriteOnly(packed), rows, cols, i, pad, pstride);
-        // PACK_VEC (tuningOptions) cells per work-item
-        const int packVec = tuning.pixelVec == 16 ? 16 : 1;
+        const int packVec = ocl::packVec(tuning);  // PACK_VEC cells per work-item
         const size_t cells[2] = { size_t((pstride + packVec - 1) / packVec), size_t(rows) };
         ocl::launch(k, "pack_view", 2, cells);
     }
