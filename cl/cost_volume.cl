@@ -133,8 +133,11 @@ __kernel void cost_volume(__global const uchar* left, int left_step, int left_of
     int k = get_global_id(0), x = get_global_id(1), y = get_global_id(2);
     if (k >= num_disp || x >= cols || y >= rows) return;
     int d = min_disp + k;
-    int xl = clamp(x, max(d, 0), min(cols - 1, cols - 1 + d));
-    int xr = xl - d;
+    // The nearest column whose match is inside; slices with no match at all (|d| >= cols, never
+    // valid in the WTA) read clamped pixels, as dt_fused.cl's lane_cost does (clamp() with
+    // its bounds crossed is undefined, and xl - d would leave the row).
+    int xl = clamp(min(max(x, max(d, 0)), min(cols - 1, cols - 1 + d)), 0, cols - 1);
+    int xr = clamp(xl - d, 0, cols - 1);
     __global const uchar* pl = left + left_offset + y * left_step + xl * CN;
     __global const uchar* pr = right + right_offset + y * right_step + xr * CN;
     int sad = 0;

@@ -7,6 +7,8 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include <algorithm>
+
 namespace cv { namespace dt { namespace stages {
 
 namespace {
@@ -112,8 +114,12 @@ void costVolume(const Mat& left, const Mat& right, const Mat& censusLeft, const 
                 for (int k = 0; k < D; ++k)
                 {
                     const int d = range.minDisparity + k;
-                    const int xl = std::min(std::max(x, std::max(d, 0)), std::min(cols - 1, cols - 1 + d));
-                    const int xr = xl - d;
+                    // The nearest column whose match is inside; slices with no match at all
+                    // (|d| >= cols, never valid in the WTA) read clamped pixels, as the fused
+                    // kernels' lane_cost does, instead of reading outside the rows.
+                    const int xl = std::clamp(std::min(std::max(x, std::max(d, 0)), std::min(cols - 1, cols - 1 + d)),
+                                              0, cols - 1);
+                    const int xr = std::clamp(xl - d, 0, cols - 1);
                     int sad = 0;
                     for (int c = 0; c < cn; ++c) sad += std::abs(int(pl[xl * cn + c]) - int(pr[xr * cn + c]));
                     const int ham = __builtin_popcountll(cl[xl] ^ cr[xr]);

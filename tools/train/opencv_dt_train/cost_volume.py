@@ -71,8 +71,9 @@ def cost_volume(left: np.ndarray, right: np.ndarray, ndisp: int, min_disparity: 
     x = torch.arange(w)
     for k in range(ndisp):
         d = min_disparity + k
-        xl = x.clamp(max(d, 0), min(w - 1, w - 1 + d))
-        xr = xl - d
+        # slices with no match at all (|d| >= w) read clamped pixels, as the library does
+        xl = x.clamp(min=max(d, 0)).clamp(max=min(w - 1, w - 1 + d)).clamp(0, w - 1)
+        xr = (xl - d).clamp(0, w - 1)
         sad = (L[:, xl, :] - R[:, xr, :]).abs().sum(dim=2)
         ham = _POPCOUNT8[(cl[:, :, xl] ^ cr[:, :, xr]).long()].to(torch.int32).sum(dim=0)
         vol[k] = sad.to(torch.float32) * float(sad_weight) + ham.to(torch.float32) * float(ham_weight)

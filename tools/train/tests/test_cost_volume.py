@@ -19,8 +19,8 @@ def naive_cell(left, right, x, y, d, alpha, window):
                     bits.append(g[min(max(y + dy, 0), h - 1), min(max(cx + dx, 0), w - 1)] < g[y, cx])
         return np.array(bits)
 
-    xl = min(max(x, max(d, 0)), min(w - 1, w - 1 + d))
-    xr = xl - d
+    xl = min(max(min(max(x, max(d, 0)), min(w - 1, w - 1 + d)), 0), w - 1)
+    xr = min(max(xl - d, 0), w - 1)
     cn = 1 if left.ndim == 2 else left.shape[2]
     sad = int(np.abs(left[y, xl].astype(int) - right[y, xr].astype(int)).sum())
     ham = int((census(gl, xl) != census(gr, xr)).sum())
