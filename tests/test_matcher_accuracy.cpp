@@ -78,8 +78,8 @@ TEST(Accuracy, Kitti2015Frame46D1)
 }
 
 // The built-in model (models/edge_cnn_small.safetensors, trained by tools/train) on pairs it was
-// not trained on. It does not beat the classical weights (models/README.md); the limits are its
-// measured numbers plus a margin, so that a broken embedding or a wrong forward pass fails.
+// not trained on. It beats the classical weights on KITTI only (models/README.md); the limits are
+// its measured numbers plus a margin, so that a broken embedding or a wrong forward pass fails.
 TEST(Accuracy, BuiltinModelOnHeldOutPairs)
 {
     double bad2 = 0;
@@ -93,6 +93,6 @@ TEST(Accuracy, BuiltinModelOnHeldOutPairs)
     const dttest::Scene k = dttest::loadScene("kitti2015", "000046_10");
     const double d1 = dttest::badPercent(dtDisparity(k, StereoDTMatcher::builtinWeights()), k.gt, 3.0f, true);
     std::printf("[          ] teddy/cones mean bad-2 %.2f%%, KITTI 000046 D1 %.2f%% (built-in model)\n", bad2, d1);
-    EXPECT_LE(bad2, 10.6);  // measured 10.27 (classical: 8.48)
-    EXPECT_LE(d1, 4.4);     // measured 4.06 (classical: 3.76)
+    EXPECT_LE(bad2, 9.1);   // measured 8.82 (classical: 8.48)
+    EXPECT_LE(d1, 3.5);     // measured 3.31 (classical: 3.76)
 }

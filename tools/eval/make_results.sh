@@ -61,7 +61,7 @@ COMMIT="$(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 
   echo
   echo "# Accuracy on the bundled data (data/index.json: Middlebury 2001 x8, Middlebury 2003 teddy + cones, KITTI 2015 000046_10)"
   echo
-  echo "Methods: \`dt\` = StereoDTMatcher defaults (classical edge weights); \`dt_builtin\` = the same with the model embedded in the library (\`setWeights(builtinWeights())\`, models/edge_cnn_small.safetensors, trained by tools/train). The model was trained on Middlebury 2001 sawtooth, bull, poster, barn1, barn2, map and Scene Flow; tsukuba, venus, teddy, cones and KITTI 000046 were held out. It does not beat the classical weights, on held-out or training scenes: models/README.md has the comparison and what was tried."
+  echo "Methods: \`dt\` = StereoDTMatcher defaults (classical edge weights); \`dt_builtin\` = the same with the model embedded in the library (\`setWeights(builtinWeights())\`, models/edge_cnn_small.safetensors, trained by tools/train). The model was trained on Middlebury 2001 sawtooth, bull, poster, barn1, barn2, map and Scene Flow; tsukuba, venus, teddy, cones and KITTI 000046 were held out. It is a prior model (the CNN refines the classical weights) distilled from exponent maps fit to each training view's GT; on the held-out scenes it beats the classical weights on KITTI only: models/README.md has the comparison and what was tried."
   echo
   echo "numDisparities per scene = index.json \`ndisp_suggested\` (StereoDTMatcher takes it as is; OpenCV's matchers get it rounded up to a multiple of 16). Timings of this run are in the CSV/JSON only (the first call of each method includes one-time setup)."
   echo

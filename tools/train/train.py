@@ -23,6 +23,7 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from opencv_dt_train import data as ds  # noqa: E402
+from opencv_dt_train import oracle  # noqa: E402
 from opencv_dt_train import pipeline as pl  # noqa: E402
 from opencv_dt_train.edge_cnn import CnnConfig, EdgeCnn, classical_weights  # noqa: E402
 from opencv_dt_train.export import export_model  # noqa: E402
@@ -71,6 +72,14 @@ def parse_args(argv=None):
                    help="steps that first fit W to the classical weights (a start better than "
                         "random, since no pretrained HED weights exist); 0: off")
     p.add_argument("--warmup-lr", type=float, default=3e-3)
+    p.add_argument("--distill-steps", type=int, default=0,
+                   help="prior models: steps regressing the network's exponents onto oracle "
+                        "exponents fit to each training view's GT, before the end-to-end steps "
+                        "(opencv_dt_train/oracle.py; cached in OUT/oracle)")
+    p.add_argument("--distill-lr", type=float, default=1e-3)
+    p.add_argument("--oracle-steps", type=int, default=150,
+                   help="Adam steps of each view's oracle exponent fit")
+    p.add_argument("--oracle-lr", type=float, default=0.1)
     p.add_argument("--steps", type=int, default=3000, help="total optimizer steps")
     p.add_argument("--epoch-steps", type=int, default=200, help="steps between validations")
     p.add_argument("--batch", type=int, default=2, help="crops per optimizer step")
@@ -119,6 +128,7 @@ class Trainer:
         self.args = args
         self.cfg = config_from(args)
         self.device = torch.device(args.device or ("cuda" if torch.cuda.is_available() else "cpu"))
+        torch.manual_seed(args.seed)  # the initial weights too: a command gives one model
         self.model = EdgeCnn(self.cfg).to(self.device)
         self.opt = torch.optim.Adam(self.model.parameters(), lr=args.lr)
         self.step = 0
@@ -152,13 +162,18 @@ class Trainer:
                 f"{k.split('/')[-1]} {v:.2f}" for k, v in lib.items()) +
                   f"  mean {float(np.mean(list(lib.values()))):.2f} %", flush=True)
 
-    def crop(self, rng):
+    def crop(self, rng, target=False):
+        """A random training crop: (image, volume, GT), or with `target` (image, oracle exponents)
+        without the vertical flip (a flipped map's vertical links would move by a row)."""
         v = rng.choices(self.train_views, weights=self.sample_weights)[0]
         cw, ch = (int(t) for t in self.args.crop.split("x"))
         h, w = v.gt.shape
         cw, ch = min(cw, w), min(ch, h)
         x0, y0 = rng.randrange(0, w - cw + 1), rng.randrange(0, h - ch + 1)
         img = v.left[y0:y0 + ch, x0:x0 + cw]
+        if target:
+            s = torch.from_numpy(v.exponents[:, y0:y0 + ch, x0:x0 + cw].copy())
+            return pl.to_tensor(photometric(img, rng)).to(self.device), s.to(self.device)
         vol = v.volume[:, y0:y0 + ch, x0:x0 + cw]
         gt = v.gt[y0:y0 + ch, x0:x0 + cw]
         # Cells of x < d have no match inside the crop; they keep the whole image's costs, which
@@ -192,11 +207,64 @@ class Trainer:
             opt.step()
             if (i + 1) % 100 == 0:
                 print(f"warmup {i + 1:5d}  mse {total:.5f}  ({time.time() - t0:.0f} s)", flush=True)
+        self.start_candidate("warmup", {"warmup": a.warmup_steps})
+
+    def oracle_exponents(self):
+        """Every training view's oracle exponents (oracle.fit_exponents), cached in OUT/oracle."""
+        a = self.args
+        folder = os.path.join(a.out, "oracle")
+        os.makedirs(folder, exist_ok=True)
+        for v in self.train_views:
+            name = v.name.replace("/", "_").replace("#", "_")
+            path = os.path.join(folder, f"{name}_steps{a.oracle_steps}_lr{a.oracle_lr:g}"
+                                        f"_tau{a.tau:g}_sigma{self.cfg.sigma:g}.npy")
+            if os.path.exists(path):
+                v.exponents = np.load(path)
+                continue
+            t0 = time.time()
+            v.exponents = oracle.fit_exponents(
+                pl.to_tensor(v.left), v.volume, pl.to_tensor(v.gt), steps=a.oracle_steps,
+                lr=a.oracle_lr, tau=a.tau, sigma=self.cfg.sigma,
+                log=lambda i, e: print(f"oracle {v.name} step {i}: WTA error {e:.2f} %",
+                                       flush=True))
+            np.save(path, v.exponents)
+            print(f"oracle {v.name}: {time.time() - t0:.0f} s", flush=True)
+
+    def distill(self):
+        """Regresses a prior model's exponents onto the training views' oracle exponents (MSE on
+        augmented crops), before the end-to-end steps."""
+        a = self.args
+        if self.step > 0 or a.distill_steps <= 0:
+            return
+        if not self.cfg.prior:
+            raise SystemExit("--distill-steps needs a prior model (--prior classical)")
+        self.oracle_exponents()
+        rng = random.Random(a.seed - 2)
+        opt = torch.optim.Adam(self.model.parameters(), lr=a.distill_lr)
+        t0, running = time.time(), 0.0
+        for i in range(a.distill_steps):
+            opt.zero_grad()
+            for _ in range(a.batch):
+                img, target = self.crop(rng, target=True)
+                l = oracle.distill_loss(self.model, img, target) / a.batch
+                l.backward()
+                running += float(l)
+            opt.step()
+            if (i + 1) % 100 == 0:
+                print(f"distill {i + 1:5d}  mse {running / 100:.5f}  ({time.time() - t0:.0f} s)",
+                      flush=True)
+                running = 0.0
+        self.start_candidate("distillation", {"distill": a.distill_steps})
+
+    def start_candidate(self, what, extra):
+        """Scores the model the end-to-end steps start from (after the warm start or the
+        distillation) and keeps it as the best so far: the end-to-end steps must beat it."""
+        a = self.args
         val = self.validate()
         mean = float(np.mean(list(val.values())))
-        print("after warmup: " + "  ".join(f"{k.split('/')[-1]} {v:.2f}" for k, v in val.items()) +
+        print(f"after {what}: " + "  ".join(f"{k.split('/')[-1]} {v:.2f}" for k, v in val.items()) +
               f"  mean {mean:.2f} %", flush=True)
-        rec = {"step": 0, "warmup": a.warmup_steps, "val": val, "val_mean": mean}
+        rec = {"step": 0, **extra, "val": val, "val_mean": mean}
         if a.library_eval:
             rec["library"] = self.library_scores()
             mean = rec["library_mean"] = float(np.mean(list(rec["library"].values())))
@@ -317,6 +385,15 @@ class Trainer:
         return ck
 
 
+def loss_description(a, steps):
+    """What trained the exported checkpoint (the weights file's "loss")."""
+    end_to_end = a.get("loss", "ce") + ("" if a.get("loss", "ce") == "ce" else f" (tau {a.get('tau')})")
+    if not a.get("distill_steps", 0):
+        return end_to_end
+    distilled = f"MSE to oracle exponents ({a['distill_steps']} steps)"
+    return distilled if steps == 0 else distilled + ", then " + end_to_end
+
+
 def main(argv=None):
     args = parse_args(argv)
     if args.threads:
@@ -332,8 +409,8 @@ def main(argv=None):
         export_model(args.export, model, alpha=a["alpha"], census_window=a["census"],
                      temperature=a["temperature"],
                      extra={"trained_steps": ck["step"], "warmup_steps": a.get("warmup_steps", 0),
-                            "loss": a.get("loss", "ce") + ("" if a.get("loss", "ce") == "ce" else
-                                                           f" (tau {a.get('tau')})"),
+                            "distill_steps": a.get("distill_steps", 0),
+                            "loss": loss_description(a, ck["step"]),
                             "train_split": a["train"],
                             "val_split": a["val"],
                             "val_error_percent": json.dumps(last.get("val", {}))})
@@ -349,6 +426,7 @@ def main(argv=None):
         json.dump(vars(args), f, indent=1)
     tr.load_data()
     tr.warmup()
+    tr.distill()
     tr.train()
     return 0
 
