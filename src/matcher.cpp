@@ -565,8 +565,9 @@ private:
 
 Ptr<StereoDTMatcher> StereoDTMatcher::create(int numDisparities, int minDisparity, int blockSize)
 {
-    // Classical weights: the built-in model does not beat them yet (models/README.md), so it is
-    // one call away (setWeights(builtinWeights())) rather than the default.
+    // Classical weights: the built-in model beats them on KITTI only, not on the Middlebury
+    // scenes (models/README.md), so it is one call away (setWeights(builtinWeights())) rather
+    // than the default.
     return makePtr<StereoDTMatcherImpl>(numDisparities, minDisparity, blockSize);
 }
 

@@ -61,8 +61,8 @@ public:
 
     /** @brief Creates the matcher, with the classical edge weights. Every argument has a default.
     A learned model is one call away: setWeights(builtinWeights()) for the model embedded in the
-    library (trained by tools/train; models/README.md has its accuracy, which does not beat the
-    classical weights yet), or setWeights(file).
+    library (trained by tools/train; models/README.md has its accuracy: better than the classical
+    weights on KITTI, not on the Middlebury scenes), or setWeights(file).
     @param numDisparities size of the disparity search range (>= 1)
     @param minDisparity smallest disparity searched (may be negative)
     @param blockSize census window size (odd, 3..7)

@@ -408,7 +408,8 @@ def main(argv=None):
         last = ck["history"][-1] if ck.get("history") else {}
         export_model(args.export, model, alpha=a["alpha"], census_window=a["census"],
                      temperature=a["temperature"],
-                     extra={"trained_steps": ck["step"], "warmup_steps": a.get("warmup_steps", 0),
+                     extra={"trained_steps": ck["step"],
+                            "warmup_steps": 0 if model.cfg.prior else a.get("warmup_steps", 0),
                             "distill_steps": a.get("distill_steps", 0),
                             "loss": loss_description(a, ck["step"]),
                             "train_split": a["train"],

@@ -85,6 +85,7 @@ def test_trainer_distills_and_caches_the_oracle_fits(tmp_path):
     _, meta = st.read(weights)
     assert meta["distill_steps"] == "3" and meta["prior"] == "classical"
     assert meta["loss"] == "MSE to oracle exponents (3 steps)"
+    assert meta["warmup_steps"] == "0"  # a prior model has no warm start
     assert json.loads(meta["val_error_percent"])  # the step-0 record's validation
 
 
