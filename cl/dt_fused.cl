@@ -784,7 +784,7 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
 
 #if LWS_K == 1 && COLUMN_LOCAL
 // dt_vertical_wta for CPUs (one work-item per column, the column in local memory), software-
-// pipelined over COLS_PER_ITEM adjacent columns: the top-bottom pass of column x + 1 runs in
+// pipelined over `cols_per_item` adjacent columns: the top-bottom pass of column x + 1 runs in
 // the same loop as the bottom-top pass and WTA of column x, into the other of two local
 // columns. The top-bottom pass waits on the volume's reads (one column walk, at the copy rate),
 // the bottom-top pass and WTA on arithmetic; interleaved, each fills the other's stalls. The
@@ -863,7 +863,7 @@ inline __attribute__((always_inline)) void tb_row(floatV* tb, __global const sto
     }
 }
 
-// One work-item per COLS_PER_ITEM columns (the host's `cols_per_item`); `columns`: two local
+// One work-item per `cols_per_item` columns (FusedTuning::columnsPerItem); `columns`: two local
 // columns of rows x NGROUPS vectors.
 __kernel __attribute__((reqd_work_group_size(1, 1, 1)))
 void dt_vertical_wta_pipelined(__global const store_t* volume, __global const float* w_vert,

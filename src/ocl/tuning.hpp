@@ -27,6 +27,8 @@ struct FusedTuning
                                //!< 16-bit lanes (vec 16, lwsK 1, clang-based compilers)
     bool vpopcntw = false;     //!< the wide cost counts census bits with x86's vpopcntw: only
                                //!< where the host CPU has AVX512_BITALG (hostHasBitalg)
+    int columnsPerItem = 16;   //!< columns per work-item of dt_vertical_wta_pipelined (its first
+                               //!< top-bottom pass runs alone, so more columns hide it better)
 };
 
 /** Whether the host CPU has AVX512_BITALG (vpopcntw), which the wide cost path of CPU devices

@@ -116,7 +116,7 @@ void aggregate(const UMat& reference, const UMat& match, Size size, const Dispar
     const size_t column = ocl::columnBytes(tuning, rows, D);
     if (columnLocal && ocl::pipelinedColumns(tuning, cv::ocl::Device::getDefault(), rows, D))
     {
-        const int perItem = 16;  // columns per work-item: its first top-bottom pass runs alone
+        const int perItem = tuning.columnsPerItem;
         cv::ocl::Kernel k = ocl::getKernel("dt_fused", "dt_vertical_wta_pipelined", opts);
         k.args(KernelArg::PtrReadOnly(volume), KernelArg::PtrReadOnly(wVert),
                KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity, perItem,

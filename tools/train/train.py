@@ -216,8 +216,13 @@ class Trainer:
         os.makedirs(folder, exist_ok=True)
         for v in self.train_views:
             name = v.name.replace("/", "_").replace("#", "_")
-            path = os.path.join(folder, f"{name}_steps{a.oracle_steps}_lr{a.oracle_lr:g}"
-                                        f"_tau{a.tau:g}_sigma{self.cfg.sigma:g}.npy")
+            # every input of the fit is in the name: the view's cost volume (alpha, census),
+            # the prior's weights and the fit's own parameters
+            c = self.cfg
+            path = os.path.join(folder, f"{name}_alpha{a.alpha:g}_census{a.census}"
+                                        f"_prior{c.prior_sigma_spatial:g}-{c.prior_sigma_color:g}"
+                                        f"_steps{a.oracle_steps}_lr{a.oracle_lr:g}"
+                                        f"_tau{a.tau:g}_sigma{c.sigma:g}.npy")
             if os.path.exists(path):
                 v.exponents = np.load(path)
                 continue
@@ -225,6 +230,7 @@ class Trainer:
             v.exponents = oracle.fit_exponents(
                 pl.to_tensor(v.left), v.volume, pl.to_tensor(v.gt), steps=a.oracle_steps,
                 lr=a.oracle_lr, tau=a.tau, sigma=self.cfg.sigma,
+                sigma_spatial=self.cfg.prior_sigma_spatial, sigma_color=self.cfg.prior_sigma_color,
                 log=lambda i, e: print(f"oracle {v.name} step {i}: WTA error {e:.2f} %",
                                        flush=True))
             np.save(path, v.exponents)

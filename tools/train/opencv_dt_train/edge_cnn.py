@@ -18,6 +18,17 @@ import torch.nn.functional as F
 SIDE_MAPS = 8
 
 
+def half_size(h, w):
+    """The network's input size for an h x w image: ((h+1)//2, (w+1)//2) as (rows, cols)."""
+    return (h + 1) // 2, (w + 1) // 2
+
+
+def exponents_from_logits(z, size, sigma):
+    """A prior model's exponents: half-resolution fuse maps z (B, 2, h2, w2) -> sigma * sigmoid(z)
+    upsampled bilinearly (align_corners=False) to `size` (rows, cols): (B, 2, H, W)."""
+    return F.interpolate(sigma * torch.sigmoid(z), size=size, mode="bilinear", align_corners=False)
+
+
 @dataclass
 class CnnConfig:
     layers: List[int] = field(default_factory=lambda: [1, 1, 2, 2])   # 3x3 convs per stage
@@ -91,8 +102,7 @@ class EdgeCnn(nn.Module):
         x = x.permute(0, 3, 1, 2)
         mean = torch.tensor(self.cfg.mean, dtype=torch.float32, device=x.device).view(1, 3, 1, 1)
         x = (x - mean) * float(np.float32(self.cfg.input_scale))
-        h, w = x.shape[-2:]
-        return F.interpolate(x, size=((h + 1) // 2, (w + 1) // 2), mode="bilinear",
+        return F.interpolate(x, size=half_size(*x.shape[-2:]), mode="bilinear",
                              align_corners=False)
 
     def edges(self, x: torch.Tensor) -> torch.Tensor:
@@ -116,14 +126,19 @@ class EdgeCnn(nn.Module):
             sides.append(side)
         return self.fuse(torch.cat(sides, dim=1))
 
+    def exponents(self, images: torch.Tensor) -> torch.Tensor:
+        """A prior model's full-resolution exponents s (B, 2, H, W) for images (B, H, W[, C])."""
+        return exponents_from_logits(self.logits(self.input_tensor(images)), images.shape[1:3],
+                                     float(np.float32(self.cfg.sigma)))
+
     def forward(self, images: torch.Tensor):
         """images (B, H, W[, C]) -> full-resolution (W_hor, W_vert), each (B, H, W)."""
         h, w = images.shape[1:3]
+        if self.cfg.prior:
+            return prior_weights(images, self.exponents(images), self.cfg.prior_sigma_spatial,
+                                 self.cfg.prior_sigma_color)
         e = self.edges(self.input_tensor(images))
         sigma = float(np.float32(self.cfg.sigma))
-        if self.cfg.prior:
-            s = F.interpolate(sigma * e, size=(h, w), mode="bilinear", align_corners=False)
-            return prior_weights(images, s, self.cfg.prior_sigma_spatial, self.cfg.prior_sigma_color)
         wgt = torch.exp(-sigma * e)
         wgt = F.interpolate(wgt, size=(h, w), mode="bilinear", align_corners=False)
         return wgt[:, 0], wgt[:, 1]

@@ -2,7 +2,7 @@
 training view's own ground truth, and the distillation loss that teaches them to the CNN.
 
 Fitting a free exponent map to a view's GT shows what the weights alone can do: on the held-out
-scenes it halves the library's full-pipeline error (models/README.md, "Oracle exponents"). The
+scenes it halves the library's full-pipeline error (models/README.md, "What the edge weights can do"). The
 end-to-end losses on random crops do not lead the network there, even on the scenes it is
 trained on; regressing the network onto these maps first (`train.py --distill-steps`) gives it a
 dense target for every pixel.
@@ -12,20 +12,9 @@ The map is fit at the network's half resolution and upsampled as the network's o
 
 import numpy as np
 import torch
-import torch.nn.functional as F
 
 from . import pipeline as pl
-from .edge_cnn import prior_weights
-
-
-def half_size(h, w):
-    return (h + 1) // 2, (w + 1) // 2
-
-
-def exponents_from_logits(z, size, sigma=2.0):
-    """Half-resolution logits (B, 2, h2, w2) -> full-resolution exponents (B, 2, H, W), as the
-    prior model computes them: sigma * sigmoid(z), upsampled bilinearly."""
-    return F.interpolate(sigma * torch.sigmoid(z), size=size, mode="bilinear", align_corners=False)
+from .edge_cnn import exponents_from_logits, half_size, prior_weights
 
 
 def fit_exponents(image, volume, gt, steps=150, lr=0.1, tau=0.01, sigma=2.0,
@@ -62,6 +51,4 @@ def distill_loss(model, image, target):
     """Mean squared difference between the prior model's full-resolution exponents for `image`
     (H, W[, C]) uint8 tensor and `target` (2, H, W), divided by sigma^2 (so in [0, 1])."""
     sigma = float(np.float32(model.cfg.sigma))
-    z = model.logits(model.input_tensor(image.unsqueeze(0)))
-    s = exponents_from_logits(z, tuple(target.shape[-2:]), sigma)[0]
-    return ((s - target) ** 2).mean() / sigma ** 2
+    return ((model.exponents(image.unsqueeze(0))[0] - target) ** 2).mean() / sigma ** 2

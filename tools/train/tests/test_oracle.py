@@ -12,14 +12,15 @@ from conftest import DATA
 from opencv_dt_train import cost_volume as cv
 from opencv_dt_train import oracle
 from opencv_dt_train import pipeline as pl
-from opencv_dt_train.edge_cnn import CnnConfig, EdgeCnn, classical_weights, prior_weights
+from opencv_dt_train.edge_cnn import (CnnConfig, EdgeCnn, classical_weights, exponents_from_logits,
+                                      half_size, prior_weights)
 from test_training import tsukuba_crop
 
 
 def test_zero_logits_are_exponent_one_and_the_classical_weights():
     rng = np.random.default_rng(2)
     img = rng.integers(0, 256, size=(9, 14, 3), dtype=np.uint8)
-    s = oracle.exponents_from_logits(torch.zeros(1, 2, *oracle.half_size(9, 14)), (9, 14))
+    s = exponents_from_logits(torch.zeros(1, 2, *half_size(9, 14)), (9, 14), 2.0)
     assert s.shape == (1, 2, 9, 14) and torch.equal(s, torch.ones_like(s))
     wh, wv = prior_weights(torch.from_numpy(img)[None], s, 60.0, 60.0)
     ch, cv_ = classical_weights(img)
