@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages opencv_dt needs to build, test and run on the CPU (PoCL), and
-# those of the trainer (tools/train: PyTorch on the CPU, whose tests run in the suite).
+# those of the trainer (tools/train: PyTorch on the CPU, whose tests run in the suite) and of the
+# Python package (python/: pip builds it in a venv against Debian's python3-dev; its tests and
+# sample use cv2 and numpy; scikit-build-core and pybind11 come from PyPI through pip).
 set -euo pipefail
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
@@ -12,4 +14,5 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   opencl-headers ocl-icd-opencl-dev pocl-opencl-icd clinfo \
   libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev \
   python3 python3-torch python3-numpy python3-pil python3-pytest \
+  python3-dev python3-venv python3-pybind11 python3-opencv \
   > /dev/null

@@ -1,9 +1,19 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds opencv_dt with its tests and runs them all (on PoCL when no
-# GPU is present). CI runs exactly this (.ci/run).
+# GPU is present), then builds the Python package with pip and runs its tests. CI runs exactly
+# this (.ci/run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build -j "$(nproc)"
 ctest --test-dir build --output-on-failure -j 2
+
+# The Python package: `pip wheel .` builds only the library and the module (pyproject.toml);
+# installing that wheel is what `pip install .` does. Its tests compare it with the C++ sample.
+venv=build/python-venv
+/usr/bin/python3 -m venv --system-site-packages --clear "$venv"
+rm -rf build/python-wheel
+CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" "$venv/bin/pip" wheel --no-deps -q -w build/python-wheel .
+"$venv/bin/pip" install -q build/python-wheel/opencv_dt-*.whl
+OPENCV_DT_SAMPLE=build/samples/stereo_dt_match "$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests

@@ -1,0 +1,50 @@
+"""Shared data for the tests of the installed opencv_dt package: the bundled pairs of data/ and
+the C++ sample (samples/stereo_dt_match.cpp) that the Python results are compared with.
+
+OPENCV_DT_SAMPLE names the sample binary (scripts/test.sh sets it); without it the tests look
+for build/samples/stereo_dt_match, the README's build folder, and fail when it is missing.
+"""
+import json
+import os
+import subprocess
+
+import cv2
+import pytest
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+DATA = os.path.join(REPO, "data")
+
+with open(os.path.join(DATA, "index.json"), encoding="utf-8") as f:
+    PAIRS = json.load(f)
+
+
+def pair_id(pair):
+    return f"{pair['dataset']}/{pair['scene']}"
+
+
+def pair_by_scene(scene):
+    return next(p for p in PAIRS if p["scene"] == scene)
+
+
+def read_pair(pair, flags=cv2.IMREAD_COLOR):
+    """The pair as the C++ sample reads it (IMREAD_COLOR: 3 channels, even for grey files)."""
+    left = cv2.imread(os.path.join(DATA, pair["left"]), flags)
+    right = cv2.imread(os.path.join(DATA, pair["right"]), flags)
+    assert left is not None and right is not None, pair_id(pair)
+    return left, right
+
+
+@pytest.fixture(scope="session")
+def cpp_sample():
+    path = os.environ.get("OPENCV_DT_SAMPLE", os.path.join(REPO, "build", "samples", "stereo_dt_match"))
+    if not os.access(path, os.X_OK):
+        pytest.fail(f"the C++ sample {path} is missing: build the project (README) or set "
+                    "OPENCV_DT_SAMPLE to build/samples/stereo_dt_match")
+    return path
+
+
+def run(command):
+    """Runs a sample; returns its standard output, failing the test with its errors."""
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, f"{command} failed:\n{done.stdout}\n{done.stderr}"
+    return done.stdout

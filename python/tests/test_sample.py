@@ -1,0 +1,94 @@
+"""samples/python/stereo_dt_match.py does what samples/stereo_dt_match.cpp does: the same files
+(PFM, KITTI PNG, colour map) and the same evaluation line for the same flags."""
+import os
+import re
+import subprocess
+import sys
+
+import cv2
+import numpy as np
+import pytest
+
+import opencv_dt
+from conftest import DATA, REPO, pair_by_scene, run
+
+PY_SAMPLE = os.path.join(REPO, "samples", "python", "stereo_dt_match.py")
+
+
+def both_samples(cpp_sample, tmp_path, pair, flags, disparity_ext):
+    """Runs both samples on `pair` with `flags`, each writing a disparity (.pfm or .png) and a
+    colour map; returns, per sample, its stdout and the paths of its files."""
+    results = {}
+    for name, command in (("cpp", [cpp_sample]), ("py", [sys.executable, PY_SAMPLE])):
+        files = {"disparity": str(tmp_path / f"{name}.{disparity_ext}"),
+                 "color": str(tmp_path / f"{name}_color.png")}
+        out = run(command + [os.path.join(DATA, pair["left"]), os.path.join(DATA, pair["right"]),
+                             *flags, f"--disparity={files['disparity']}", f"--color={files['color']}"])
+        results[name] = (out, files)
+    return results
+
+
+def assert_same_files(results):
+    for key in ("disparity", "color"):
+        expected = cv2.imread(results["cpp"][1][key], cv2.IMREAD_UNCHANGED)
+        got = cv2.imread(results["py"][1][key], cv2.IMREAD_UNCHANGED)
+        assert expected is not None and got is not None, key
+        assert got.dtype == expected.dtype and np.array_equal(got, expected), key
+
+
+def line(stdout, prefix):
+    found = [l for l in stdout.splitlines() if l.startswith(prefix)]
+    assert len(found) == 1, stdout
+    return found[0]
+
+
+def test_same_files_and_metrics_as_the_cpp_sample(cpp_sample, tmp_path):
+    pair = pair_by_scene("teddy")
+    flags = ["--max-disparity=60", f"--gt={os.path.join(DATA, pair['gt'])}", "--gt-scale=4"]
+    results = both_samples(cpp_sample, tmp_path, pair, flags, "pfm")
+    cpp_out, py_out = results["cpp"][0], results["py"][0]
+    assert line(py_out, "ground truth:") == line(cpp_out, "ground truth:")
+    assert re.match(r"ground truth: \d+ pixels  bad-1 [0-9.]+%  bad-2 [0-9.]+%  bad-3 [0-9.]+%  "
+                    r"D1 [0-9.]+%  EPE [0-9.]+ px$", line(py_out, "ground truth:"))
+    assert line(py_out, "device:") == line(cpp_out, "device:")
+    assert re.match(r"compute\(\): [0-9.]+ ms for 450x375, 60 disparities from 0$", line(py_out, "compute():"))
+    assert_same_files(results)
+    assert cv2.imread(results["py"][1]["disparity"], cv2.IMREAD_UNCHANGED).dtype == np.float32
+
+
+@pytest.mark.parametrize("flags,ext", [(["--no-lr", "--cpu"], "pfm"), (["--no-lr", "--min-disparity=3"], "png")],
+                         ids=["no-lr cpu pfm", "range kitti png"])
+def test_same_files_as_the_cpp_sample_with_flags(cpp_sample, tmp_path, flags, ext):
+    pair = pair_by_scene("tsukuba")
+    results = both_samples(cpp_sample, tmp_path, pair, ["--max-disparity=16", *flags], ext)
+    assert_same_files(results)
+    if ext == "png":  # KITTI: uint16 disparity * 256, 0 where there is none (x < 3, no fill)
+        png = cv2.imread(results["py"][1]["disparity"], cv2.IMREAD_UNCHANGED)
+        assert png.dtype == np.uint16 and (png[:, :3] == 0).all() and (png[:, 3:] > 0).mean() > 0.9
+    assert line(results["py"][0], "device:") == line(results["cpp"][0], "device:")
+
+
+def test_weights_print_the_model_and_the_stages_like_the_cpp_sample(cpp_sample, tmp_path):
+    pair = pair_by_scene("tsukuba")
+    weights = f"--weights={opencv_dt.StereoDTMatcher.builtinWeights()}"
+    args = [os.path.join(DATA, pair["left"]), os.path.join(DATA, pair["right"]), "--max-disparity=16", weights]
+    cpp_out, py_out = run([cpp_sample, *args]), run([sys.executable, PY_SAMPLE, *args])
+    assert line(py_out, "model:") == line(cpp_out, "model:")
+
+    def stages(out):
+        return [l.split("  ")[1] for l in out.splitlines() if re.match(r"  \S.* ms", l) and "memory" not in l]
+    assert stages(py_out) == stages(cpp_out) and "left view: census" in stages(py_out)[0]
+
+
+def test_errors_exit_with_1_and_a_message(tmp_path):
+    missing = str(tmp_path / "missing.png")
+    done = run_failing([sys.executable, PY_SAMPLE, missing, missing])
+    assert done.returncode == 1 and f"cannot read {missing}" in done.stderr
+    pair = pair_by_scene("tsukuba")
+    done = run_failing([sys.executable, PY_SAMPLE, os.path.join(DATA, pair["left"]),
+                        os.path.join(DATA, pair["right"]), "--max-disparity=0"])
+    assert done.returncode == 1 and "error: StereoDTMatcher: numDisparities = 0 is out of range" in done.stderr
+
+
+def run_failing(command):
+    return subprocess.run(command, capture_output=True, text=True, timeout=300)
