@@ -2,6 +2,7 @@
 
 #include <climits>
 #include <memory>
+#include <new>
 #include <string>
 
 namespace opencv_dt_python {
@@ -73,7 +74,10 @@ InputImage toInputImage(const py::handle& image, const char* what)
     checkImage(in.owner, what);
     const int channels = in.owner.ndim() == 3 ? int(in.owner.shape(2)) : 1;
     if (!rowsAreContiguousPixels(in.owner, channels))
+    {
         in.owner = py::array::ensure(in.owner, py::array::c_style);  // a contiguous copy
+        if (!in.owner) throw std::bad_alloc();  // ensure() fails only when it cannot allocate
+    }
     const int rows = int(in.owner.shape(0)), cols = int(in.owner.shape(1));
     const size_t step = rows == 1 ? size_t(cols) * channels : size_t(in.owner.strides(0));
     in.mat = cv::Mat(rows, cols, CV_8UC(channels), const_cast<void*>(in.owner.data()), step);
