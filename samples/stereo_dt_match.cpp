@@ -4,6 +4,13 @@
 //   stereo_dt_match LEFT RIGHT [--max-disparity=N] [--min-disparity=N]
 //                   [--disparity=OUT.pfm|OUT.png] [--color=OUT.png] [--gt=GT --gt-scale=S]
 //                   [--no-lr] [--cpu] [--weights=MODEL.safetensors]
+//                   [--calib=FILE | -i=intrinsics.yml -e=extrinsics.yml] [--calib-unit=m|cm|mm]
+//                   [--pointcloud=OUT.ply] [--depth=OUT.png]
+//   stereo_dt_match --video=SIDE_BY_SIDE.avi | LEFT_%06d.png RIGHT_%06d.png  [--max-frames=N]
+//                   [outputs as above, each a pattern with one %d: --disparity=disp_%06d.png ...]
+#include "frame_loop.hpp"
+#include "stereo_geometry.hpp"
+
 #include <opencv_dt/opencv_dt.hpp>
 
 #include <opencv2/core/utility.hpp>
@@ -29,6 +36,14 @@ const char* const kKeys =
     "{no-lr         |       | no left-right check and fill}"
     "{cpu           |       | run the C++ reference path instead of OpenCL}"
     "{weights       |       | learned edge weights: a safetensors file (docs/weights-format.md) or builtin:<name> (the embedded model, see models/README.md); prints the model and the time per stage}"
+    "{calib         |       | calibration of the rectified pair: KITTI calib_cam_to_cam.txt (P_rect_02/03) or calib.txt (P2/P3), Middlebury 2014 calib.txt (cam0, cam1, doffs, baseline), or an OpenCV .yml/.xml with P1, P2 or Q (cv::stereoRectify)}"
+    "{i             |       | OpenCV stereo_match's intrinsics.yml (M1, D1, M2, D2), with -e; the images must already be rectified}"
+    "{e             |       | OpenCV stereo_match's extrinsics.yml (R, T, R1, R2, P1, P2, Q): the rectified geometry}"
+    "{calib-unit    |       | length unit of the calibration's baseline: m, cm or mm (KITTI: m, Middlebury: mm; needed for OpenCV files)}"
+    "{pointcloud    |       | write the 3D points as a binary PLY (x, y, z float in metres, left camera frame; red, green, blue uchar), pixels without a disparity left out; needs --calib}"
+    "{depth         |       | write the depth as a 16-bit PNG in millimetres (0 = no depth, clipped at 65535); needs --calib}"
+    "{video         |       | side-by-side stereo video (left half = left view), read with cv::VideoCapture, instead of LEFT RIGHT; LEFT and RIGHT may also be two image sequences, printf patterns numbered from 0 or 1 (left_%06d.png). Outputs are then one file per frame: patterns with one %d, numbered from 0}"
+    "{max-frames    | 0     | video or sequences: stop after this many frames (0 = all)}"
     "{help h        |       | print this help}";
 
 bool endsWith(const std::string& s, const std::string& suffix)
@@ -88,20 +103,87 @@ void evaluate(const Mat& disp, const std::string& gtPath, double gtScale)
                 n, 100 * b1 / n, 100 * b2 / n, 100 * b3 / n, 100 * d1 / n, epe / n);
 }
 
+/** The files written for each pair; in video mode each path is a pattern with one %d. */
+struct Outputs
+{
+    std::string disparity, color, depth, pointcloud;
+    dt::sample::StereoCalibration calib;  //!< read when depth or pointcloud is asked for
+    int minDisparity = 0, numDisparities = 0;
+};
+
+Outputs readOutputs(const CommandLineParser& parser, int minDisparity, int numDisparities)
+{
+    Outputs o{parser.get<std::string>("disparity"), parser.get<std::string>("color"),
+              parser.get<std::string>("depth"), parser.get<std::string>("pointcloud"), {},
+              minDisparity, numDisparities};
+    const std::string calib = parser.get<std::string>("calib"), e = parser.get<std::string>("e");
+    if (calib.empty() && e.empty())
+    {
+        if (!o.depth.empty() || !o.pointcloud.empty())
+            CV_Error(Error::StsBadArg, "--depth and --pointcloud need the calibration: --calib=FILE or -e=extrinsics.yml");
+        return o;
+    }
+    o.calib = dt::sample::loadCalibration(calib, parser.get<std::string>("i"), e, parser.get<std::string>("calib-unit"));
+    std::printf("calibration: %s, focal %.2f px, principal point (%.2f, %.2f), doffs %.3f px, baseline %.6g%s\n",
+                o.calib.format.c_str(), o.calib.focal, o.calib.cx, o.calib.cy, o.calib.doffs, o.calib.baseline,
+                o.calib.metresPerUnit > 0 ? cv::format(" (%.6g m)", o.calib.baseline * o.calib.metresPerUnit).c_str()
+                                          : " (unit unknown)");
+    return o;
+}
+
+/** frame < 0: a still pair, the paths as given; else the frame's paths from the patterns. */
+void writeOutputs(const Outputs& o, int frame, const Mat& left, const Mat& disp)
+{
+    auto path = [frame](const std::string& p) { return frame < 0 ? p : dt::sample::formatFramePath(p, frame); };
+    if (!o.disparity.empty()) writeDisparity(path(o.disparity), disp, o.minDisparity);
+    if (!o.color.empty()) writeColor(path(o.color), disp, o.minDisparity, o.numDisparities);
+    if (o.depth.empty() && o.pointcloud.empty()) return;
+    const Mat points = dt::sample::reprojectDisparity(disp, o.calib, o.minDisparity);
+    if (!o.depth.empty() && !imwrite(path(o.depth), dt::sample::depthMillimetres(points)))
+        CV_Error(Error::StsError, "cannot write " + path(o.depth));
+    if (!o.pointcloud.empty()) dt::sample::writePointCloud(path(o.pointcloud), points, left);
+    if (frame < 0)
+        std::printf("3D: %d points of %d pixels\n", dt::sample::countPoints(points), int(points.total()));
+}
+
+/** Video mode: one matcher for every frame; prints the frame rates. */
+int runVideo(const CommandLineParser& parser, dt::StereoDTMatcher& matcher, const Outputs& o)
+{
+    const std::string video = parser.get<std::string>("video");
+    const std::string l = parser.get<std::string>("@left"), r = parser.get<std::string>("@right");
+    if (!video.empty() && !l.empty())
+        CV_Error(Error::StsBadArg, "give either --video=FILE or LEFT RIGHT, not both");
+    if (video.empty() && !(dt::sample::isFramePattern(l) && dt::sample::isFramePattern(r)))
+        CV_Error(Error::StsBadArg, "two image sequences must both be patterns with one %d (left_%06d.png right_%06d.png)");
+    for (const std::string* p : {&o.disparity, &o.color, &o.depth, &o.pointcloud})
+        if (!p->empty()) dt::sample::formatFramePath(*p, 0);  // throws on a path that is not a pattern
+    dt::sample::FrameSource source = video.empty() ? dt::sample::FrameSource::sequences(l, r)
+                                                   : dt::sample::FrameSource::sideBySide(video);
+    std::printf("input: %s\n", source.description().c_str());
+    Mat_<float> disp;
+    const dt::sample::FrameTimes times = dt::sample::runFrames(
+        source, parser.get<int>("max-frames"),
+        [&](const Mat& left, const Mat& right) { matcher.compute(left, right, disp); },
+        [&](int index, const Mat& left) { writeOutputs(o, index, left, disp); });
+    std::printf("device: %s\n", matcher.getDeviceInfo().c_str());
+    dt::sample::printFrameTimes(times);
+    return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
 {
     CommandLineParser parser(argc, argv, kKeys);
     parser.about("Dense stereo with cv::dt::StereoDTMatcher (domain-transform cost aggregation)");
-    if (parser.has("help") || argc < 3)
+    const bool videoMode = parser.has("video") || dt::sample::isFramePattern(parser.get<std::string>("@left"));
+    if (parser.has("help") || (argc < 3 && !videoMode))
     {
         parser.printMessage();
         return argc < 3 && !parser.has("help") ? 1 : 0;
     }
     const std::string leftPath = parser.get<std::string>("@left"), rightPath = parser.get<std::string>("@right");
     const int numDisparities = parser.get<int>("max-disparity"), minDisparity = parser.get<int>("min-disparity");
-    const std::string dispPath = parser.get<std::string>("disparity"), colorPath = parser.get<std::string>("color");
     const std::string gtPath = parser.get<std::string>("gt");
     const double gtScale = parser.get<double>("gt-scale");
     if (!parser.check())
@@ -111,12 +193,6 @@ int main(int argc, char** argv)
     }
     try
     {
-        Mat left = imread(leftPath, IMREAD_COLOR), right = imread(rightPath, IMREAD_COLOR);
-        if (left.empty() || right.empty())
-        {
-            std::cerr << "cannot read " << (left.empty() ? leftPath : rightPath) << "\n";
-            return 1;
-        }
         Ptr<dt::StereoDTMatcher> matcher = dt::StereoDTMatcher::create(numDisparities, minDisparity);
         if (parser.has("no-lr")) matcher->setDisp12MaxDiff(-1);
         if (parser.has("cpu")) matcher->setExecutionMode(dt::StereoDTMatcher::EXEC_REFERENCE);
@@ -125,6 +201,18 @@ int main(int argc, char** argv)
         {
             matcher->setWeights(weights);
             std::printf("model: %s\n", matcher->getWeightsInfo().c_str());
+        }
+        const Outputs outputs = readOutputs(parser, minDisparity, numDisparities);
+        if (videoMode)
+        {
+            if (!gtPath.empty()) CV_Error(Error::StsBadArg, "--gt is for a still pair, not for video input");
+            return runVideo(parser, *matcher, outputs);
+        }
+        Mat left = imread(leftPath, IMREAD_COLOR), right = imread(rightPath, IMREAD_COLOR);
+        if (left.empty() || right.empty())
+        {
+            std::cerr << "cannot read " << (left.empty() ? leftPath : rightPath) << "\n";
+            return 1;
         }
 
         Mat_<float> disp;
@@ -153,8 +241,7 @@ int main(int argc, char** argv)
                 std::printf("  device memory held: %.1f MiB\n", matcher->getDeviceMemoryUsage() / 1048576.0);
         }
 
-        if (!dispPath.empty()) writeDisparity(dispPath, disp, minDisparity);
-        if (!colorPath.empty()) writeColor(colorPath, disp, minDisparity, numDisparities);
+        writeOutputs(outputs, -1, left, disp);
         if (!gtPath.empty()) evaluate(disp, gtPath, gtScale);
     }
     catch (const cv::Exception& e)

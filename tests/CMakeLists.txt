@@ -40,3 +40,15 @@ add_test(NAME trainer_python
 set_tests_properties(trainer_python PROPERTIES TIMEOUT 600
                      ENVIRONMENT "OPENCV_DT_SAMPLE=$<TARGET_FILE:stereo_dt_match>;OPENCV_DT_EVAL=$<TARGET_FILE:stereo_dt_eval>;PYTHONDONTWRITEBYTECODE=1")
 endif()
+
+# The sample's calibration reader, 3D output and video input (samples/), and the sample run end
+# to end on synthetic scenes, videos and sequences.
+if(TARGET stereo_dt_sample_support)
+  file(GLOB OPENCV_DT_SAMPLE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sample/*.cpp)
+  add_executable(opencv_dt_sample_tests ${OPENCV_DT_SAMPLE_TEST_SOURCES})
+  target_include_directories(opencv_dt_sample_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(opencv_dt_sample_tests PRIVATE stereo_dt_sample_support opencv_dt GTest::gtest GTest::gtest_main)
+  target_compile_definitions(opencv_dt_sample_tests PRIVATE OPENCV_DT_SAMPLE="$<TARGET_FILE:stereo_dt_match>")
+  add_dependencies(opencv_dt_sample_tests stereo_dt_match)
+  gtest_discover_tests(opencv_dt_sample_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
