@@ -159,14 +159,16 @@ bool isFileStorage(const std::string& path)
     return false;
 }
 
+/** The matrix under key as CV_64F, empty if there is none; rows < 0: any size. */
 Mat readMatrix(const FileStorage& fs, const std::string& path, const std::string& key, int rows, int cols)
 {
     Mat m;
     try { fs[key] >> m; } catch (const cv::Exception&) { m.release(); }
     if (m.empty()) return m;
-    if (m.rows != rows || m.cols != cols || m.channels() != 1)
-        fail(path, "key " + key, "is " + std::to_string(m.rows) + "x" + std::to_string(m.cols) +
-                                     "; expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix");
+    if ((rows >= 0 && (m.rows != rows || m.cols != cols)) || m.channels() != 1)
+        fail(path, "key " + key, "is " + std::to_string(m.rows) + "x" + std::to_string(m.cols) + "x" +
+                                     std::to_string(m.channels()) + "; expected a single-channel " +
+                                     (rows >= 0 ? std::to_string(rows) + "x" + std::to_string(cols) + " " : "") + "matrix");
     m.convertTo(m, CV_64F);
     if (!checkRange(m)) fail(path, "key " + key, "holds a non-finite value");
     return m;
@@ -226,19 +228,34 @@ StereoCalibration readCalibration(const std::string& path)
                    "Middlebury 2014 (cam0=, cam1=, doffs=, baseline=) or an OpenCV .yml/.xml with P1, P2 or Q");
 }
 
-StereoCalibration readOpenCVCalibration(const std::string& intrinsicsPath, const std::string& extrinsicsPath)
+OpenCVRectification readOpenCVRectification(const std::string& intrinsicsPath, const std::string& extrinsicsPath)
 {
-    if (!intrinsicsPath.empty())
+    OpenCVRectification r;
+    const FileStorage in = openFileStorage(intrinsicsPath), ex = openFileStorage(extrinsicsPath);
+    const auto need = [](const FileStorage& fs, const std::string& path, const char* key, int rows, int cols,
+                         const char* file) {
+        Mat m = readMatrix(fs, path, key, rows, cols);
+        if (m.empty()) fail(path, std::string("key ") + key, std::string("missing; expected OpenCV's ") + file);
+        return m;
+    };
+    const char* intrinsics = "intrinsics file (M1, D1, M2, D2)";
+    const char* extrinsics = "extrinsics file (R, T, R1, R2, P1, P2, Q)";
+    r.m1 = need(in, intrinsicsPath, "M1", 3, 3, intrinsics);
+    r.d1 = need(in, intrinsicsPath, "D1", -1, -1, intrinsics);
+    r.m2 = need(in, intrinsicsPath, "M2", 3, 3, intrinsics);
+    r.d2 = need(in, intrinsicsPath, "D2", -1, -1, intrinsics);
+    r.r1 = need(ex, extrinsicsPath, "R1", 3, 3, extrinsics);
+    r.r2 = need(ex, extrinsicsPath, "R2", 3, 3, extrinsics);
+    r.p1 = need(ex, extrinsicsPath, "P1", 3, 4, extrinsics);
+    r.p2 = need(ex, extrinsicsPath, "P2", 3, 4, extrinsics);
+    for (const auto& d : {std::make_pair("D1", r.d1), std::make_pair("D2", r.d2)})
     {
-        // Only a check that the two files are what they claim (not swapped): the images must
-        // already be rectified, so the rectified projections of the extrinsics are what counts.
-        const FileStorage fs = openFileStorage(intrinsicsPath);
-        if (readMatrix(fs, intrinsicsPath, "M1", 3, 3).empty() || readMatrix(fs, intrinsicsPath, "M2", 3, 3).empty())
-            fail(intrinsicsPath, "keys M1/M2", "missing; expected OpenCV's intrinsics file (M1, D1, M2, D2)");
+        const int n = int(d.second.total());
+        if (std::min(d.second.rows, d.second.cols) != 1 || (n != 4 && n != 5 && n != 8 && n != 12 && n != 14))
+            fail(intrinsicsPath, std::string("key ") + d.first,
+                 "expected a row or column of 4, 5, 8, 12 or 14 distortion coefficients");
     }
-    if (!isFileStorage(extrinsicsPath))
-        fail(extrinsicsPath, "", "expected an OpenCV extrinsics file (.yml, .yaml, .xml or .json)");
-    return readFileStorage(extrinsicsPath);
+    return r;
 }
 
 StereoCalibration loadCalibration(const std::string& calibPath, const std::string& intrinsicsPath,
@@ -248,8 +265,9 @@ StereoCalibration loadCalibration(const std::string& calibPath, const std::strin
         CV_Error(Error::StsBadArg, "give the calibration either as --calib=FILE or as -i=intrinsics.yml -e=extrinsics.yml, not both");
     if (!intrinsicsPath.empty() && extrinsicsPath.empty())
         CV_Error(Error::StsBadArg, "-i=intrinsics.yml needs -e=extrinsics.yml (its P1, P2 or Q give the rectified geometry)");
-    StereoCalibration c = calibPath.empty() ? readOpenCVCalibration(intrinsicsPath, extrinsicsPath)
-                                            : readCalibration(calibPath);
+    if (!extrinsicsPath.empty() && !isFileStorage(extrinsicsPath))
+        fail(extrinsicsPath, "", "expected an OpenCV extrinsics file (.yml, .yaml, .xml or .json)");
+    StereoCalibration c = readCalibration(calibPath.empty() ? extrinsicsPath : calibPath);
     if (!unit.empty()) c.metresPerUnit = parseLengthUnit(unit);
     return c;
 }

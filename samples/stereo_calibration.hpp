@@ -32,13 +32,20 @@ cv::stereoRectify (the unit of T, unknown). The KITTI files describe colour came
 3 (right). Throws cv::Exception naming the file, the line or key and what is expected. */
 StereoCalibration readCalibration(const std::string& path);
 
-/** Reads OpenCV's stereo_match pair of files: the extrinsics (P1 and P2, or Q) give the rectified
-geometry; the intrinsics, when given (not empty), must hold M1 and M2, the rectified focal length
-coming from P1. Throws cv::Exception as readCalibration. */
-StereoCalibration readOpenCVCalibration(const std::string& intrinsicsPath, const std::string& extrinsicsPath);
+/** What rectifying raw images takes, from OpenCV's stereo_calib/stereo_match files. */
+struct OpenCVRectification
+{
+    Mat m1, d1, m2, d2;  //!< intrinsics.yml: camera matrices and distortion coefficients (CV_64F)
+    Mat r1, r2, p1, p2;  //!< extrinsics.yml: rectifying rotations and rectified projections
+};
 
-/** The calibration the sample's flags name: either calibPath (readCalibration) or
-extrinsicsPath with an optional intrinsicsPath (readOpenCVCalibration); unit ("m", "cm", "mm"),
+/** Reads M1, D1, M2, D2 from the intrinsics and R1, R2, P1, P2 from the extrinsics (as
+cv::stereoRectify writes them in OpenCV's stereo_calib sample). Throws cv::Exception naming the
+file, the key and what is expected. */
+OpenCVRectification readOpenCVRectification(const std::string& intrinsicsPath, const std::string& extrinsicsPath);
+
+/** The calibration the sample's flags name: either calibPath or extrinsicsPath (an OpenCV file),
+read by readCalibration; intrinsicsPath is only checked to come with extrinsicsPath; unit ("m", "cm", "mm"),
 when not empty, sets the baseline's unit (overriding the format's). Throws cv::Exception on a
 contradictory combination (both, or -i without -e) and on any parse error. */
 StereoCalibration loadCalibration(const std::string& calibPath, const std::string& intrinsicsPath,

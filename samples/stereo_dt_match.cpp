@@ -10,6 +10,7 @@
 //                   [outputs as above, each a pattern with one %d: --disparity=disp_%06d.png ...]
 #include "frame_loop.hpp"
 #include "stereo_geometry.hpp"
+#include "stereo_rectifier.hpp"
 
 #include <opencv_dt/opencv_dt.hpp>
 
@@ -25,8 +26,8 @@ using namespace cv;
 namespace {
 
 const char* const kKeys =
-    "{@left         |       | left image (reference)}"
-    "{@right        |       | right image}"
+    "{@left         |       | left image (reference), or a sequence of them: a printf pattern such as left_%06d.png}"
+    "{@right        |       | right image, or a sequence of them (right_%06d.png)}"
     "{max-disparity | 128   | number of disparities searched (numDisparities, as in OpenCV's stereo_match)}"
     "{min-disparity | 0     | smallest disparity searched}"
     "{disparity     |       | write the disparity: .pfm (float pixels) or .png (16-bit, disparity*256, 0 = invalid)}"
@@ -37,8 +38,8 @@ const char* const kKeys =
     "{cpu           |       | run the C++ reference path instead of OpenCL}"
     "{weights       |       | learned edge weights: a safetensors file (docs/weights-format.md) or builtin:<name> (the embedded model, see models/README.md); prints the model and the time per stage}"
     "{calib         |       | calibration of the rectified pair: KITTI calib_cam_to_cam.txt (P_rect_02/03) or calib.txt (P2/P3), Middlebury 2014 calib.txt (cam0, cam1, doffs, baseline), or an OpenCV .yml/.xml with P1, P2 or Q (cv::stereoRectify)}"
-    "{i             |       | OpenCV stereo_match's intrinsics.yml (M1, D1, M2, D2), with -e; the images must already be rectified}"
-    "{e             |       | OpenCV stereo_match's extrinsics.yml (R, T, R1, R2, P1, P2, Q): the rectified geometry}"
+    "{i             |       | OpenCV stereo_match's intrinsics.yml (M1, D1, M2, D2), with -e: the raw views are then undistorted and rectified (R1, P1 / R2, P2) before matching, as in OpenCV's sample}"
+    "{e             |       | OpenCV stereo_match's extrinsics.yml (R, T, R1, R2, P1, P2, Q): the rectified geometry; alone, the views must already be rectified}"
     "{calib-unit    |       | length unit of the calibration's baseline: m, cm or mm (KITTI: m, Middlebury: mm; needed for OpenCV files)}"
     "{pointcloud    |       | write the 3D points as a binary PLY (x, y, z float in metres, left camera frame; red, green, blue uchar), pixels without a disparity left out; needs --calib}"
     "{depth         |       | write the depth as a 16-bit PNG in millimetres (0 = no depth, clipped at 65535); needs --calib}"
@@ -117,7 +118,7 @@ Outputs readOutputs(const CommandLineParser& parser, int minDisparity, int numDi
               parser.get<std::string>("depth"), parser.get<std::string>("pointcloud"), {},
               minDisparity, numDisparities};
     const std::string calib = parser.get<std::string>("calib"), e = parser.get<std::string>("e");
-    if (calib.empty() && e.empty())
+    if (calib.empty() && e.empty() && !parser.has("i"))
     {
         if (!o.depth.empty() || !o.pointcloud.empty())
             CV_Error(Error::StsBadArg, "--depth and --pointcloud need the calibration: --calib=FILE or -e=extrinsics.yml");
@@ -129,6 +130,15 @@ Outputs readOutputs(const CommandLineParser& parser, int minDisparity, int numDi
                 o.calib.metresPerUnit > 0 ? cv::format(" (%.6g m)", o.calib.baseline * o.calib.metresPerUnit).c_str()
                                           : " (unit unknown)");
     return o;
+}
+
+/** With -i (and -e), the raw views are rectified as OpenCV's stereo_match sample does. */
+Ptr<dt::sample::StereoRectifier> readRectifier(const CommandLineParser& parser)
+{
+    const std::string i = parser.get<std::string>("i"), e = parser.get<std::string>("e");
+    if (i.empty()) return Ptr<dt::sample::StereoRectifier>();
+    std::printf("rectifying the views with %s and %s (M1, D1, R1, P1 / M2, D2, R2, P2)\n", i.c_str(), e.c_str());
+    return makePtr<dt::sample::StereoRectifier>(dt::sample::readOpenCVRectification(i, e));
 }
 
 /** frame < 0: a still pair, the paths as given; else the frame's paths from the patterns. */
@@ -147,7 +157,8 @@ void writeOutputs(const Outputs& o, int frame, const Mat& left, const Mat& disp)
 }
 
 /** Video mode: one matcher for every frame; prints the frame rates. */
-int runVideo(const CommandLineParser& parser, dt::StereoDTMatcher& matcher, const Outputs& o)
+int runVideo(const CommandLineParser& parser, dt::StereoDTMatcher& matcher, const Outputs& o,
+             const Ptr<dt::sample::StereoRectifier>& rectifier)
 {
     const std::string video = parser.get<std::string>("video");
     const std::string l = parser.get<std::string>("@left"), r = parser.get<std::string>("@right");
@@ -161,10 +172,14 @@ int runVideo(const CommandLineParser& parser, dt::StereoDTMatcher& matcher, cons
                                                    : dt::sample::FrameSource::sideBySide(video);
     std::printf("input: %s\n", source.description().c_str());
     Mat_<float> disp;
+    Mat rectLeft, rectRight;
     const dt::sample::FrameTimes times = dt::sample::runFrames(
         source, parser.get<int>("max-frames"),
-        [&](const Mat& left, const Mat& right) { matcher.compute(left, right, disp); },
-        [&](int index, const Mat& left) { writeOutputs(o, index, left, disp); });
+        [&](const Mat& left, const Mat& right) {
+            if (rectifier) rectifier->rectify(left, right, rectLeft, rectRight);
+            matcher.compute(rectifier ? rectLeft : left, rectifier ? rectRight : right, disp);
+        },
+        [&](int index, const Mat& left) { writeOutputs(o, index, rectifier ? rectLeft : left, disp); });
     std::printf("device: %s\n", matcher.getDeviceInfo().c_str());
     dt::sample::printFrameTimes(times);
     return 0;
@@ -203,16 +218,24 @@ int main(int argc, char** argv)
             std::printf("model: %s\n", matcher->getWeightsInfo().c_str());
         }
         const Outputs outputs = readOutputs(parser, minDisparity, numDisparities);
+        const Ptr<dt::sample::StereoRectifier> rectifier = readRectifier(parser);
         if (videoMode)
         {
             if (!gtPath.empty()) CV_Error(Error::StsBadArg, "--gt is for a still pair, not for video input");
-            return runVideo(parser, *matcher, outputs);
+            return runVideo(parser, *matcher, outputs, rectifier);
         }
         Mat left = imread(leftPath, IMREAD_COLOR), right = imread(rightPath, IMREAD_COLOR);
         if (left.empty() || right.empty())
         {
             std::cerr << "cannot read " << (left.empty() ? leftPath : rightPath) << "\n";
             return 1;
+        }
+        if (rectifier)
+        {
+            Mat rectLeft, rectRight;
+            rectifier->rectify(left, right, rectLeft, rectRight);
+            left = rectLeft;
+            right = rectRight;
         }
 
         Mat_<float> disp;

@@ -4,6 +4,7 @@
 #include "sample_test_util.hpp"
 #include "test_common.hpp"
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -128,6 +129,37 @@ TEST(SampleEndToEnd, StillPairWithCalibration)
     EXPECT_NE(out.find("calibration: middlebury2014"), std::string::npos) << out;
     EXPECT_NE(out.find("3D: "), std::string::npos) << out;
     EXPECT_GT(planeShare(dir / "depth.png", dir / "cloud.ply"), 0.9);
+}
+
+TEST(SampleEndToEnd, OpenCVFilesRectifyAndReproject)
+{
+    // The scene's rig in OpenCV's stereo_calib files: no distortion nor rotation, so that the
+    // rectified views are the pair itself (a rectified rig of OpenCV's stereo_calib sample).
+    TempDir dir;
+    cv::Mat l, r;
+    scenePair(0, l, r);
+    ASSERT_TRUE(cv::imwrite(dir / "left.png", l));
+    ASSERT_TRUE(cv::imwrite(dir / "right.png", r));
+    const cv::Mat m = (cv::Mat_<double>(3, 3) << 100, 0, 47.5, 0, 100, 31.5, 0, 0, 1), d = cv::Mat::zeros(1, 5, CV_64F);
+    const cv::Mat rotation = cv::Mat::eye(3, 3, CV_64F), t = (cv::Mat_<double>(3, 1) << -80, 0, 0);
+    cv::Mat r1, r2, p1, p2, q;
+    cv::stereoRectify(m, d, m, d, kView, rotation, t, r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY, -1);
+    {
+        cv::FileStorage in(dir / "intrinsics.yml", cv::FileStorage::WRITE);
+        in << "M1" << m << "D1" << d << "M2" << m << "D2" << d;
+        cv::FileStorage ex(dir / "extrinsics.yml", cv::FileStorage::WRITE);
+        ex << "R" << rotation << "T" << t << "R1" << r1 << "R2" << r2 << "P1" << p1 << "P2" << p2 << "Q" << q;
+    }
+    const std::string pair = (dir / "left.png") + " " + (dir / "right.png") + kRange;
+    const std::string files = " -i=" + (dir / "intrinsics.yml") + " -e=" + (dir / "extrinsics.yml");
+    std::string out;
+    ASSERT_EQ(runSample(dir, pair + files + " --calib-unit=mm --depth=" + (dir / "depth.png") +
+                                 " --pointcloud=" + (dir / "cloud.ply"), out), 0) << out;
+    EXPECT_NE(out.find("rectifying the views"), std::string::npos) << out;
+    EXPECT_GT(planeShare(dir / "depth.png", dir / "cloud.ply"), 0.9);
+    // OpenCV's files do not say their unit.
+    EXPECT_EQ(runSample(dir, pair + " -e=" + (dir / "extrinsics.yml") + " --depth=" + (dir / "depth.png"), out), 1);
+    EXPECT_NE(out.find("--calib-unit"), std::string::npos) << out;
 }
 
 TEST(SampleEndToEnd, ErrorsExitWithAMessage)

@@ -173,15 +173,36 @@ TEST(SampleCalibration, BrokenTextFilesNameFileLineAndExpectation)
     EXPECT_MESSAGE_HAS(msg, "cannot open");
 }
 
+TEST(SampleCalibration, OpenCVRectificationIsReadBack)
+{
+    TempDir dir;
+    writeOpenCVFiles(dir, true);
+    const cv::dt::sample::OpenCVRectification r =
+        cv::dt::sample::readOpenCVRectification(dir / "intrinsics.yml", dir / "extrinsics.yml");
+    cv::FileStorage in(dir / "intrinsics.yml", cv::FileStorage::READ), ex(dir / "extrinsics.yml", cv::FileStorage::READ);
+    const auto same = [](const cv::Mat& a, const cv::FileNode& b) { return cv::norm(a, b.mat(), cv::NORM_INF) == 0; };
+    EXPECT_TRUE(same(r.m1, in["M1"]) && same(r.d1, in["D1"]) && same(r.m2, in["M2"]) && same(r.d2, in["D2"]));
+    EXPECT_TRUE(same(r.r1, ex["R1"]) && same(r.r2, ex["R2"]) && same(r.p1, ex["P1"]) && same(r.p2, ex["P2"]));
+}
+
 TEST(SampleCalibration, BrokenOpenCVFilesAndFlags)
 {
     TempDir dir;
     writeOpenCVFiles(dir, true);
     // -i and -e swapped: the intrinsics have no P1/P2/Q, the extrinsics no M1/M2.
     std::string msg = errorOf([&] { loadCalibration("", dir / "extrinsics.yml", dir / "intrinsics.yml", ""); });
-    EXPECT_MESSAGE_HAS(msg, "keys M1/M2");
-    msg = errorOf([&] { readCalibration(dir / "intrinsics.yml"); });
     EXPECT_MESSAGE_HAS(msg, "neither P1 and P2 nor Q");
+    msg = errorOf([&] { cv::dt::sample::readOpenCVRectification(dir / "extrinsics.yml", dir / "intrinsics.yml"); });
+    EXPECT_MESSAGE_HAS(msg, "key M1");
+    EXPECT_MESSAGE_HAS(msg, "intrinsics file");
+    {
+        cv::FileStorage fs(dir / "bad_d.yml", cv::FileStorage::WRITE);
+        fs << "M1" << cv::Mat::eye(3, 3, CV_64F) << "D1" << cv::Mat::zeros(2, 3, CV_64F);
+        fs << "M2" << cv::Mat::eye(3, 3, CV_64F) << "D2" << cv::Mat::zeros(1, 5, CV_64F);
+    }
+    msg = errorOf([&] { cv::dt::sample::readOpenCVRectification(dir / "bad_d.yml", dir / "extrinsics.yml"); });
+    EXPECT_MESSAGE_HAS(msg, "key D1");
+    EXPECT_MESSAGE_HAS(msg, "distortion coefficients");
     {
         cv::FileStorage fs(dir / "bad_q.yml", cv::FileStorage::WRITE);
         fs << "Q" << cv::Mat::eye(3, 3, CV_64F);
