@@ -46,6 +46,16 @@ double planeShare(const std::string& depthPath, const std::string& plyPath)
     return double(cv::countNonZero(onPlane)) / depth.total();
 }
 
+/** Writes frame 0 as left.png and right.png; returns the sample's arguments for them. */
+std::string writeStillPair(const TempDir& dir)
+{
+    cv::Mat l, r;
+    scenePair(0, l, r);
+    EXPECT_TRUE(cv::imwrite(dir / "left.png", l));
+    EXPECT_TRUE(cv::imwrite(dir / "right.png", r));
+    return (dir / "left.png") + " " + (dir / "right.png") + kRange;
+}
+
 int runSample(const TempDir& dir, const std::string& args, std::string& output)
 {
     return sampletest::runCommand(kSample + " " + args, dir / "log.txt", output);
@@ -115,13 +125,10 @@ TEST(SampleEndToEnd, ImageSequencesAndMaxFrames)
 TEST(SampleEndToEnd, StillPairWithCalibration)
 {
     TempDir dir;
-    cv::Mat l, r;
-    scenePair(0, l, r);
-    ASSERT_TRUE(cv::imwrite(dir / "left.png", l));
-    ASSERT_TRUE(cv::imwrite(dir / "right.png", r));
+    const std::string pair = writeStillPair(dir);
     sampletest::writeText(dir / "calib.txt", kCalib);
     std::string out;
-    ASSERT_EQ(runSample(dir, (dir / "left.png") + " " + (dir / "right.png") + kRange + " --calib=" + (dir / "calib.txt") +
+    ASSERT_EQ(runSample(dir, pair + " --calib=" + (dir / "calib.txt") +
                                  " --depth=" + (dir / "depth.png") + " --pointcloud=" + (dir / "cloud.ply"),
                         out),
               0)
@@ -136,10 +143,7 @@ TEST(SampleEndToEnd, OpenCVFilesRectifyAndReproject)
     // The scene's rig in OpenCV's stereo_calib files: no distortion nor rotation, so that the
     // rectified views are the pair itself (a rectified rig of OpenCV's stereo_calib sample).
     TempDir dir;
-    cv::Mat l, r;
-    scenePair(0, l, r);
-    ASSERT_TRUE(cv::imwrite(dir / "left.png", l));
-    ASSERT_TRUE(cv::imwrite(dir / "right.png", r));
+    const std::string pair = writeStillPair(dir);
     const cv::Mat m = (cv::Mat_<double>(3, 3) << 100, 0, 47.5, 0, 100, 31.5, 0, 0, 1), d = cv::Mat::zeros(1, 5, CV_64F);
     const cv::Mat rotation = cv::Mat::eye(3, 3, CV_64F), t = (cv::Mat_<double>(3, 1) << -80, 0, 0);
     cv::Mat r1, r2, p1, p2, q;
@@ -150,7 +154,6 @@ TEST(SampleEndToEnd, OpenCVFilesRectifyAndReproject)
         cv::FileStorage ex(dir / "extrinsics.yml", cv::FileStorage::WRITE);
         ex << "R" << rotation << "T" << t << "R1" << r1 << "R2" << r2 << "P1" << p1 << "P2" << p2 << "Q" << q;
     }
-    const std::string pair = (dir / "left.png") + " " + (dir / "right.png") + kRange;
     const std::string files = " -i=" + (dir / "intrinsics.yml") + " -e=" + (dir / "extrinsics.yml");
     std::string out;
     ASSERT_EQ(runSample(dir, pair + files + " --calib-unit=mm --depth=" + (dir / "depth.png") +
