@@ -8,9 +8,7 @@
 //                   [--pointcloud=OUT.ply] [--depth=OUT.png]
 //   stereo_dt_match --video=SIDE_BY_SIDE.avi | LEFT_%06d.png RIGHT_%06d.png  [--max-frames=N]
 //                   [outputs as above, each a pattern with one %d: --disparity=disp_%06d.png ...]
-#include "frame_loop.hpp"
-#include "stereo_geometry.hpp"
-#include "stereo_rectifier.hpp"
+#include "sample_3d_video.hpp"
 
 #include <opencv_dt/opencv_dt.hpp>
 
@@ -104,94 +102,13 @@ void evaluate(const Mat& disp, const std::string& gtPath, double gtScale)
                 n, 100 * b1 / n, 100 * b2 / n, 100 * b3 / n, 100 * d1 / n, epe / n);
 }
 
-/** The files written for each pair; in video mode each path is a pattern with one %d. */
-struct Outputs
-{
-    std::string disparity, color, depth, pointcloud;
-    dt::sample::StereoCalibration calib;  //!< read when depth or pointcloud is asked for
-    int minDisparity = 0, numDisparities = 0;
-};
-
-Outputs readOutputs(const CommandLineParser& parser, int minDisparity, int numDisparities)
-{
-    Outputs o{parser.get<std::string>("disparity"), parser.get<std::string>("color"),
-              parser.get<std::string>("depth"), parser.get<std::string>("pointcloud"), {},
-              minDisparity, numDisparities};
-    const std::string calib = parser.get<std::string>("calib"), e = parser.get<std::string>("e");
-    if (calib.empty() && e.empty() && !parser.has("i"))
-    {
-        if (!o.depth.empty() || !o.pointcloud.empty())
-            CV_Error(Error::StsBadArg, "--depth and --pointcloud need the calibration: --calib=FILE or -e=extrinsics.yml");
-        return o;
-    }
-    o.calib = dt::sample::loadCalibration(calib, parser.get<std::string>("i"), e, parser.get<std::string>("calib-unit"));
-    std::printf("calibration: %s, focal %.2f px, principal point (%.2f, %.2f), doffs %.3f px, baseline %.6g%s\n",
-                o.calib.format.c_str(), o.calib.focal, o.calib.cx, o.calib.cy, o.calib.doffs, o.calib.baseline,
-                o.calib.metresPerUnit > 0 ? cv::format(" (%.6g m)", o.calib.baseline * o.calib.metresPerUnit).c_str()
-                                          : " (unit unknown)");
-    return o;
-}
-
-/** With -i (and -e), the raw views are rectified as OpenCV's stereo_match sample does. */
-Ptr<dt::sample::StereoRectifier> readRectifier(const CommandLineParser& parser)
-{
-    const std::string i = parser.get<std::string>("i"), e = parser.get<std::string>("e");
-    if (i.empty()) return Ptr<dt::sample::StereoRectifier>();
-    std::printf("rectifying the views with %s and %s (M1, D1, R1, P1 / M2, D2, R2, P2)\n", i.c_str(), e.c_str());
-    return makePtr<dt::sample::StereoRectifier>(dt::sample::readOpenCVRectification(i, e));
-}
-
-/** frame < 0: a still pair, the paths as given; else the frame's paths from the patterns. */
-void writeOutputs(const Outputs& o, int frame, const Mat& left, const Mat& disp)
-{
-    auto path = [frame](const std::string& p) { return frame < 0 ? p : dt::sample::formatFramePath(p, frame); };
-    if (!o.disparity.empty()) writeDisparity(path(o.disparity), disp, o.minDisparity);
-    if (!o.color.empty()) writeColor(path(o.color), disp, o.minDisparity, o.numDisparities);
-    if (o.depth.empty() && o.pointcloud.empty()) return;
-    const Mat points = dt::sample::reprojectDisparity(disp, o.calib, o.minDisparity);
-    if (!o.depth.empty() && !imwrite(path(o.depth), dt::sample::depthMillimetres(points)))
-        CV_Error(Error::StsError, "cannot write " + path(o.depth));
-    if (!o.pointcloud.empty()) dt::sample::writePointCloud(path(o.pointcloud), points, left);
-    if (frame < 0)
-        std::printf("3D: %d points of %d pixels\n", dt::sample::countPoints(points), int(points.total()));
-}
-
-/** Video mode: one matcher for every frame; prints the frame rates. */
-int runVideo(const CommandLineParser& parser, dt::StereoDTMatcher& matcher, const Outputs& o,
-             const Ptr<dt::sample::StereoRectifier>& rectifier)
-{
-    const std::string video = parser.get<std::string>("video");
-    const std::string l = parser.get<std::string>("@left"), r = parser.get<std::string>("@right");
-    if (!video.empty() && !l.empty())
-        CV_Error(Error::StsBadArg, "give either --video=FILE or LEFT RIGHT, not both");
-    if (video.empty() && !(dt::sample::isFramePattern(l) && dt::sample::isFramePattern(r)))
-        CV_Error(Error::StsBadArg, "two image sequences must both be patterns with one %d (left_%06d.png right_%06d.png)");
-    for (const std::string* p : {&o.disparity, &o.color, &o.depth, &o.pointcloud})
-        if (!p->empty()) dt::sample::formatFramePath(*p, 0);  // throws on a path that is not a pattern
-    dt::sample::FrameSource source = video.empty() ? dt::sample::FrameSource::sequences(l, r)
-                                                   : dt::sample::FrameSource::sideBySide(video);
-    std::printf("input: %s\n", source.description().c_str());
-    Mat_<float> disp;
-    Mat rectLeft, rectRight;
-    const dt::sample::FrameTimes times = dt::sample::runFrames(
-        source, parser.get<int>("max-frames"),
-        [&](const Mat& left, const Mat& right) {
-            if (rectifier) rectifier->rectify(left, right, rectLeft, rectRight);
-            matcher.compute(rectifier ? rectLeft : left, rectifier ? rectRight : right, disp);
-        },
-        [&](int index, const Mat& left) { writeOutputs(o, index, rectifier ? rectLeft : left, disp); });
-    std::printf("device: %s\n", matcher.getDeviceInfo().c_str());
-    dt::sample::printFrameTimes(times);
-    return 0;
-}
-
 }  // namespace
 
 int main(int argc, char** argv)
 {
     CommandLineParser parser(argc, argv, kKeys);
     parser.about("Dense stereo with cv::dt::StereoDTMatcher (domain-transform cost aggregation)");
-    const bool videoMode = parser.has("video") || dt::sample::isFramePattern(parser.get<std::string>("@left"));
+    const bool videoMode = dt::sample::isVideoMode(parser);
     if (parser.has("help") || (argc < 3 && !videoMode))
     {
         parser.printMessage();
@@ -199,6 +116,7 @@ int main(int argc, char** argv)
     }
     const std::string leftPath = parser.get<std::string>("@left"), rightPath = parser.get<std::string>("@right");
     const int numDisparities = parser.get<int>("max-disparity"), minDisparity = parser.get<int>("min-disparity");
+    const std::string dispPath = parser.get<std::string>("disparity"), colorPath = parser.get<std::string>("color");
     const std::string gtPath = parser.get<std::string>("gt");
     const double gtScale = parser.get<double>("gt-scale");
     if (!parser.check())
@@ -217,12 +135,20 @@ int main(int argc, char** argv)
             matcher->setWeights(weights);
             std::printf("model: %s\n", matcher->getWeightsInfo().c_str());
         }
-        const Outputs outputs = readOutputs(parser, minDisparity, numDisparities);
-        const Ptr<dt::sample::StereoRectifier> rectifier = readRectifier(parser);
+        const dt::sample::ThreeDOptions threeD = dt::sample::readThreeDOptions(parser);
+        // frame < 0: a still pair, the paths as given; else the frame's files of the patterns.
+        const auto writeOutputs = [&](int frame, const Mat& left, const Mat& disp) {
+            if (!dispPath.empty()) writeDisparity(dt::sample::outputPath(dispPath, frame), disp, minDisparity);
+            if (!colorPath.empty())
+                writeColor(dt::sample::outputPath(colorPath, frame), disp, minDisparity, numDisparities);
+            dt::sample::writeThreeD(threeD, frame, left, disp, minDisparity);
+        };
         if (videoMode)
         {
             if (!gtPath.empty()) CV_Error(Error::StsBadArg, "--gt is for a still pair, not for video input");
-            return runVideo(parser, *matcher, outputs, rectifier);
+            dt::sample::runVideo(parser, *matcher, threeD, {dispPath, colorPath, threeD.depth, threeD.pointcloud},
+                                 writeOutputs);
+            return 0;
         }
         Mat left = imread(leftPath, IMREAD_COLOR), right = imread(rightPath, IMREAD_COLOR);
         if (left.empty() || right.empty())
@@ -230,13 +156,7 @@ int main(int argc, char** argv)
             std::cerr << "cannot read " << (left.empty() ? leftPath : rightPath) << "\n";
             return 1;
         }
-        if (rectifier)
-        {
-            Mat rectLeft, rectRight;
-            rectifier->rectify(left, right, rectLeft, rectRight);
-            left = rectLeft;
-            right = rectRight;
-        }
+        dt::sample::rectifyIfAsked(threeD, left, right);
 
         Mat_<float> disp;
         matcher->compute(left, right, disp);  // warm-up: builds the OpenCL programs
@@ -264,7 +184,7 @@ int main(int argc, char** argv)
                 std::printf("  device memory held: %.1f MiB\n", matcher->getDeviceMemoryUsage() / 1048576.0);
         }
 
-        writeOutputs(outputs, -1, left, disp);
+        writeOutputs(-1, left, disp);
         if (!gtPath.empty()) evaluate(disp, gtPath, gtScale);
     }
     catch (const cv::Exception& e)
