@@ -39,8 +39,8 @@ const char* const kKeys =
     "{i             |       | OpenCV stereo_match's intrinsics.yml (M1, D1, M2, D2), with -e: the raw views are then undistorted and rectified (R1, P1 / R2, P2) before matching, as in OpenCV's sample}"
     "{e             |       | OpenCV stereo_match's extrinsics.yml (R, T, R1, R2, P1, P2, Q): the rectified geometry; alone, the views must already be rectified}"
     "{calib-unit    |       | length unit of the calibration's baseline: m, cm or mm (KITTI: m, Middlebury: mm; needed for OpenCV files)}"
-    "{pointcloud    |       | write the 3D points as a binary PLY (x, y, z float in metres, left camera frame; red, green, blue uchar), pixels without a disparity left out; needs --calib}"
-    "{depth         |       | write the depth as a 16-bit PNG in millimetres (0 = no depth, clipped at 65535); needs --calib}"
+    "{pointcloud    |       | write the 3D points as a binary PLY (x, y, z float in metres, left camera frame; red, green, blue uchar), pixels without a disparity left out; needs --calib or -e}"
+    "{depth         |       | write the depth as a 16-bit PNG in millimetres (0 = no depth, clipped at 65535); needs --calib or -e}"
     "{video         |       | side-by-side stereo video (left half = left view), read with cv::VideoCapture, instead of LEFT RIGHT; LEFT and RIGHT may also be two image sequences, printf patterns numbered from 0 or 1 (left_%06d.png). Outputs are then one file per frame: patterns with one %d, numbered from 0}"
     "{max-frames    | 0     | video or sequences: stop after this many frames (0 = all)}"
     "{help h        |       | print this help}";
