@@ -4,6 +4,12 @@
 //   stereo_dt_match LEFT RIGHT [--max-disparity=N] [--min-disparity=N]
 //                   [--disparity=OUT.pfm|OUT.png] [--color=OUT.png] [--gt=GT --gt-scale=S]
 //                   [--no-lr] [--cpu] [--weights=MODEL.safetensors]
+//                   [--calib=FILE | -i=intrinsics.yml -e=extrinsics.yml] [--calib-unit=m|cm|mm]
+//                   [--pointcloud=OUT.ply] [--depth=OUT.png]
+//   stereo_dt_match --video=SIDE_BY_SIDE.avi | LEFT_%06d.png RIGHT_%06d.png  [--max-frames=N]
+//                   [outputs as above, each a pattern with one %d: --disparity=disp_%06d.png ...]
+#include "sample_3d_video.hpp"
+
 #include <opencv_dt/opencv_dt.hpp>
 
 #include <opencv2/core/utility.hpp>
@@ -18,8 +24,8 @@ using namespace cv;
 namespace {
 
 const char* const kKeys =
-    "{@left         |       | left image (reference)}"
-    "{@right        |       | right image}"
+    "{@left         |       | left image (reference), or a sequence of them: a printf pattern such as left_%06d.png}"
+    "{@right        |       | right image, or a sequence of them (right_%06d.png)}"
     "{max-disparity | 128   | number of disparities searched (numDisparities, as in OpenCV's stereo_match)}"
     "{min-disparity | 0     | smallest disparity searched}"
     "{disparity     |       | write the disparity: .pfm (float pixels) or .png (16-bit, disparity*256, 0 = invalid)}"
@@ -29,6 +35,14 @@ const char* const kKeys =
     "{no-lr         |       | no left-right check and fill}"
     "{cpu           |       | run the C++ reference path instead of OpenCL}"
     "{weights       |       | learned edge weights: a safetensors file (docs/weights-format.md) or builtin:<name> (the embedded model, see models/README.md); prints the model and the time per stage}"
+    "{calib         |       | calibration of the rectified pair: KITTI calib_cam_to_cam.txt (P_rect_02/03) or calib.txt (P2/P3), Middlebury 2014 calib.txt (cam0, cam1, doffs, baseline), or an OpenCV .yml/.xml with P1, P2 or Q (cv::stereoRectify)}"
+    "{i             |       | OpenCV stereo_match's intrinsics.yml (M1, D1, M2, D2), with -e: the raw views are then undistorted and rectified (R1, P1 / R2, P2) before matching, as in OpenCV's sample}"
+    "{e             |       | OpenCV stereo_match's extrinsics.yml (R, T, R1, R2, P1, P2, Q): the rectified geometry; alone, the views must already be rectified}"
+    "{calib-unit    |       | length unit of the calibration's baseline: m, cm or mm (KITTI: m, Middlebury: mm; needed for OpenCV files)}"
+    "{pointcloud    |       | write the 3D points as a binary PLY (x, y, z float in metres, left camera frame; red, green, blue uchar), pixels without a disparity left out; needs --calib or -e}"
+    "{depth         |       | write the depth as a 16-bit PNG in millimetres (0 = no depth, clipped at 65535); needs --calib or -e}"
+    "{video         |       | side-by-side stereo video (left half = left view), read with cv::VideoCapture, instead of LEFT RIGHT; LEFT and RIGHT may also be two image sequences, printf patterns numbered from 0 or 1 (left_%06d.png). Outputs are then one file per frame: patterns with one %d, numbered from 0}"
+    "{max-frames    | 0     | video or sequences: stop after this many frames (0 = all)}"
     "{help h        |       | print this help}";
 
 bool endsWith(const std::string& s, const std::string& suffix)
@@ -94,7 +108,8 @@ int main(int argc, char** argv)
 {
     CommandLineParser parser(argc, argv, kKeys);
     parser.about("Dense stereo with cv::dt::StereoDTMatcher (domain-transform cost aggregation)");
-    if (parser.has("help") || argc < 3)
+    const bool videoMode = dt::sample::isVideoMode(parser);
+    if (parser.has("help") || (argc < 3 && !videoMode))
     {
         parser.printMessage();
         return argc < 3 && !parser.has("help") ? 1 : 0;
@@ -111,12 +126,6 @@ int main(int argc, char** argv)
     }
     try
     {
-        Mat left = imread(leftPath, IMREAD_COLOR), right = imread(rightPath, IMREAD_COLOR);
-        if (left.empty() || right.empty())
-        {
-            std::cerr << "cannot read " << (left.empty() ? leftPath : rightPath) << "\n";
-            return 1;
-        }
         Ptr<dt::StereoDTMatcher> matcher = dt::StereoDTMatcher::create(numDisparities, minDisparity);
         if (parser.has("no-lr")) matcher->setDisp12MaxDiff(-1);
         if (parser.has("cpu")) matcher->setExecutionMode(dt::StereoDTMatcher::EXEC_REFERENCE);
@@ -126,6 +135,28 @@ int main(int argc, char** argv)
             matcher->setWeights(weights);
             std::printf("model: %s\n", matcher->getWeightsInfo().c_str());
         }
+        const dt::sample::ThreeDOptions threeD = dt::sample::readThreeDOptions(parser);
+        // frame < 0: a still pair, the paths as given; else the frame's files of the patterns.
+        const auto writeOutputs = [&](int frame, const Mat& left, const Mat& disp) {
+            if (!dispPath.empty()) writeDisparity(dt::sample::outputPath(dispPath, frame), disp, minDisparity);
+            if (!colorPath.empty())
+                writeColor(dt::sample::outputPath(colorPath, frame), disp, minDisparity, numDisparities);
+            dt::sample::writeThreeD(threeD, frame, left, disp, minDisparity);
+        };
+        if (videoMode)
+        {
+            if (!gtPath.empty()) CV_Error(Error::StsBadArg, "--gt is for a still pair, not for video input");
+            dt::sample::runVideo(parser, *matcher, threeD, {dispPath, colorPath, threeD.depth, threeD.pointcloud},
+                                 writeOutputs);
+            return 0;
+        }
+        Mat left = imread(leftPath, IMREAD_COLOR), right = imread(rightPath, IMREAD_COLOR);
+        if (left.empty() || right.empty())
+        {
+            std::cerr << "cannot read " << (left.empty() ? leftPath : rightPath) << "\n";
+            return 1;
+        }
+        dt::sample::rectifyIfAsked(threeD, left, right);
 
         Mat_<float> disp;
         matcher->compute(left, right, disp);  // warm-up: builds the OpenCL programs
@@ -153,8 +184,7 @@ int main(int argc, char** argv)
                 std::printf("  device memory held: %.1f MiB\n", matcher->getDeviceMemoryUsage() / 1048576.0);
         }
 
-        if (!dispPath.empty()) writeDisparity(dispPath, disp, minDisparity);
-        if (!colorPath.empty()) writeColor(colorPath, disp, minDisparity, numDisparities);
+        writeOutputs(-1, left, disp);
         if (!gtPath.empty()) evaluate(disp, gtPath, gtScale);
     }
     catch (const cv::Exception& e)
