@@ -403,23 +403,30 @@ __kernel void median(__global const float* src, __global float* dst, int rows, i
 }
 
 // Float pixels -> CV_16S (x16, rounded to nearest even) or CV_32F, into a possibly ROI output.
+// Values outside [min_disp - 0.5, max_disp + 0.5] (and NaN, from weights gone wrong) are written
+// as invalid: no stage gives more than max_disp, the guard keeps the documented range.
+inline bool out_of_range(float d, int min_disp, int max_disp)
+{
+    return !(d >= (float)min_disp - 0.5f && d <= (float)max_disp + 0.5f);
+}
+
 __kernel void to_disp16s(__global const float* src, __global uchar* dst, int dst_step,
-                         int dst_offset, int rows, int cols, int min_disp)
+                         int dst_offset, int rows, int cols, int min_disp, int max_disp)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
     float d = src[y * cols + x];
-    short v = d < (float)min_disp - 0.5f ? (short)((min_disp - 1) * 16)
-                                         : convert_short_sat_rte(d * 16.0f);
+    short v = !out_of_range(d, min_disp, max_disp) ? convert_short_sat_rte(d * 16.0f)
+                                                   : (short)((min_disp - 1) * 16);
     *(__global short*)(dst + dst_offset + y * dst_step + x * 2) = v;
 }
 
 __kernel void to_disp32f(__global const float* src, __global uchar* dst, int dst_step,
-                         int dst_offset, int rows, int cols, int min_disp)
+                         int dst_offset, int rows, int cols, int min_disp, int max_disp)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
     float d = src[y * cols + x];
     *(__global float*)(dst + dst_offset + y * dst_step + x * 4) =
-        d < (float)min_disp - 0.5f ? (float)(min_disp - 1) : d;
+        out_of_range(d, min_disp, max_disp) ? (float)(min_disp - 1) : d;
 }

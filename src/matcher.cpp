@@ -6,10 +6,13 @@
 #include "ocl/device.hpp"
 #include "ocl/program.hpp"
 #include "pipeline.hpp"
+#include "volume_limits.hpp"
 
 #include <opencv2/core/utility.hpp>
 
 #include <cmath>
+#include <limits>
+#include <mutex>
 #include <map>
 #include <memory>
 #include <set>
@@ -34,6 +37,11 @@ std::shared_ptr<const EdgeCnn> builtinCnn()
 
 // The 16-bit output holds disparity * 16, so every disparity must fit in [-2048, 2047].
 const int kMaxAbsDisparity = 2047;
+// Each image dimension: the fill's distances are 16-bit (cl/lr_check.cl), and below it every row
+// of the volume (width x numDisparities cells, padded) fits an int-indexed Mat/UMat row.
+const int kMaxImageSide = 65535;
+// The speckle filter's threshold, 16 * speckleRange, is an int.
+const int kMaxSpeckleRange = std::numeric_limits<int>::max() / 16;
 
 // Bytes of the allocations behind `mats`, each counted once (views share their parent's).
 size_t umatBytes(const std::vector<const UMat*>& mats)
@@ -49,6 +57,8 @@ size_t umatBytes(const std::vector<const UMat*>& mats)
 
 class StereoDTMatcherImpl CV_FINAL : public StereoDTMatcher
 {
+    using Lock = std::lock_guard<std::mutex>;
+
 public:
     StereoDTMatcherImpl(int numDisparities, int minDisparity, int blockSize)
     {
@@ -72,6 +82,7 @@ public:
 
     void compute(InputArray left, InputArray right, OutputArray disparity) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         const Size size = validate(left, right);
         const int dtype = outputType(disparity);
         PipelineParams p = pipelineParams();
@@ -108,6 +119,7 @@ public:
         }
         if (target.kind == ocl::Target::REFERENCE)
         {
+            checkHostVolume(size, p.range.numDisparities, hostMemoryBytes());
             const Mat& d = frameDisparity(left.getMat(), right.getMat(), p, refBuffers_);
             disparity.create(size, dtype);
             Mat out = disparity.getMat();
@@ -164,18 +176,20 @@ public:
     }
 
     // ---- cv::StereoMatcher ----
-    int getMinDisparity() const CV_OVERRIDE { return minDisparity_; }
+    int getMinDisparity() const CV_OVERRIDE { Lock lock(mutex_); return minDisparity_; }
     void setMinDisparity(int v) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         if (v < -kMaxAbsDisparity || v > kMaxAbsDisparity)
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher: minDisparity = %d is out of range; expected "
                                 "[-%d, %d]", v, kMaxAbsDisparity, kMaxAbsDisparity));
         minDisparity_ = v;
     }
-    int getNumDisparities() const CV_OVERRIDE { return numDisparities_; }
+    int getNumDisparities() const CV_OVERRIDE { Lock lock(mutex_); return numDisparities_; }
     void setNumDisparities(int v) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         if (v < 1 || v > 2 * kMaxAbsDisparity)
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher: numDisparities = %d is out of range; expected "
@@ -183,76 +197,90 @@ public:
                                 2 * kMaxAbsDisparity));
         numDisparities_ = v;
     }
-    int getBlockSize() const CV_OVERRIDE { return blockSize_; }
+    int getBlockSize() const CV_OVERRIDE { Lock lock(mutex_); return blockSize_; }
     void setBlockSize(int v) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         if (v < 3 || v > 7 || v % 2 == 0)
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher: blockSize (census window) = %d; expected an odd "
                                 "size 3, 5 or 7 (a 7x7 census has 48 bits)", v));
         blockSize_ = v;
     }
-    int getSpeckleWindowSize() const CV_OVERRIDE { return speckleWindowSize_; }
+    int getSpeckleWindowSize() const CV_OVERRIDE { Lock lock(mutex_); return speckleWindowSize_; }
     void setSpeckleWindowSize(int v) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         if (v < 0)
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher: speckleWindowSize = %d; expected >= 0 (0 = off)", v));
         speckleWindowSize_ = v;
     }
-    int getSpeckleRange() const CV_OVERRIDE { return speckleRange_; }
+    int getSpeckleRange() const CV_OVERRIDE { Lock lock(mutex_); return speckleRange_; }
     void setSpeckleRange(int v) CV_OVERRIDE
     {
-        if (v < 0)
+        Lock lock(mutex_);
+        if (v < 0 || v > kMaxSpeckleRange)
             CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: speckleRange = %d; expected >= 0", v));
+                     cv::format("StereoDTMatcher: speckleRange = %d; expected 0..%d (the filter "
+                                "compares 16 * speckleRange, an int)", v, kMaxSpeckleRange));
         speckleRange_ = v;
     }
-    int getDisp12MaxDiff() const CV_OVERRIDE { return disp12MaxDiff_; }
-    void setDisp12MaxDiff(int v) CV_OVERRIDE { disp12MaxDiff_ = v; }  // < 0: check and fill off
+    int getDisp12MaxDiff() const CV_OVERRIDE { Lock lock(mutex_); return disp12MaxDiff_; }
+    void setDisp12MaxDiff(int v) CV_OVERRIDE  // < 0: check and fill off
+    {
+        Lock lock(mutex_);
+        disp12MaxDiff_ = v;
+    }
 
     // ---- own parameters ----
-    double getAlpha() const CV_OVERRIDE { return alpha_; }
+    double getAlpha() const CV_OVERRIDE { Lock lock(mutex_); return alpha_; }
     void setAlpha(double v) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         if (!(v >= 0.0 && v <= 1.0))
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher: alpha = %g; expected a value in [0, 1]", v));
         alpha_ = v;
     }
-    double getSigmaSpatial() const CV_OVERRIDE { return sigmaSpatial_; }
+    double getSigmaSpatial() const CV_OVERRIDE { Lock lock(mutex_); return sigmaSpatial_; }
     void setSigmaSpatial(double v) CV_OVERRIDE
     {
-        checkPositive(v, "sigmaSpatial");
+        Lock lock(mutex_);
+        checkSigma(v, "sigmaSpatial");
         sigmaSpatial_ = v;
     }
-    double getSigmaColor() const CV_OVERRIDE { return sigmaColor_; }
+    double getSigmaColor() const CV_OVERRIDE { Lock lock(mutex_); return sigmaColor_; }
     void setSigmaColor(double v) CV_OVERRIDE
     {
-        checkPositive(v, "sigmaColor");
+        Lock lock(mutex_);
+        checkSigma(v, "sigmaColor");
         sigmaColor_ = v;
     }
-    int getDTIterations() const CV_OVERRIDE { return dtIterations_; }
+    int getDTIterations() const CV_OVERRIDE { Lock lock(mutex_); return dtIterations_; }
     void setDTIterations(int v) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         if (v < 1 || v > 16)
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher: DT iterations = %d; expected 1..16", v));
         dtIterations_ = v;
     }
-    int getMedianSize() const CV_OVERRIDE { return medianSize_; }
+    int getMedianSize() const CV_OVERRIDE { Lock lock(mutex_); return medianSize_; }
     void setMedianSize(int v) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         if (v != 0 && v != 1 && v != 3 && v != 5)
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher: median size = %d; expected 0 or 1 (off), 3 or 5", v));
         medianSize_ = v;
     }
-    bool getSubpixel() const CV_OVERRIDE { return subpixel_; }
-    void setSubpixel(bool v) CV_OVERRIDE { subpixel_ = v; }
-    int getExecutionMode() const CV_OVERRIDE { return executionMode_; }
+    bool getSubpixel() const CV_OVERRIDE { Lock lock(mutex_); return subpixel_; }
+    void setSubpixel(bool v) CV_OVERRIDE { Lock lock(mutex_); subpixel_ = v; }
+    int getExecutionMode() const CV_OVERRIDE { Lock lock(mutex_); return executionMode_; }
     void setExecutionMode(int v) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         if (v != EXEC_AUTO && v != EXEC_REFERENCE && v != EXEC_OPENCL)
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher: execution mode = %d; expected EXEC_AUTO (0), "
@@ -261,11 +289,13 @@ public:
     }
     String getDeviceInfo() const CV_OVERRIDE
     {
+        Lock lock(mutex_);
         return deviceInfo_.empty() ? ocl::selectTarget(executionMode_).info : deviceInfo_;
     }
 
     void setWeights(const String& path) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         if (path.empty())
         {
             cnn_.reset();
@@ -285,24 +315,32 @@ public:
     }
     void setWeights(const std::vector<uchar>& bytes) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         adopt(EdgeCnn::loadFromMemory(bytes, "<memory>"), String());
     }
     String getWeightsInfo() const CV_OVERRIDE
     {
+        Lock lock(mutex_);
         return cnn_ ? String(cnn_->info())
                     : cv::format("classical (sigmaSpatial %g, sigmaColor %g)", sigmaSpatial_, sigmaColor_);
     }
 
-    void setProfiling(bool v) CV_OVERRIDE { profiling_ = v; }
-    bool getProfiling() const CV_OVERRIDE { return profiling_; }
-    std::vector<std::pair<String, double> > getStageTimes() const CV_OVERRIDE { return stageTimes_; }
+    void setProfiling(bool v) CV_OVERRIDE { Lock lock(mutex_); profiling_ = v; }
+    bool getProfiling() const CV_OVERRIDE { Lock lock(mutex_); return profiling_; }
+    std::vector<std::pair<String, double> > getStageTimes() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return stageTimes_;
+    }
     std::vector<std::pair<String, double> > getStageDeviceTimes() const CV_OVERRIDE
     {
+        Lock lock(mutex_);
         return stageDeviceTimes_;
     }
 
     size_t getDeviceMemoryUsage() const CV_OVERRIDE
     {
+        Lock lock(mutex_);
         if (!bufferContext_) return 0;  // no OpenCL compute() yet
         std::vector<const UMat*> held = oclBuffers_.all();
         held.insert(held.end(), { &oclLeft_, &oclRight_, &oclOut_ });
@@ -314,6 +352,7 @@ public:
 
     void write(FileStorage& fs) const CV_OVERRIDE
     {
+        Lock lock(mutex_);
         writeFormat(fs);
         fs << "name" << kName << "minDisparity" << minDisparity_ << "numDisparities"
            << numDisparities_ << "blockSize" << blockSize_ << "speckleWindowSize"
@@ -326,6 +365,7 @@ public:
 
     void read(const FileNode& fn) CV_OVERRIDE
     {
+        Lock lock(mutex_);
         const FileNode nameNode = fn["name"];
         if (!nameNode.empty() && String(nameNode) != kName)
             CV_Error(Error::StsBadArg,
@@ -425,11 +465,14 @@ private:
         set(double(n));
     }
 
-    static void checkPositive(double v, const char* what)
+    // The classical weights' coefficients sqrt(2)/sigma are floats: the range keeps them finite
+    // and normal (stages::kMinSigma, kMaxSigma).
+    static void checkSigma(double v, const char* what)
     {
-        if (!(v > 0.0) || !std::isfinite(v))
+        if (!(v >= stages::kMinSigma && v <= stages::kMaxSigma))
             CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: %s = %g; expected a finite value > 0", what, v));
+                     cv::format("StereoDTMatcher: %s = %g; expected a value in [%g, %g]", what, v,
+                                stages::kMinSigma, stages::kMaxSigma));
     }
 
     Size validate(InputArray left, InputArray right) const
@@ -456,6 +499,10 @@ private:
                                 "CV_8UC3 (BGR)", typeToString(left.type()).c_str()));
         if (left.dims() > 2)
             CV_Error(Error::StsBadArg, "StereoDTMatcher::compute: expected 2-D images");
+        if (ls.width > kMaxImageSide || ls.height > kMaxImageSide)
+            CV_Error(Error::StsBadSize,
+                     cv::format("StereoDTMatcher::compute: the images are %dx%d; each dimension "
+                                "must be at most %d pixels", ls.width, ls.height, kMaxImageSide));
         if (numDisparities_ >= ls.width)
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher::compute: numDisparities = %d must be smaller than "
@@ -492,8 +539,9 @@ private:
     // The volume is the largest buffer: refuse sizes the device cannot hold, with numbers.
     static void checkVolumeFits(Size size, int numDisparities)
     {
+        checkVolumeRow(size, numDisparities);
         const cv::ocl::Device& dev = cv::ocl::Device::getDefault();
-        const double bytes = double(size.width) * size.height * numDisparities * sizeof(float);
+        const double bytes = double(volumeBytes(size, numDisparities));
         const double limit = double(dev.maxMemAllocSize());
         if (bytes > limit || bytes > 0.9 * double(dev.globalMemSize()))
             CV_Error(Error::StsNoMem,
@@ -561,6 +609,9 @@ private:
     void* bufferContext_ = nullptr;
     UMat oclLeft_, oclRight_, oclOut_;
     Mat speckleBuf_;
+    // One compute() or parameter call at a time per matcher (the header's thread-safety note):
+    // compute() uses the buffers above and the parameters throughout.
+    mutable std::mutex mutex_;
 };
 
 Ptr<StereoDTMatcher> StereoDTMatcher::create(int numDisparities, int minDisparity, int blockSize)

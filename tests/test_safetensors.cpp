@@ -293,3 +293,87 @@ TEST(SafetensorsFile, LoadFromFileNamesThePath)
     }
     std::remove(path.c_str());
 }
+
+// Issue 16: the header is strict JSON, and nothing nlohmann would skip or resolve silently passes.
+TEST(SafetensorsFile, StrictHeader)
+{
+    const StParts valid = dttest::safetensorsParts(validTensors(), dttest::edgeCnnMetadata());
+    const std::string text = valid.header.dump();
+    // A duplicate key (last wins in nlohmann): at the top level, in the metadata, in an entry.
+    const std::string sigma = "\"sigma\":\"2.5\"";
+    ASSERT_NE(text.find(sigma), std::string::npos);
+    std::string dup = text;
+    dup.insert(dup.find(sigma), sigma + ",");
+    expectError(dttest::safetensorsFrame(dup, valid.data), { "key 'sigma' appears twice" });
+    const std::string entry = "\"fuse.bias\":{";
+    std::string dupEntry = text;
+    dupEntry.insert(dupEntry.find(entry) + entry.size(), "\"dtype\":\"F16\",");
+    expectError(dttest::safetensorsFrame(dupEntry, valid.data), { "key 'dtype' appears twice" });
+    std::string dupTensor = text;
+    const size_t fuse = dupTensor.find(entry), end = dupTensor.find('}', fuse) + 1;
+    dupTensor.insert(fuse, dupTensor.substr(fuse, end - fuse) + ",");
+    expectError(dttest::safetensorsFrame(dupTensor, valid.data), { "key 'fuse.bias' appears twice" });
+    // A UTF-8 byte-order mark, NUL padding.
+    expectError(dttest::safetensorsFrame("\xEF\xBB\xBF" + text, valid.data), { "byte-order mark" });
+    std::string nul = text;
+    nul.append(8 - nul.size() % 8 + 8, '\0');
+    expectError(dttest::safetensorsFrame(nul, valid.data, false), { "is NUL", "padded with spaces" });
+    // An unknown field in a tensor entry.
+    expectError(edited([](StParts& p) { p.header["side1.bias"]["strides"] = json::array({ 1 }); }),
+                { "tensor 'side1.bias'", "unknown field 'strides'" });
+    // Space padding, as the format allows, still loads.
+    std::string spaced = text;
+    spaced.append(13, ' ');
+    EXPECT_NO_THROW(EdgeCnn::loadFromMemory(dttest::safetensorsFrame(spaced, valid.data, false), kName));
+}
+
+// Shapes and numbers whose arithmetic would overflow are refused before it happens (UBSan: a
+// signed overflow and a double-to-int conversion, rejected by luck before).
+TEST(SafetensorsFile, OverflowingShapesAndNumbers)
+{
+    const int64_t big = int64_t(1) << 31;
+    expectError(edited([&](StParts& p) { p.header["side1.bias"]["shape"] = json::array({ big, 512, big }); }),
+                { "tensor 'side1.bias'", "absurdly large" });
+    expectError(withMetadata("census_window", "1e300"), { "census_window" });
+    expectError(withMetadata("census_window", "1e30"), { "census_window", "not a positive integer" });
+    expectError(withMetadata("census_window", "3000000000"), { "census_window" });
+    expectError(withMetadata("input_scale", "1e300"), { "input_scale", "not a positive number" });
+    expectError(withMetadata("mean", "1e300,0,0"), { "mean" });
+}
+
+// Finite numbers whose results cannot be finite: the loader foresees them (activation bounds,
+// the prior's sigmas), instead of NaN edge weights at compute().
+TEST(SafetensorsFile, ValuesWhoseResultsCannotBeFinite)
+{
+    const float huge = 3.4e38f;
+    dttest::StTensors t = validTensors();
+    t["fuse.weight"].values[0] = huge;
+    expectError(dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()), { "outputs of fuse", "beyond" });
+    t = validTensors();
+    for (size_t i = 0; i < t["stage1.conv1.weight"].values.size(); ++i)
+        t["stage1.conv1.weight"].values[i] = i % 2 ? huge : -huge;
+    expectError(dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()), { "outputs of stage1.conv1" });
+    expectError(withMetadata("input_scale", "1e38"), { "the input layer", "input_scale" });
+    dttest::StMetadata prior = dttest::edgeCnnMetadata();
+    prior["prior"] = "classical";
+    prior["prior_sigma_spatial"] = "45";
+    prior["prior_sigma_color"] = "1e-45";
+    expectError(dttest::safetensorsBytes(validTensors(), prior), { "prior_sigma_color", "outside [1e-06, 1e+06]" });
+    // The bound is not so tight that it refuses the shipped models.
+    for (const char* f : { "/../models/edge_cnn_small.safetensors", "/data/golden/golden_model.safetensors",
+                           "/data/golden/golden_prior_model.safetensors" })
+        EXPECT_NO_THROW(EdgeCnn::load(std::string(OPENCV_DT_TESTS_DIR) + f)) << f;
+}
+
+TEST(SafetensorsFile, DirectoryIsRefusedWithACvException)
+{
+    try
+    {
+        EdgeCnn::load(OPENCV_DT_TESTS_DIR);
+        ADD_FAILURE() << "no exception for a directory";
+    }
+    catch (const cv::Exception& e)
+    {
+        EXPECT_NE(e.err.find("is a directory"), std::string::npos) << e.err;
+    }
+}

@@ -8,9 +8,12 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cfloat>
+#include <climits>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <set>
@@ -21,6 +24,10 @@ namespace cv { namespace dt {
 namespace {
 
 constexpr uint64_t kMaxHeader = 100u * 1024u * 1024u;
+constexpr int64_t kMaxNumel = int64_t(1) << 40;
+// The largest activation the network may reach (activationBound): far enough below FLT_MAX that
+// float sums of such terms, with their rounding, stay finite.
+constexpr double kMaxActivation = 1e37;
 constexpr int kSideMaps = 8;
 constexpr int kMaxStages = 5;
 
@@ -54,7 +61,43 @@ bool parseNumber(const std::string& text, double& v)
     char* end = nullptr;
     errno = 0;
     v = std::strtod(t.c_str(), &end);
-    return errno == 0 && end == t.c_str() + t.size() && std::isfinite(v);
+    return errno == 0 && end == t.c_str() + t.size() && std::isfinite(v) &&
+           std::fabs(v) <= double(FLT_MAX);  // every number becomes a float
+}
+
+/** The header as JSON, strictly: no byte-order mark, no NUL byte, no key twice in an object
+(nlohmann would skip the first two and keep the last value of a duplicate). */
+nlohmann::json parseHeader(const uchar* begin, uint64_t n, const std::string& src)
+{
+    using nlohmann::json;
+    if (n >= 3 && begin[0] == 0xEF && begin[1] == 0xBB && begin[2] == 0xBF)
+        fail(src, "the header starts with a UTF-8 byte-order mark: expected plain JSON (pad "
+                  "with spaces at the end only)");
+    if (const void* nul = std::memchr(begin, 0, size_t(n)))
+        fail(src, cv::format("byte %lld of the header is NUL: expected JSON padded with spaces only",
+                             (long long)(static_cast<const uchar*>(nul) - begin)));
+    std::vector<std::set<std::string>> keys;  // per open object, its keys so far
+    std::string duplicate;
+    json::parser_callback_t noDuplicates = [&](int, json::parse_event_t event, json& parsed) {
+        if (event == json::parse_event_t::object_start) keys.emplace_back();
+        else if (event == json::parse_event_t::object_end) keys.pop_back();
+        else if (event == json::parse_event_t::key && !keys.back().insert(parsed.get<std::string>()).second &&
+                 duplicate.empty())
+            duplicate = parsed.get<std::string>();
+        return true;
+    };
+    json header = json::parse(begin, begin + n, noDuplicates, false);
+    if (header.is_discarded()) fail(src, "the header is not valid JSON");
+    if (!duplicate.empty())
+        fail(src, "key '" + duplicate + "' appears twice in one JSON object of the header: "
+                  "expected each key once");
+    return header;
+}
+
+/** Whether `text` is an integer in [lo, hi] (a finite number, no fraction). */
+bool integerIn(const std::string& text, double lo, double hi, double& v)
+{
+    return parseNumber(text, v) && v == std::floor(v) && v >= lo && v <= hi;
 }
 
 struct TensorEntry
@@ -151,7 +194,67 @@ struct EdgeCnn::DeviceWeights : NetWeights<UMat>
 struct EdgeCnnLoader
 {
     static std::shared_ptr<const EdgeCnn> parse(const uchar* data, size_t size, const std::string& src);
+    static void checkActivationBound(const EdgeCnn& net);
 };
+
+namespace {
+
+/** The largest |output| of a linear layer (rows of `weight`: the outputs; `bias` 1 x rows or
+empty) for inputs of magnitude at most `in`: max_i sum_j |w_ij| in + |b_i|. */
+double linearBound(const Mat& weight, const Mat& bias, double in)
+{
+    double worst = 0;
+    for (int i = 0; i < weight.rows; ++i)
+    {
+        double sum = bias.empty() ? 0.0 : std::fabs(double(bias.at<float>(i)));
+        for (int j = 0; j < weight.cols; ++j) sum += std::fabs(double(weight.at<float>(i, j))) * in;
+        worst = std::max(worst, sum);
+    }
+    return worst;
+}
+
+}  // namespace
+
+/** Every value the network computes before the fuse's sigmoid is finite when each layer's bound
+(linearBound, from the input's range on) stays below kMaxActivation: a file whose numbers are
+each finite but would overflow float (e.g. input_scale 1e38, weights near FLT_MAX) is refused
+here instead of giving NaN weights. Pooling and bilinear resampling keep bounds; a learned
+upsampling adds at most the sum of its |weights| per input bound. */
+void EdgeCnnLoader::checkActivationBound(const EdgeCnn& net)
+{
+    auto check = [&](double bound, const std::string& layer) {
+        if (!(bound <= kMaxActivation))
+            fail(net.source_, cv::format("the weights can drive the outputs of %s to %g, beyond the "
+                                         "%g that float arithmetic carries: input_scale, mean or "
+                                         "the tensors' magnitudes are too large", layer.c_str(),
+                                         bound, kMaxActivation));
+        return bound;
+    };
+    double x = 0;
+    for (int c = 0; c < 3; ++c)
+        x = std::max(x, std::max(std::fabs(double(net.mean_[c])), std::fabs(255.0 - net.mean_[c])));
+    x = check(x * net.inputScale_, "the input layer (input_scale x (pixel - mean))");
+    std::vector<double> sides;
+    for (size_t s = 0; s < net.stages_.size(); ++s)
+    {
+        const EdgeCnn::Stage& st = net.stages_[s];
+        for (size_t l = 0; l < st.convs.size(); ++l)
+            x = check(linearBound(st.convs[l].weight, st.convs[l].bias, x),
+                      cv::format("stage%d.conv%d", int(s) + 1, int(l) + 1));
+        double side = check(linearBound(st.side.weight, st.side.bias, x), cv::format("side%d", int(s) + 1));
+        if (!st.up.empty())
+            side = check(side * cv::norm(st.up, NORM_L1), cv::format("side%d.up", int(s) + 1));
+        sides.push_back(side);
+    }
+    // The fuse: each column block s of its weight reads side s.
+    const Mat& F = net.fuse_.weight;
+    for (int i = 0; i < F.rows; ++i)
+    {
+        double sum = std::fabs(double(net.fuse_.bias.at<float>(i)));
+        for (int j = 0; j < F.cols; ++j) sum += std::fabs(double(F.at<float>(i, j))) * sides[size_t(j / kSideMaps)];
+        check(sum, "fuse");
+    }
+}
 
 std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t size,
                                                     const std::string& src)
@@ -169,8 +272,7 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
     if (n > size - 8)
         fail(src, cv::format("header length %llu exceeds the file (%zu bytes): the file is shorter "
                              "than its header (truncated?)", (unsigned long long)n, size));
-    const json header = json::parse(data + 8, data + 8 + n, nullptr, false);
-    if (header.is_discarded()) fail(src, "the header is not valid JSON");
+    const json header = parseHeader(data + 8, n, src);
     if (!header.is_object()) fail(src, "the header is not a JSON object (expected {tensor name: {...}})");
     const uchar* area = data + 8 + n;
     const uint64_t areaSize = size - 8 - n;
@@ -205,9 +307,19 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
     auto positiveNumber = [&](const char* key) {
         const std::string& t = required(key, "a positive number");
         double v;
-        if (!parseNumber(t, v) || !(v > 0) || !std::isfinite(float(v)))
+        if (!parseNumber(t, v) || !(v > 0))
             fail(src, std::string("metadata '") + key + "' = '" + t + "' is not a positive number");
         return float(v);
+    };
+
+    // The classical weights' sigmas, in the range the matcher's setters accept.
+    auto priorSigma = [&](const char* key) {
+        const float v = positiveNumber(key);
+        if (!(v >= stages::kMinSigma && v <= stages::kMaxSigma))
+            fail(src, cv::format("metadata '%s' = '%s' is outside [%g, %g] (the classical weights' "
+                                 "sigmas)", key, meta.at(key).c_str(), stages::kMinSigma,
+                                 stages::kMaxSigma));
+        return v;
     };
 
     std::shared_ptr<EdgeCnn> net = std::make_shared<EdgeCnn>();
@@ -240,8 +352,8 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
         if (t != "classical")
             fail(src, "metadata 'prior' = '" + t + "': expected \"classical\" (or no 'prior' key)");
         net->prior_ = true;
-        const float sigmaSpatial = positiveNumber("prior_sigma_spatial");
-        stages::edgeWeightCoefficients(sigmaSpatial, positiveNumber("prior_sigma_color"),
+        const float sigmaSpatial = priorSigma("prior_sigma_spatial");
+        stages::edgeWeightCoefficients(sigmaSpatial, priorSigma("prior_sigma_color"),
                                        net->priorA_, net->priorB_);
     }
     for (const char* key : { "alpha", "temperature", "census_window" })
@@ -251,7 +363,7 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
         if (it == meta.end()) continue;
         if (!parseNumber(it->second, v))
             fail(src, std::string("optional metadata '") + key + "' = '" + it->second + "' is not a number");
-        if (std::string(key) == "census_window" && (v != std::floor(v) || v < 1))
+        if (std::string(key) == "census_window" && !integerIn(it->second, 1, INT_MAX, v))
             fail(src, "optional metadata 'census_window' = '" + it->second + "' is not a positive integer");
     }
     net->metadata_ = meta;
@@ -267,6 +379,10 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
         e.name = name;
         if (!t.is_object() || !t.contains("dtype") || !t.contains("shape") || !t.contains("data_offsets"))
             failTensor(src, name, "expected an object with 'dtype', 'shape' and 'data_offsets'");
+        for (auto field = t.begin(); field != t.end(); ++field)
+            if (field.key() != "dtype" && field.key() != "shape" && field.key() != "data_offsets")
+                failTensor(src, name, "unknown field '" + field.key() + "': expected only 'dtype', "
+                                      "'shape' and 'data_offsets'");
         if (!t["dtype"].is_string()) failTensor(src, name, "'dtype' is not a string (expected F32 or F16)");
         e.dtype = t["dtype"].get<std::string>();
         if (e.dtype != "F32" && e.dtype != "F16")
@@ -278,8 +394,10 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
             if (!d.is_number_integer() || d.get<int64_t>() < 0 || d.get<int64_t>() > (int64_t(1) << 31))
                 failTensor(src, name, "'shape' is not an array of non-negative integers");
             e.shape.push_back(d.get<int64_t>());
+            // Checked before the product, which must not overflow.
+            if (e.shape.back() != 0 && e.numel > kMaxNumel / e.shape.back())
+                failTensor(src, name, "'shape' is absurdly large");
             e.numel *= e.shape.back();
-            if (e.numel > (int64_t(1) << 40)) failTensor(src, name, "'shape' is absurdly large");
         }
         const json& off = t["data_offsets"];
         if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() || !off[1].is_number_unsigned())
@@ -423,8 +541,13 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
                                                  ".weight/bias, side{s}.weight/bias, side{s}.up.weight (s >= 2), "
                                                  "fuse.weight/bias only)", S));
     for (const auto& kv : tensors) net->parameterCount_ += kv.second.numel;
+    checkActivationBound(*net);
     auto host = std::make_shared<EdgeCnn::HostWeights>();
     collectWeights(net->stages_, net->fuse_, *host);
+    for (size_t s = 0; s < host->sides.size(); ++s)
+        if (!cv::checkRange(host->sides[s].first) || !cv::checkRange(host->sides[s].second))
+            fail(src, cv::format("side%d folded with its share of the fuse (fuse.weight x side%d) "
+                                 "overflows float: the weights are too large", int(s) + 1, int(s) + 1));
     net->hostWeights_ = host;
     return net;
 }
@@ -432,9 +555,20 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
 // ---- EdgeCnn -----------------------------------------------------------------------------------
 std::shared_ptr<const EdgeCnn> EdgeCnn::load(const std::string& path)
 {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        fail(path, "is a directory: expected a weights file (.safetensors)");
     std::ifstream f(path, std::ios::binary);
     if (!f) fail(path, "cannot open the file (missing or unreadable)");
-    std::vector<uchar> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::vector<uchar> bytes;
+    try
+    {
+        bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    }
+    catch (const std::exception& e)  // libstdc++ throws from the read of, e.g., a directory
+    {
+        fail(path, std::string("cannot read the file: ") + e.what());
+    }
     if (f.bad()) fail(path, "cannot read the file");
     return EdgeCnnLoader::parse(bytes.data(), bytes.size(), path);
 }

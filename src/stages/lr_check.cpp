@@ -24,6 +24,12 @@ const float kDirY[16] = { 0.0f, 0.3826834f, 0.7071068f, 0.9238795f, 1.0f, 0.9238
                           -0.9238795f, -1.0f, -0.9238795f, -0.7071068f, -0.3826834f };
 
 inline float invalidBelow(const DisparityRange& range) { return float(range.minDisparity) - 0.5f; }
+// The output's guard: no stage gives more than the range's last disparity (subpixel offsets stay
+// within it), so a larger value or NaN (weights gone wrong) is written as invalid, on both paths.
+inline float validAtMost(const DisparityRange& range)
+{
+    return float(range.minDisparity + range.numDisparities - 1) + 0.5f;
+}
 
 inline void insertSorted(float* v, int& n, float val)
 {
@@ -232,7 +238,7 @@ void toOutput(const Mat& disp, const DisparityRange& range, Mat& out)
 {
     CV_Assert(disp.type() == CV_32F && out.size() == disp.size() &&
               (out.type() == CV_16S || out.type() == CV_32F));
-    const float lo = invalidBelow(range);
+    const float lo = invalidBelow(range), hi = validAtMost(range);
     for (int y = 0; y < disp.rows; ++y)
     {
         const float* d = disp.ptr<float>(y);
@@ -240,13 +246,14 @@ void toOutput(const Mat& disp, const DisparityRange& range, Mat& out)
         {
             short* o = out.ptr<short>(y);
             for (int x = 0; x < disp.cols; ++x)
-                o[x] = d[x] < lo ? short((range.minDisparity - 1) * 16)
-                                 : saturate_cast<short>(std::nearbyint(d[x] * 16.0f));
+                o[x] = !(d[x] >= lo && d[x] <= hi) ? short((range.minDisparity - 1) * 16)
+                                                   : saturate_cast<short>(std::nearbyint(d[x] * 16.0f));
         }
         else
         {
             float* o = out.ptr<float>(y);
-            for (int x = 0; x < disp.cols; ++x) o[x] = d[x] < lo ? range.invalid() : d[x];
+            for (int x = 0; x < disp.cols; ++x)
+                o[x] = !(d[x] >= lo && d[x] <= hi) ? range.invalid() : d[x];
         }
     }
 }
@@ -258,7 +265,7 @@ void toOutput(const UMat& disp, const DisparityRange& range, UMat& out)
     const char* name = out.type() == CV_16S ? "to_disp16s" : "to_disp32f";
     cv::ocl::Kernel k = ocl::getKernel("lr_check", name);
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::WriteOnlyNoSize(out),
-           disp.rows, disp.cols, range.minDisparity);
+           disp.rows, disp.cols, range.minDisparity, range.minDisparity + range.numDisparities - 1);
     size_t g[2];
     ocl::launch(k, name, 2, globalSize2D(disp.size(), g));
 }

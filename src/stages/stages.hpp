@@ -46,6 +46,9 @@ and (x,y); W_vert(x,y) links (x,y-1) and (x,y); 0 where that neighbour does not 
 /** The classical weights' W = exp(-(a + b * sum_c |dI_c|)): a = sqrt(2)/sigma_s, b = sqrt(2)/sigma_c
 (also the coefficients of a prior model's weights, cnn::priorWeights). */
 void edgeWeightCoefficients(float sigmaSpatial, float sigmaColor, float& a, float& b);
+/** The sigmas edgeWeightCoefficients accepts (the matcher's setters and a prior model's file
+check them): a and b stay finite, normal floats, and W is never exp(inf * 0). */
+constexpr double kMinSigma = 1e-6, kMaxSigma = 1e6;
 void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert);
 /** The sums of channel differences the edge weights are made of (8UC1 or 8UC3 `img`; CV_32S):
 hor(x, y) = sum_c |I_c(x, y) - I_c(x-1, y)|, vert(x, y) = sum_c |I_c(x, y) - I_c(x, y-1)|, and -1
