@@ -78,6 +78,8 @@ string(REGEX REPLACE "[^/]+" ".." OPENCV_DT_PC_TO_PREFIX "${CMAKE_INSTALL_LIBDIR
 configure_file(cmake/opencv_dt.pc.in ${CMAKE_CURRENT_BINARY_DIR}/opencv_dt.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/opencv_dt.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
+# Disparity files, metrics and command-line checks of the sample and the evaluation tool.
+add_subdirectory(tools/common)
 if(OPENCV_DT_BUILD_SAMPLES)
   add_subdirectory(samples)
 endif()

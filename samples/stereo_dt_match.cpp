@@ -6,6 +6,10 @@
 //                   [--no-lr] [--cpu] [--weights=MODEL.safetensors]
 #include <opencv_dt/opencv_dt.hpp>
 
+#include "cli.hpp"
+#include "disparity_io.hpp"
+#include "metrics.hpp"
+
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -36,6 +40,11 @@ bool endsWith(const std::string& s, const std::string& suffix)
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+void writeImage(const std::string& path, const Mat& img)
+{
+    if (!imwrite(path, img)) CV_Error(Error::StsError, "cannot write " + path);
+}
+
 void writeDisparity(const std::string& path, const Mat& disp, int minDisparity)
 {
     const Mat valid = disp > float(minDisparity) - 0.5f;
@@ -43,14 +52,14 @@ void writeDisparity(const std::string& path, const Mat& disp, int minDisparity)
     {
         Mat out = disp.clone();
         out.setTo(std::numeric_limits<float>::infinity(), ~valid);  // PFM: inf = invalid
-        CV_Assert(imwrite(path, out));
+        dt::eval::writePFM(path, out);
         return;
     }
     // KITTI convention: uint16 = disparity * 256, 0 = invalid (negative disparities clipped).
     Mat out;
     disp.convertTo(out, CV_16U, 256.0);
     out.setTo(0, ~valid);
-    CV_Assert(imwrite(path, out));
+    writeImage(path, out);
 }
 
 void writeColor(const std::string& path, const Mat& disp, int minDisparity, int numDisparities)
@@ -59,33 +68,28 @@ void writeColor(const std::string& path, const Mat& disp, int minDisparity, int 
     disp.convertTo(n, CV_8U, 255.0 / numDisparities, -255.0 * minDisparity / numDisparities);
     applyColorMap(n, color, COLORMAP_JET);
     color.setTo(Scalar::all(0), disp < float(minDisparity) - 0.5f);
-    CV_Assert(imwrite(path, color));
+    writeImage(path, color);
 }
 
-void evaluate(const Mat& disp, const std::string& gtPath, double gtScale)
+// The evaluation tool's reader and metrics: PFM scale = byte order only; no pixel with GT is an
+// error; pixels without a disparity count as errors (EPE over the others).
+void evaluate(const Mat& disp, const std::string& gtPath, double gtScale, int minDisparity)
 {
-    Mat stored = imread(gtPath, IMREAD_UNCHANGED), gt;
-    if (stored.empty()) CV_Error(Error::StsError, "cannot read the ground truth " + gtPath);
-    if (stored.channels() > 1) extractChannel(stored, stored, 0);
-    stored.convertTo(gt, CV_32F, stored.depth() == CV_32F ? 1.0 : 1.0 / gtScale);
+    const Mat gt = dt::eval::readDisparityGT(gtPath, dt::eval::gtFormatOf(gtPath), gtScale);
     if (gt.size() != disp.size())
         CV_Error(Error::StsUnmatchedSizes, "the ground truth and the images differ in size");
-    double n = 0, b1 = 0, b2 = 0, b3 = 0, d1 = 0, epe = 0;
-    for (int y = 0; y < gt.rows; ++y)
-        for (int x = 0; x < gt.cols; ++x)
-        {
-            const float g = gt.at<float>(y, x);
-            if (!(g > 0) || !std::isfinite(g)) continue;  // 0 / inf = no ground truth
-            const double e = std::abs(double(disp.at<float>(y, x)) - g);
-            n += 1;
-            b1 += e > 1;
-            b2 += e > 2;
-            b3 += e > 3;
-            d1 += e > 3 && e > 0.05 * g;
-            epe += e;
-        }
-    std::printf("ground truth: %.0f pixels  bad-1 %.2f%%  bad-2 %.2f%%  bad-3 %.2f%%  D1 %.2f%%  EPE %.3f px\n",
-                n, 100 * b1 / n, 100 * b2 / n, 100 * b3 / n, 100 * d1 / n, epe / n);
+    const dt::eval::ErrorStats e =
+        dt::eval::computeErrorStats(dt::eval::toFloatDisparity(disp, minDisparity), gt);
+    std::printf("ground truth: %lld pixels  bad-1 %.2f%%  bad-2 %.2f%%  bad-3 %.2f%%  D1 %.2f%%  EPE %.3f px\n",
+                (long long)e.count, e.bad1, e.bad2, e.bad3, e.d1, e.epe);
+}
+
+// Output files are checked before the work, so that a typo does not cost the run.
+void checkOutputs(const CommandLineParser& parser)
+{
+    for (const char* flag : { "disparity", "color" })
+        if (!parser.get<std::string>(flag).empty())
+            dt::cli::checkOutputFile(parser.get<std::string>(flag), flag);
 }
 
 }  // namespace
@@ -100,10 +104,8 @@ int main(int argc, char** argv)
         return argc < 3 && !parser.has("help") ? 1 : 0;
     }
     const std::string leftPath = parser.get<std::string>("@left"), rightPath = parser.get<std::string>("@right");
-    const int numDisparities = parser.get<int>("max-disparity"), minDisparity = parser.get<int>("min-disparity");
     const std::string dispPath = parser.get<std::string>("disparity"), colorPath = parser.get<std::string>("color");
     const std::string gtPath = parser.get<std::string>("gt");
-    const double gtScale = parser.get<double>("gt-scale");
     if (!parser.check())
     {
         parser.printErrors();
@@ -111,6 +113,10 @@ int main(int argc, char** argv)
     }
     try
     {
+        const int numDisparities = dt::cli::intFlag(parser, "max-disparity", 1, 4094);
+        const int minDisparity = dt::cli::intFlag(parser, "min-disparity", -2047, 2047);
+        const double gtScale = dt::cli::realFlag(parser, "gt-scale", 1e-9, 1e9);
+        checkOutputs(parser);
         Mat left = imread(leftPath, IMREAD_COLOR), right = imread(rightPath, IMREAD_COLOR);
         if (left.empty() || right.empty())
         {
@@ -155,11 +161,16 @@ int main(int argc, char** argv)
 
         if (!dispPath.empty()) writeDisparity(dispPath, disp, minDisparity);
         if (!colorPath.empty()) writeColor(colorPath, disp, minDisparity, numDisparities);
-        if (!gtPath.empty()) evaluate(disp, gtPath, gtScale);
+        if (!gtPath.empty()) evaluate(disp, gtPath, gtScale, minDisparity);
     }
     catch (const cv::Exception& e)
     {
         std::cerr << "error: " << e.msg << "\n";
+        return 1;
+    }
+    catch (const std::exception& e)  // e.g. std::bad_alloc, std::filesystem errors
+    {
+        std::cerr << "error: " << e.what() << "\n";
         return 1;
     }
     return 0;

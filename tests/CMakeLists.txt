@@ -4,7 +4,7 @@ include(GoogleTest)
 file(GLOB OPENCV_DT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(opencv_dt_tests ${OPENCV_DT_TEST_SOURCES})
 target_include_directories(opencv_dt_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(opencv_dt_tests PRIVATE opencv_dt opencv_imgcodecs opencv_imgproc opencv_calib3d
+target_link_libraries(opencv_dt_tests PRIVATE opencv_dt opencv_dt_tools_common opencv_imgcodecs opencv_imgproc opencv_calib3d
                                               nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(opencv_dt_tests PRIVATE
   OPENCV_DT_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
@@ -39,4 +39,12 @@ add_test(NAME trainer_python
          COMMAND ${OPENCV_DT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tools/train/tests)
 set_tests_properties(trainer_python PROPERTIES TIMEOUT 600
                      ENVIRONMENT "OPENCV_DT_SAMPLE=$<TARGET_FILE:stereo_dt_match>;OPENCV_DT_EVAL=$<TARGET_FILE:stereo_dt_eval>;PYTHONDONTWRITEBYTECODE=1")
+endif()
+
+# The sample's and the evaluation tool's command-line hygiene: exit codes and messages.
+if(TARGET stereo_dt_match)
+add_test(NAME cli_hygiene
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:stereo_dt_match>
+                 $<TARGET_FILE:stereo_dt_eval> ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(cli_hygiene PROPERTIES TIMEOUT 300)
 endif()

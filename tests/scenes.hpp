@@ -5,7 +5,7 @@
 #define OPENCV_DT_TEST_SCENES_HPP
 
 #include "../tools/eval/dataset.hpp"
-#include "../tools/eval/metrics.hpp"
+#include "../tools/common/metrics.hpp"
 
 #include <stdexcept>
 #include <string>

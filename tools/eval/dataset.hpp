@@ -12,6 +12,8 @@
 #ifndef OPENCV_DT_EVAL_DATASET_HPP
 #define OPENCV_DT_EVAL_DATASET_HPP
 
+#include "../common/disparity_io.hpp"
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -19,7 +21,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -54,57 +58,6 @@ struct SceneData
 {
     Mat left, right, gt, noc;
 };
-
-/** Reads a PFM (grayscale "Pf"; colour "PF" keeps channel 0) as CV_32FC1, top row first. */
-inline Mat readPFM(const std::string& path)
-{
-    std::ifstream f(path, std::ios::binary);
-    if (!f) CV_Error(Error::StsError, "cannot open " + path);
-    std::string magic;
-    int w = 0, h = 0;
-    double scale = 0;
-    f >> magic >> w >> h >> scale;
-    f.get();  // the single whitespace after the scale
-    if ((magic != "Pf" && magic != "PF") || w <= 0 || h <= 0)
-        CV_Error(Error::StsError, "not a PFM file: " + path);
-    const int cn = magic == "PF" ? 3 : 1;
-    std::vector<float> buf(size_t(w) * h * cn);
-    f.read(reinterpret_cast<char*>(buf.data()), std::streamsize(buf.size() * sizeof(float)));
-    if (!f) CV_Error(Error::StsError, "truncated PFM file: " + path);
-    const bool bigEndian = scale > 0;
-    Mat out(h, w, CV_32FC1);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-        {
-            float v = buf[(size_t(h - 1 - y) * w + x) * cn];  // rows stored bottom-up
-            if (bigEndian)
-            {
-                uint32_t u;
-                std::memcpy(&u, &v, 4);
-                u = (u >> 24) | ((u >> 8) & 0xff00u) | ((u << 8) & 0xff0000u) | (u << 24);
-                std::memcpy(&v, &u, 4);
-            }
-            out.at<float>(y, x) = v;
-        }
-    return out;
-}
-
-/** Reads a GT disparity file as CV_32F pixels (stored / scale); stored 0 stays 0 (= no GT). */
-inline Mat readDisparityGT(const std::string& path, const std::string& format, double scale)
-{
-    Mat gt;
-    if (format == "pfm")
-        gt = readPFM(path);
-    else
-    {
-        Mat raw = imread(path, IMREAD_UNCHANGED);
-        if (raw.empty()) CV_Error(Error::StsError, "cannot read " + path);
-        if (raw.channels() > 1) extractChannel(raw, raw, 0);
-        raw.convertTo(gt, CV_32F);
-    }
-    if (scale != 1.0) gt.convertTo(gt, CV_32F, 1.0 / scale);  // inf / NaN stay non-finite
-    return gt;
-}
 
 enum DatasetLayout
 {
@@ -208,6 +161,29 @@ inline std::vector<SceneInfo> listKittiScenes(const std::string& dir, int ndisp)
     return out;
 }
 
+/** The ndisp= line of a Middlebury calib.txt, 0 when there is none (the default applies);
+throws when it is not a positive integer. */
+inline int calibNdisp(const std::string& path)
+{
+    std::ifstream calib(path);
+    std::string line;
+    int ndisp = 0;
+    while (std::getline(calib, line))
+    {
+        if (line.rfind("ndisp=", 0) != 0) continue;
+        const std::string text = line.substr(6);
+        char* end = nullptr;
+        const long v = std::strtol(text.c_str(), &end, 10);
+        const char* last = text.c_str() + text.size();
+        const bool tail = std::all_of(static_cast<const char*>(end), last, [](char c) { return std::isspace(uchar(c)) != 0; });
+        if (end == text.c_str() || !tail || v <= 0 || v > 4094)
+            CV_Error(Error::StsParseError,
+                     path + ": '" + line + "': expected ndisp=N, a positive integer (at most 4094)");
+        ndisp = int(v);
+    }
+    return ndisp;
+}
+
 /** Middlebury 2014 folder (scene folders with im0.png, im1.png, disp0GT.pfm, calib.txt). */
 inline std::vector<SceneInfo> listMiddlebury2014Scenes(const std::string& dir)
 {
@@ -232,10 +208,7 @@ inline std::vector<SceneInfo> listMiddlebury2014Scenes(const std::string& dir)
             s.nocMask = (d / "mask0nocc.png").string();
             s.nocMaskStrict255 = true;
         }
-        std::ifstream calib(d / "calib.txt");
-        std::string line;
-        while (std::getline(calib, line))
-            if (line.rfind("ndisp=", 0) == 0) s.ndisp = std::atoi(line.c_str() + 6);
+        s.ndisp = calibNdisp((d / "calib.txt").string());
         out.push_back(s);
     }
     return out;

@@ -4,7 +4,7 @@
 #define OPENCV_DT_EVAL_EVALUATION_HPP
 
 #include "dataset.hpp"
-#include "metrics.hpp"
+#include "../common/metrics.hpp"
 #include "opencv_matchers.hpp"
 
 #include <opencv_dt/stereo_dt_matcher.hpp>

@@ -1,5 +1,6 @@
 // stereo_dt_eval: accuracy of cv::dt::StereoDTMatcher next to OpenCV's StereoSGBM / StereoBM.
 // See tools/eval/README.md.
+#include "cli.hpp"
 #include "evaluation.hpp"
 
 #include <opencv2/core/utility.hpp>
@@ -8,6 +9,15 @@
 #include <iostream>
 
 using namespace cv::dt::eval;
+
+// Writes `text` to `path`, or throws: a results file is never lost silently.
+static void writeText(const std::string& path, const std::string& text)
+{
+    std::ofstream f(path);
+    f << text;
+    f.close();
+    if (!f) CV_Error(cv::Error::StsError, "cannot write " + path);
+}
 
 static std::vector<std::string> splitList(const std::string& s)
 {
@@ -49,11 +59,9 @@ int main(int argc, char** argv)
         ids.insert(it == ids.end() ? ids.end() : it + 1, "dt_learned");
     }
     EvalOptions opt;
-    opt.ndispOverride = parser.get<int>("ndisp");
     if (parser.has("scenes")) opt.sceneFilter = splitList(parser.get<std::string>("scenes"));
     if (parser.has("out-dir")) opt.outDir = parser.get<std::string>("out-dir");
     if (!parser.has("quiet")) opt.log = &std::cerr;
-    const int kittiNdisp = parser.get<int>("kitti-ndisp");
     if (!parser.check())
     {
         parser.printErrors();
@@ -61,6 +69,11 @@ int main(int argc, char** argv)
     }
     try
     {
+        opt.ndispOverride = cv::dt::cli::intFlag(parser, "ndisp", 0, 4094);
+        const int kittiNdisp = cv::dt::cli::intFlag(parser, "kitti-ndisp", 1, 4094);
+        for (const char* flag : { "csv", "json" })
+            if (parser.has(flag)) cv::dt::cli::checkOutputFile(parser.get<std::string>(flag), flag);
+        if (!opt.outDir.empty()) cv::dt::cli::prepareOutputFolder(opt.outDir, "out-dir");
         std::vector<SceneInfo> scenes;
         for (const auto& d : splitList(datasets))
         {
@@ -70,16 +83,8 @@ int main(int argc, char** argv)
         const std::vector<Method> methods = makeMethods(ids, weights, std::cerr);
         const EvalResult res = evaluateDataset(scenes, methods, opt);
         std::cout << markdownTables(res, methods);
-        if (parser.has("csv"))
-        {
-            std::ofstream f(parser.get<std::string>("csv"));
-            f << csvTable(res);
-        }
-        if (parser.has("json"))
-        {
-            std::ofstream f(parser.get<std::string>("json"));
-            f << toJson(res, methods).dump(1) << "\n";
-        }
+        if (parser.has("csv")) writeText(parser.get<std::string>("csv"), csvTable(res));
+        if (parser.has("json")) writeText(parser.get<std::string>("json"), toJson(res, methods).dump(1) + "\n");
         if (opt.log)
         {
             cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create();
