@@ -14,6 +14,16 @@ option(OPENCV_DT_BUILD_SAMPLES "Build the sample programs" ON)
 option(OPENCV_DT_BUILD_PERF "Build the Google Benchmark programs" ON)
 option(OPENCV_DT_CHECK_CL "Check every .cl file with clang's OpenCL front end when clang is found" ON)
 
+option(OPENCV_DT_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(OPENCV_DT_BUILD_FUZZ "Build the libFuzzer target of the weights loader (tests/fuzz; clang only)" OFF)
+if(OPENCV_DT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(OPENCV_DT_BUILD_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "OPENCV_DT_BUILD_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
+
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -56,6 +66,9 @@ set_target_properties(opencv_dt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 
 if(TARGET opencv_dt_check_cl)
   add_dependencies(opencv_dt opencv_dt_check_cl)
 endif()
+if(OPENCV_DT_BUILD_FUZZ)
+  target_compile_options(opencv_dt PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzer
+endif()
 
 # ---- install: headers, library, CMake package, pkg-config ----
 install(TARGETS opencv_dt EXPORT opencv_dtTargets
@@ -89,6 +102,9 @@ if(OPENCV_DT_BUILD_TESTS)
 endif()
 if(OPENCV_DT_BUILD_PERF)
   add_subdirectory(perf)
+endif()
+if(OPENCV_DT_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/eval/CMakeLists.txt)
   add_subdirectory(tools/eval)

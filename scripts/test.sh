@@ -7,3 +7,5 @@ bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build -j "$(nproc)"
 ctest --test-dir build --output-on-failure -j 2
+# ASan + UBSan build of the test binary, its reference and OpenCL subsets, the weights fuzzer.
+bash scripts/test-sanitizers.sh

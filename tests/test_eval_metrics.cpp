@@ -162,6 +162,39 @@ TEST(EvalMetrics, PFMRoundTrip)
     std::filesystem::remove(path);
 }
 
+// Issue 16: the sample read GT PFMs through cv::imread, which divides by the scale field; the
+// one reader (tools/common) takes only its sign, the byte order, as the benchmarks' tools do.
+TEST(EvalMetrics, PFMScaleGivesOnlyTheByteOrder)
+{
+    const std::string path = (std::filesystem::temp_directory_path() / "opencv_dt_scale_test.pfm").string();
+    cv::Mat map = (cv::Mat_<float>(2, 3) << 1, 2, 3, 4.5f, 5, std::numeric_limits<float>::infinity());
+    writePFM(path, map);
+    const cv::Mat back = readPFM(path);
+    EXPECT_EQ(cv::norm(back.colRange(0, 2), map.colRange(0, 2), cv::NORM_INF), 0);
+    EXPECT_EQ(back.at<float>(0, 2), 3.f);
+    EXPECT_TRUE(std::isinf(back.at<float>(1, 2)));
+    for (const char* scale : { "-4.0", "-0.25" })  // little-endian, any magnitude
+    {
+        std::ofstream f(path, std::ios::binary);
+        f << "Pf\n3 2\n" << scale << "\n";
+        for (int y = 1; y >= 0; --y) f.write(reinterpret_cast<const char*>(map.ptr<float>(y)), 12);
+    }
+    const cv::Mat m = readPFM(path);
+    EXPECT_EQ(m.at<float>(0, 2), 3.f);
+    EXPECT_EQ(m.at<float>(1, 0), 4.5f);
+    {
+        std::ofstream f(path, std::ios::binary);  // big-endian, scale 2
+        f << "Pf\n1 1\n2.0\n";
+        const unsigned char be[4] = { 0x40, 0x90, 0x00, 0x00 };  // 4.5f
+        f.write(reinterpret_cast<const char*>(be), 4);
+    }
+    EXPECT_EQ(readPFM(path).at<float>(0, 0), 4.5f);
+    // No pixel with GT: an error, not a table of zeros.
+    writePFM(path, cv::Mat(4, 4, CV_32F, cv::Scalar(0)));
+    EXPECT_THROW(readDisparityGT(path, "pfm", 1.0), cv::Exception);
+    std::filesystem::remove(path);
+}
+
 // stereo_dt_eval's evaluation on tsukuba + venus: every number in the results and the markdown
 // table equals what the metric functions give on the method's disparity map.
 TEST(EvalTool, TsukubaVenusTableMatchesMetrics)

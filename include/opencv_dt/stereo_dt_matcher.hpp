@@ -36,7 +36,8 @@ Parameters inherited from cv::StereoMatcher keep their OpenCV meaning:
   [minDisparity, minDisparity + numDisparities - 1]; every |d| must be smaller than the width.
 - blockSize: the census window (odd, 3..7; default 7; 7x7 = 48 bits).
 - disp12MaxDiff: left-right check tolerance in pixels; < 0 disables the check and the fill.
-- speckleWindowSize / speckleRange: OpenCV's cv::filterSpeckles on the 16x output (0 = off).
+- speckleWindowSize / speckleRange: OpenCV's cv::filterSpeckles on the 16x output (0 = off);
+  speckleRange at most 134,217,727 (the filter compares 16 * speckleRange, an int).
   It runs on the host, so enabling it costs one download and upload of the disparity map.
 
 Device: when OpenCV's OpenCL is active (cv::ocl::useOpenCL()), the matcher runs in OpenCV's
@@ -47,6 +48,26 @@ device, without changing OpenCV's state. When the caller disabled OpenCL
 (cv::ocl::setUseOpenCL(false)) while OpenCV has a device, or when there is no OpenCL device, the
 C++ reference path computes the same result. setExecutionMode() overrides this choice;
 getDeviceInfo() says what ran.
+
+Limits (compute() throws a cv::Exception giving the value and the limit, before allocating):
+- image size: each dimension at most 65,535 pixels (the fill's distances are 16-bit);
+- disparity range: numDisparities in 1..4094 and smaller than the width, minDisparity in
+  [-2047, 2047], the range [minDisparity, minDisparity + numDisparities - 1] within
+  (-width, width) and within [-2047, 2047] (the CV_16S output holds disparity * 16);
+- cost volume: width x height x numDisparities cells of 4 bytes, counted in 64 bits; one row
+  of it (width x numDisparities cells, plus at most 64 of padding) at most INT_MAX cells;
+- memory: the volume dominates (a few full-size maps come on top). On OpenCL it must fit the
+  device's largest allocation (CL_DEVICE_MAX_MEM_ALLOC_SIZE) and 90 % of its global memory; on
+  the C++ reference path the machine's physical memory. getDeviceMemoryUsage() says what is held.
+
+Output range: every value is a disparity of the range or the invalid value above, whatever the
+weights do (learned edge weights gone NaN act as W = 0, no smoothing across that edge).
+
+Thread safety: one matcher may be shared by several threads. compute() and every other method
+take the matcher's mutex, so calls on one instance run one at a time and each compute() sees
+one set of parameters (a setter called while another thread computes waits for it). For
+parallel work give each thread its own matcher: separate matchers share only the compiled
+OpenCL programs and the parsed built-in model, which are thread-safe.
 */
 class CV_EXPORTS_W StereoDTMatcher : public StereoMatcher
 {
@@ -83,9 +104,11 @@ public:
     /** @brief Learned edge weights: the HED-style CNN of the weights file predicts W_hor and
     W_vert instead of the classical formula. The file's matcher parameters (alpha, census window)
     become this matcher's values. An empty path selects the classical weights (the default),
-builtinWeights() the built-in model. Throws
-    cv::Exception naming the file (and tensor) when it is missing or malformed; a failed call
-    leaves the matcher exactly as it was. */
+    builtinWeights() the built-in model. Throws cv::Exception naming the file (and tensor) when
+    it is missing, a directory or malformed (docs/weights-format.md: strict JSON header, finite
+    values, and no values that would overflow float in the network); a failed call leaves the
+    matcher exactly as it was.
+    @param weightsFile a safetensors file, builtinWeights(), or "" for the classical weights */
     CV_WRAP virtual void setWeights(const String& weightsFile) = 0;
     /** @overload Weights from memory, e.g. a file shipped inside an application. */
     virtual void setWeights(const std::vector<uchar>& weightsFileBytes) = 0;
@@ -98,8 +121,9 @@ builtinWeights() the built-in model. Throws
 
     /** Classical edge weights W = exp(-sqrt(2)/sigmaSpatial * (1 + sigmaSpatial/sigmaColor *
     sum_c |dI_c|)), with dI_c the difference of neighbouring pixels in 0..255 units.
-    sigmaSpatial > 0 (pixels), sigmaColor > 0 (intensity units). Defaults 60 and 60, chosen by
-    measurement on the bundled Middlebury and KITTI pairs (docs/results.md). */
+    sigmaSpatial (pixels) and sigmaColor (intensity units) in [1e-6, 1e6], where the weights'
+    float coefficients sqrt(2)/sigma stay finite. Defaults 60 and 60, chosen by measurement on
+    the bundled Middlebury and KITTI pairs (docs/results.md). */
     CV_WRAP virtual double getSigmaSpatial() const = 0;
     CV_WRAP virtual void setSigmaSpatial(double sigmaSpatial) = 0;
     CV_WRAP virtual double getSigmaColor() const = 0;

@@ -25,8 +25,8 @@ namespace {
 
 constexpr uint64_t kMaxHeader = 100u * 1024u * 1024u;
 constexpr int64_t kMaxNumel = int64_t(1) << 40;
-// The largest activation the network may reach (activationBound): far enough below FLT_MAX that
-// float sums of such terms, with their rounding, stay finite.
+// The largest activation the network may reach (checkActivationBound): far enough below FLT_MAX
+// that float sums of such terms, with their rounding, stay finite.
 constexpr double kMaxActivation = 1e37;
 constexpr int kSideMaps = 8;
 constexpr int kMaxStages = 5;
@@ -219,7 +219,7 @@ double linearBound(const Mat& weight, const Mat& bias, double in)
 (linearBound, from the input's range on) stays below kMaxActivation: a file whose numbers are
 each finite but would overflow float (e.g. input_scale 1e38, weights near FLT_MAX) is refused
 here instead of giving NaN weights. Pooling and bilinear resampling keep bounds; a learned
-upsampling adds at most the sum of its |weights| per input bound. */
+upsampling multiplies them by at most the sum of its |weights|. */
 void EdgeCnnLoader::checkActivationBound(const EdgeCnn& net)
 {
     auto check = [&](double bound, const std::string& layer) {
