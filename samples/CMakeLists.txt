@@ -6,7 +6,7 @@ add_library(stereo_dt_sample_support STATIC stereo_calibration.cpp stereo_geomet
                                             stereo_rectifier.cpp frame_source.cpp frame_loop.cpp
                                             sample_3d_video.cpp)
 target_include_directories(stereo_dt_sample_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(stereo_dt_sample_support PUBLIC opencv_dt opencv_core opencv_imgcodecs opencv_imgproc
+target_link_libraries(stereo_dt_sample_support PUBLIC opencv_dt opencv_dt_tools_common opencv_core opencv_imgcodecs opencv_imgproc
                                                       opencv_calib3d opencv_videoio opencv_viz)
 target_compile_options(stereo_dt_sample_support PRIVATE -Wall -Wextra)
 

@@ -1,11 +1,13 @@
 #include "sample_3d_video.hpp"
 
+#include "cli.hpp"
 #include "frame_loop.hpp"
 #include "stereo_geometry.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
+#include <limits>
 
 namespace cv {
 namespace dt {
@@ -72,8 +74,7 @@ void runVideo(const CommandLineParser& parser, StereoDTMatcher& matcher, const T
     if (!video.empty() && !l.empty()) CV_Error(Error::StsBadArg, "give either --video=FILE or LEFT RIGHT, not both");
     if (video.empty() && !(isFramePattern(l) && isFramePattern(r)))
         CV_Error(Error::StsBadArg, "two image sequences must both be patterns with one %d (left_%06d.png right_%06d.png)");
-    const int maxFrames = parser.get<int>("max-frames");
-    if (maxFrames < 0) CV_Error(Error::StsOutOfRange, "--max-frames must be 0 (all) or positive, not " + std::to_string(maxFrames));
+    const int maxFrames = cli::intFlag(parser, "max-frames", 0, std::numeric_limits<int>::max());  // 0 = all
     for (const std::string& p : outputPatterns)
         if (!p.empty()) formatFramePath(p, 0);  // throws on a path that is not a pattern
     FrameSource source = video.empty() ? FrameSource::sequences(l, r) : FrameSource::sideBySide(video);

@@ -17,3 +17,6 @@ rm -rf build/python-wheel
 CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" "$venv/bin/pip" wheel --no-deps -q -w build/python-wheel .
 "$venv/bin/pip" install -q build/python-wheel/opencv_dt-*.whl
 OPENCV_DT_SAMPLE=build/samples/stereo_dt_match "$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests
+
+# ASan + UBSan build of the test binary, its reference and OpenCL subsets, the weights fuzzer.
+bash scripts/test-sanitizers.sh
