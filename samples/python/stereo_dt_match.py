@@ -29,6 +29,15 @@ from stereo_calibration import StereoCalibration, load_calibration, read_opencv_
 from stereo_geometry import StereoRectifier, count_points, depth_millimetres, reproject_disparity, write_point_cloud
 
 
+EXAMPLES = """examples:
+  stereo_dt_match.py im0.png im1.png --max-disparity=256 --calib=calib.txt --pointcloud=cloud.ply --depth=depth.png
+  stereo_dt_match.py raw_l.png raw_r.png -i=intrinsics.yml -e=extrinsics.yml --calib-unit=mm --depth=depth.png
+  stereo_dt_match.py --video=side_by_side.avi --calib=calib.txt --depth=out/depth_%06d.png
+  stereo_dt_match.py left/%06d.png right/%06d.png --max-frames=100
+
+A bad flag, file or frame prints "error: ..." and exits with 1."""
+
+
 class ArgumentParser(argparse.ArgumentParser):
     """Exits with 1 on a bad command line, as every other user error (argparse's default is 2)."""
 
@@ -39,7 +48,8 @@ class ArgumentParser(argparse.ArgumentParser):
 
 def parse_args(argv):
     p = ArgumentParser(
-        description="Dense stereo with opencv_dt.StereoDTMatcher (domain-transform cost aggregation)")
+        description="Dense stereo with opencv_dt.StereoDTMatcher (domain-transform cost aggregation)",
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("left", nargs="?", help="left image (reference), or a sequence of them: a printf pattern such "
                                            "as left_%%06d.png")
     p.add_argument("right", nargs="?", help="right image, or a sequence of them (right_%%06d.png)")
