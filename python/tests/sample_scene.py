@@ -55,26 +55,29 @@ def write_text(path, text):
     return str(path)
 
 
-def write_opencv_files(folder, with_projections=True, m1=None, m2=None, size=(VIEW_W, VIEW_H), flags=0):
+def write_opencv_files(folder, with_projections=True, m1=None, m2=None, size=(VIEW_W, VIEW_H), flags=0,
+                       d=None, rotation=None):
     """intrinsics.yml and extrinsics.yml as OpenCV's stereo_calib sample writes them, for the
-    scene's rig (no distortion nor rotation) unless given other cameras; returns the two paths
-    and Q."""
+    scene's rig (no distortion nor rotation) unless given other cameras, distortion or rotation;
+    returns the two paths and Q."""
     m1 = np.array([[FOCAL, 0, CX], [0, FOCAL, CY], [0, 0, 1]]) if m1 is None else m1
     m2 = m1 if m2 is None else m2
-    d = np.zeros((1, 5))
-    rotation, t = np.eye(3), np.array([[-BASELINE_MM], [0.0], [0.0]])
+    d = np.zeros((1, 5)) if d is None else d
+    rotation = np.eye(3) if rotation is None else rotation
+    t = np.array([[-BASELINE_MM], [0.0], [0.0]])
     r1, r2, p1, p2, q, _, _ = cv2.stereoRectify(m1, d, m2, d, size, rotation, t, flags=flags, alpha=-1)
-    intrinsics, extrinsics = str(folder / "intrinsics.yml"), str(folder / "extrinsics.yml")
-    fs = cv2.FileStorage(intrinsics, cv2.FILE_STORAGE_WRITE)
-    for key, m in (("M1", m1), ("D1", d), ("M2", m2), ("D2", d)):
+    intrinsics = write_storage(folder / "intrinsics.yml", {"M1": m1, "D1": d, "M2": m2, "D2": d})
+    ex = {"R": rotation, "T": t, "R1": r1, "R2": r2, **({"P1": p1, "P2": p2} if with_projections else {}), "Q": q}
+    return intrinsics, write_storage(folder / "extrinsics.yml", ex), q
+
+
+def write_storage(path, matrices):
+    """An OpenCV FileStorage file of the matrices {key: array}; returns its path."""
+    fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
+    for key, m in matrices.items():
         fs.write(key, m)
     fs.release()
-    fs = cv2.FileStorage(extrinsics, cv2.FILE_STORAGE_WRITE)
-    for key, m in (("R", rotation), ("T", t), ("R1", r1), ("R2", r2)) + ((("P1", p1), ("P2", p2)) if with_projections else ()):
-        fs.write(key, m)
-    fs.write("Q", q)
-    fs.release()
-    return intrinsics, extrinsics, q
+    return str(path)
 
 
 PLY_TYPES = {"float": "<f4", "float32": "<f4", "uchar": "u1", "uint8": "u1", "int": "<i4", "double": "<f8"}

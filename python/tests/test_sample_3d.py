@@ -132,3 +132,26 @@ def test_same_depth_and_point_cloud_as_the_cpp_sample(cpp_sample, tmp_path):
     z = FOCAL * 0.08 / (disparity[known].astype(np.float64) - 5)
     for key, expected in (("x", (xs - CX) * z / FOCAL), ("y", (ys - CY) * z / FOCAL), ("z", z)):
         np.testing.assert_allclose(py_vertices[key], expected, rtol=1e-5, atol=1e-6, err_msg=key)
+
+
+def test_rectification_with_distortion_and_rotation_is_the_cpp_samples(cpp_sample, tmp_path):
+    """-i and -e with a distorted, rotated rig: both samples undistort and rectify the raw views
+    alike, so that their disparity and depth are the same."""
+    pair = pair_by_scene("tsukuba")
+    rotation, _ = cv2.Rodrigues(np.array([0.0, 0.01, 0.005]))
+    intrinsics, extrinsics, _ = sample_scene.write_opencv_files(
+        tmp_path, m1=np.array([[300.0, 0, 190], [0, 300, 140], [0, 0, 1]]), size=(384, 288),
+        d=np.array([[-0.05, 0.01, 0, 0, 0]]), rotation=rotation)
+    args = [os.path.join(DATA, pair["left"]), os.path.join(DATA, pair["right"]), RANGE,
+            f"-i={intrinsics}", f"-e={extrinsics}", "--calib-unit=mm"]
+    files = {}
+    for name, command in (("cpp", [cpp_sample]), ("py", py_sample())):
+        files[name] = [str(tmp_path / f"{name}_disparity.pfm"), str(tmp_path / f"{name}_depth.png")]
+        rc, out, err = run_sample(command + args + [f"--disparity={files[name][0]}", f"--depth={files[name][1]}"])
+        assert rc == 0 and "rectifying the views" in out, out + err
+    original = cv2.imread(os.path.join(DATA, pair["left"]), cv2.IMREAD_UNCHANGED)
+    for py_file, cpp_file in zip(files["py"], files["cpp"]):
+        got, expected = cv2.imread(py_file, cv2.IMREAD_UNCHANGED), cv2.imread(cpp_file, cv2.IMREAD_UNCHANGED)
+        assert got.shape == original.shape[:2] and np.array_equal(got, expected), py_file
+    depth = cv2.imread(files["py"][1], cv2.IMREAD_UNCHANGED)
+    assert np.count_nonzero(depth) > 0.5 * depth.size

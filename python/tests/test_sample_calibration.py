@@ -110,34 +110,28 @@ def test_missing_and_binary_files(tmp_path):
     assert "unknown calibration format" in error_of(read_calibration, left)
 
 
-def write_storage(path, **matrices):
-    fs = cv2.FileStorage(str(path), cv2.FILE_STORAGE_WRITE)
-    for key, m in matrices.items():
-        fs.write(key, m)
-    fs.release()
-    return str(path)
-
-
 def test_broken_opencv_files_and_flags(tmp_path):
     intrinsics, extrinsics, _ = sample_scene.write_opencv_files(tmp_path)
     # -i and -e swapped: the intrinsics have no P1/P2/Q, the extrinsics no M1/M2.
     assert "neither P1 and P2 nor Q" in error_of(load_calibration, "", extrinsics, intrinsics, "")
     msg = error_of(read_opencv_rectification, extrinsics, intrinsics)
     assert "key M1" in msg and "intrinsics file" in msg and extrinsics in msg
-    bad_d = write_storage(tmp_path / "bad_d.yml", M1=np.eye(3), D1=np.zeros((2, 3)), M2=np.eye(3), D2=np.zeros((1, 5)))
+    bad_d = sample_scene.write_storage(tmp_path / "bad_d.yml", {"M1": np.eye(3), "D1": np.zeros((2, 3)),
+                                                                "M2": np.eye(3), "D2": np.zeros((1, 5))})
     msg = error_of(read_opencv_rectification, bad_d, extrinsics)
     assert "key D1" in msg and "distortion coefficients" in msg
-    msg = error_of(read_calibration, write_storage(tmp_path / "bad_q.yml", Q=np.eye(3)))
+    msg = error_of(read_calibration, sample_scene.write_storage(tmp_path / "bad_q.yml", {"Q": np.eye(3)}))
     assert "key Q" in msg and "is 3x3x1" in msg and "4x4" in msg
-    msg = error_of(read_calibration, write_storage(tmp_path / "nan_q.yml", Q=np.full((4, 4), np.nan)))
+    msg = error_of(read_calibration, sample_scene.write_storage(tmp_path / "nan_q.yml", {"Q": np.full((4, 4), np.nan)}))
     assert "key Q" in msg and "non-finite" in msg
-    msg = error_of(read_calibration, write_storage(tmp_path / "left_q.yml", Q=-np.eye(4)))
+    msg = error_of(read_calibration, sample_scene.write_storage(tmp_path / "left_q.yml", {"Q": -np.eye(4)}))
     assert "key Q" in msg and "left-right pair" in msg
     broken = sample_scene.write_text(tmp_path / "broken.yml", "%YAML:1.0\nQ: [1, 2\n")
     assert error_of(read_calibration, broken).startswith(broken + ": not a valid OpenCV file")
 
     assert "not both" in error_of(load_calibration, extrinsics, "", extrinsics, "")
     assert "needs -e" in error_of(load_calibration, "", intrinsics, "", "")
-    assert "expected an OpenCV extrinsics file" in error_of(load_calibration, "", intrinsics, str(tmp_path / "x.txt"), "")
+    msg = error_of(load_calibration, "", intrinsics, str(tmp_path / "x.txt"), "")
+    assert "expected an OpenCV extrinsics file" in msg
     assert "expected m, cm or mm" in error_of(load_calibration, extrinsics, "", "", "inch")
     assert load_calibration(extrinsics, "", "", "cm").metres_per_unit == 1e-2

@@ -228,7 +228,7 @@ def run_video(args, matcher, three_d):
         raise SampleError("--gt is for a still pair, not for video input")
     if args.video and args.left:
         raise SampleError("give either --video=FILE or LEFT RIGHT, not both")
-    if not args.video and not (is_frame_pattern(args.left) and is_frame_pattern(args.right or "")):
+    if not args.video and not (is_frame_pattern(args.left or "") and is_frame_pattern(args.right or "")):
         raise SampleError("two image sequences must both be patterns with one %d (left_%06d.png right_%06d.png)")
     if args.max_frames < 0:
         raise SampleError(f"--max-frames must be 0 (all) or positive, not {args.max_frames}")
