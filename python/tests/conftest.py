@@ -7,12 +7,18 @@ for build/samples/stereo_dt_match, the README's build folder, and fail when it i
 import json
 import os
 import subprocess
+import sys
 
 import cv2
 import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DATA = os.path.join(REPO, "data")
+# The Python sample's modules (stereo_calibration, stereo_geometry, frame_source), which the
+# tests of its 3D and video flags import; conftest is loaded before any test module.
+PY_SAMPLE_DIR = os.path.join(REPO, "samples", "python")
+sys.path.insert(0, PY_SAMPLE_DIR)
+PY_SAMPLE = os.path.join(PY_SAMPLE_DIR, "stereo_dt_match.py")
 
 with open(os.path.join(DATA, "index.json"), encoding="utf-8") as f:
     PAIRS = json.load(f)
@@ -48,3 +54,14 @@ def run(command):
     done = subprocess.run(command, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, f"{command} failed:\n{done.stdout}\n{done.stderr}"
     return done.stdout
+
+
+def run_sample(command):
+    """Runs a sample that may fail; returns (exit status, stdout, stderr)."""
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    return done.returncode, done.stdout, done.stderr
+
+
+def py_sample(*args):
+    """The command line of the Python sample with these arguments."""
+    return [sys.executable, PY_SAMPLE, *[str(a) for a in args]]

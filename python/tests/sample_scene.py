@@ -1,22 +1,12 @@
 """What the tests of the Python sample's 3D and video flags share: a synthetic scene of known
 geometry, its calibration in every format the sample reads, a PLY reader written from the format's
-definition (independent of the writers under test), and the sample's modules on sys.path.
+definition (independent of the writers under test).
 
 The scene is a textured fronto-parallel plane at 1 m: 8 px of disparity through a 100 px focal
 length and an 80 mm baseline (as in tests/sample/test_sample_end_to_end.cpp).
 """
-import os
-import subprocess
-import sys
-
 import cv2
 import numpy as np
-
-from conftest import REPO
-
-PY_SAMPLE_DIR = os.path.join(REPO, "samples", "python")
-PY_SAMPLE = os.path.join(PY_SAMPLE_DIR, "stereo_dt_match.py")
-sys.path.insert(0, PY_SAMPLE_DIR)  # stereo_calibration, stereo_geometry, frame_source
 
 VIEW_W, VIEW_H, DISPARITY = 96, 64, 8
 FOCAL, CX, CY, BASELINE_MM = 100.0, 47.5, 31.5, 80.0
@@ -105,16 +95,6 @@ def read_ply(path):
     vertices = np.frombuffer(data, np.dtype(fields), count=count, offset=end)
     assert end + vertices.nbytes == len(data), f"{path}: {len(data) - end - vertices.nbytes} bytes after the vertices"
     return header, vertices
-
-
-def run_sample(command):
-    """Runs a sample; returns (exit status, stdout, stderr)."""
-    done = subprocess.run(command, capture_output=True, text=True, timeout=300)
-    return done.returncode, done.stdout, done.stderr
-
-
-def py_sample(*args):
-    return [sys.executable, PY_SAMPLE, *[str(a) for a in args]]
 
 
 def plane_share(depth_path, ply_path):

@@ -2,24 +2,20 @@
 (PFM, KITTI PNG, colour map) and the same evaluation line for the same flags."""
 import os
 import re
-import subprocess
-import sys
 
 import cv2
 import numpy as np
 import pytest
 
 import opencv_dt
-from conftest import DATA, REPO, pair_by_scene, run
-
-PY_SAMPLE = os.path.join(REPO, "samples", "python", "stereo_dt_match.py")
+from conftest import DATA, pair_by_scene, py_sample, run, run_sample
 
 
 def both_samples(cpp_sample, tmp_path, pair, flags, disparity_ext):
     """Runs both samples on `pair` with `flags`, each writing a disparity (.pfm or .png) and a
     colour map; returns, per sample, its stdout and the paths of its files."""
     results = {}
-    for name, command in (("cpp", [cpp_sample]), ("py", [sys.executable, PY_SAMPLE])):
+    for name, command in (("cpp", [cpp_sample]), ("py", py_sample())):
         files = {"disparity": str(tmp_path / f"{name}.{disparity_ext}"),
                  "color": str(tmp_path / f"{name}_color.png")}
         out = run(command + [os.path.join(DATA, pair["left"]), os.path.join(DATA, pair["right"]),
@@ -72,7 +68,7 @@ def test_weights_print_the_model_and_the_stages_like_the_cpp_sample(cpp_sample, 
     pair = pair_by_scene("tsukuba")
     weights = f"--weights={opencv_dt.StereoDTMatcher.builtinWeights()}"
     args = [os.path.join(DATA, pair["left"]), os.path.join(DATA, pair["right"]), "--max-disparity=16", weights]
-    cpp_out, py_out = run([cpp_sample, *args]), run([sys.executable, PY_SAMPLE, *args])
+    cpp_out, py_out = run([cpp_sample, *args]), run(py_sample(*args))
     assert line(py_out, "model:") == line(cpp_out, "model:")
 
     def stages(out):
@@ -82,13 +78,9 @@ def test_weights_print_the_model_and_the_stages_like_the_cpp_sample(cpp_sample, 
 
 def test_errors_exit_with_1_and_a_message(tmp_path):
     missing = str(tmp_path / "missing.png")
-    done = run_failing([sys.executable, PY_SAMPLE, missing, missing])
-    assert done.returncode == 1 and f"cannot read {missing}" in done.stderr
+    rc, _, err = run_sample(py_sample(missing, missing))
+    assert rc == 1 and f"cannot read {missing}" in err
     pair = pair_by_scene("tsukuba")
-    done = run_failing([sys.executable, PY_SAMPLE, os.path.join(DATA, pair["left"]),
-                        os.path.join(DATA, pair["right"]), "--max-disparity=0"])
-    assert done.returncode == 1 and "error: StereoDTMatcher: numDisparities = 0 is out of range" in done.stderr
-
-
-def run_failing(command):
-    return subprocess.run(command, capture_output=True, text=True, timeout=300)
+    rc, _, err = run_sample(py_sample(os.path.join(DATA, pair["left"]), os.path.join(DATA, pair["right"]),
+                                      "--max-disparity=0"))
+    assert rc == 1 and "error: StereoDTMatcher: numDisparities = 0 is out of range" in err

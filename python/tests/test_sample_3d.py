@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import sample_scene
-from conftest import DATA, pair_by_scene
-from sample_scene import CX, CY, FOCAL, RANGE, py_sample, run_sample
+from conftest import DATA, pair_by_scene, py_sample, run_sample
+from sample_scene import CX, CY, FOCAL, RANGE
 from sample_error import SampleError
 from stereo_calibration import StereoCalibration
 from stereo_geometry import depth_millimetres, reproject_disparity, write_point_cloud

@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 import sample_scene
+from conftest import py_sample, run_sample
 from frame_source import format_frame_path, is_frame_pattern
 from sample_error import SampleError
-from sample_scene import RANGE, py_sample, run_sample
+from sample_scene import RANGE
 
 
 @pytest.mark.parametrize("pattern,index,expected", [
