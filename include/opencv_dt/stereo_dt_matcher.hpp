@@ -29,7 +29,7 @@ Output (like StereoBM/StereoSGBM):
   UMat/Mat already of that type created through `cv::Mat_<float>`);
 - pixels without a disparity get `(minDisparity - 1) * 16` (CV_16S) or `minDisparity - 1`
   (CV_32F). With the left-right check and filling on (disp12MaxDiff >= 0) every pixel gets a
-  disparity, except columns x < minDisparity, which cannot match anything.
+  disparity: the fill also extrapolates the columns x < minDisparity, which match nothing.
 
 Parameters inherited from cv::StereoMatcher keep their OpenCV meaning:
 - minDisparity (may be negative) and numDisparities (any value >= 1): the search range is
@@ -46,7 +46,8 @@ device (for instance only a CPU device such as PoCL, which OpenCV ignores unless
 OPENCV_OPENCL_DEVICE=:CPU: is set), the matcher selects a device itself, a GPU first, else a CPU
 device, without changing OpenCV's state. When the caller disabled OpenCL
 (cv::ocl::setUseOpenCL(false)) while OpenCV has a device, or when there is no OpenCL device, the
-C++ reference path computes the same result. setExecutionMode() overrides this choice;
+C++ reference path computes the same result (the device stores the aggregated costs in half
+precision by default, so about 1 % of the disparities differ by rounding). setExecutionMode() overrides this choice;
 getDeviceInfo() says what ran.
 
 Limits (compute() throws a cv::Exception giving the value and the limit, before allocating):
