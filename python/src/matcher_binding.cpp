@@ -12,7 +12,6 @@
 
 #include <filesystem>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,26 +23,24 @@ namespace {
 using cv::dt::StereoDTMatcher;
 namespace fs = std::filesystem;
 
-/** The Python object: the C++ matcher and a mutex. Every call runs without the GIL, so other
-Python threads go on while compute() works, and one call at a time, so two threads sharing a
-matcher wait for each other instead of racing on its buffers. */
+/** The Python object: the C++ matcher. Every call runs without the GIL, so other Python threads
+go on while compute() works; the C++ matcher itself serializes calls from threads that share it
+(see the header's "Thread safety"). */
 class Matcher
 {
 public:
     explicit Matcher(cv::Ptr<StereoDTMatcher> impl) : impl_(std::move(impl)) {}
 
-    /** f(matcher) without the GIL, under the mutex; f must not touch Python objects. */
+    /** f(matcher) without the GIL; f must not touch Python objects. */
     template <class F>
     auto call(F f) -> decltype(f(std::declval<StereoDTMatcher&>()))
     {
         py::gil_scoped_release release;
-        std::lock_guard<std::mutex> lock(mutex_);
         return f(*impl_);
     }
 
 private:
     cv::Ptr<StereoDTMatcher> impl_;
-    std::mutex mutex_;
 };
 
 using MatcherClass = py::class_<Matcher>;
