@@ -45,6 +45,9 @@
 //                  vectors) or 1                                              default 1
 //   VPOPCNTW       1: the wide cost counts the census bits with x86's vpopcntw (AVX512_BITALG;
 //                  the host must check the CPU has it)                        default 0
+//   CONFIDENCE     1: dt_vertical_wta(_pipelined) take a last argument `peak_ratio_out` and
+//                  write there each pixel's peak_ratio (matching_cost.h): the winner's cost
+//                  against the runner-up's, as wta.cl does                    default 0
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "matching_cost.h"
@@ -82,6 +85,9 @@
 #endif
 #ifndef PACK_VEC
 #define PACK_VEC 1
+#endif
+#ifndef CONFIDENCE
+#define CONFIDENCE 0
 #endif
 
 // The cells of a column's row yy (at v + yy * stride groups) into the cache, PREFETCH_ROWS rows
@@ -170,6 +176,7 @@ HALF_CONVERT_FNS(__local)
 #define LANE_K 0
 #define LESS(a, b) ((a) < (b))
 #define OUTSIDE(k, lo, hi) ((k) < (lo) || (k) > (hi))
+#define INSIDE(k, lo, hi) ((k) >= (lo) && (k) <= (hi))
 #define PICK(a, b, c) ((c) ? (b) : (a))
 #else
 #define intV CAT(int, VEC)
@@ -184,6 +191,7 @@ HALF_CONVERT_FNS(__local)
 #endif
 #define LESS(a, b) isless(a, b)
 #define OUTSIDE(k, lo, hi) (((k) < (lo)) | ((k) > (hi)))
+#define INSIDE(k, lo, hi) (((k) >= (lo)) & ((k) <= (hi)))
 #define PICK(a, b, c) select(a, b, c)
 // Minimum over the lanes by halving (float or int vectors).
 #define HMIN2(v) min((v).s0, (v).s1)
@@ -191,6 +199,22 @@ HALF_CONVERT_FNS(__local)
 #define HMIN8(v) HMIN4(min((v).lo, (v).hi))
 #define HMIN16(v) HMIN8(min((v).lo, (v).hi))
 #define HMIN CAT(HMIN, VEC)
+#endif
+
+// The runner-up of the WTA (peak_ratio): the lane-wise minimum, into `lane_min`, of one group's
+// cells `cells` (group g) over the disparities of [k0, k1] at least two from the winner `best`;
+// HMIN_OF: the minimum over the lanes.
+#define RUNNER_UP_GROUP(cells, g, lane_min, k0, k1, best)                                     \
+    {                                                                                         \
+        intV k = (g) * VEC + LANE_K;                                                          \
+        floatV cost = PICK(cells, (floatV)INFINITY,                                           \
+                           OUTSIDE(k, k0, k1) | INSIDE(k, (best) - 1, (best) + 1));           \
+        lane_min = PICK(lane_min, cost, LESS(cost, lane_min));                                \
+    }
+#if VEC == 1
+#define HMIN_OF(v) (v)
+#else
+#define HMIN_OF(v) HMIN(v)
 #endif
 
 #if HALF_STORAGE
@@ -664,6 +688,9 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
 #if COLUMN_LOCAL
                      , __local floatV* column
 #endif
+#if CONFIDENCE
+                     , __global float* peak_ratio_out
+#endif
                      )
 {
     int lid = get_local_id(0), x = get_group_id(1);
@@ -671,7 +698,13 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
     int k0 = max(0, x - (cols - 1) - min_disp), k1 = min(NUM_DISP - 1, x - min_disp);
     if (k0 > k1)
     {   // uniform over the work-group: nothing of this column is ever used
-        for (int y = lid; y < rows; y += LWS_K) disp[y * cols + x] = (float)(min_disp - 1);
+        for (int y = lid; y < rows; y += LWS_K)
+        {
+            disp[y * cols + x] = (float)(min_disp - 1);
+#if CONFIDENCE
+            peak_ratio_out[y * cols + x] = 0.0f;
+#endif
+        }
         return;
     }
     size_t stride = (size_t)cols * NGROUPS;
@@ -765,8 +798,29 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
         best = red_k[0];
         best_cost = red_cost[0];
 #endif
+#if CONFIDENCE
+        // The runner-up: this work-item's groups (their cells of row y are in prev), then the
+        // work-group's minimum.
+        floatV lane_second = INFINITY;
+        FOR_GROUPS(c, g) RUNNER_UP_GROUP(prev[c], g, lane_second, k0, k1, best)
+        float second = HMIN_OF(lane_second);
+#if LWS_K > 1
+        barrier(CLK_LOCAL_MEM_FENCE);  // red_cost[0] has been read by every work-item
+        red_cost[lid] = second;
+        barrier(CLK_LOCAL_MEM_FENCE);
+        for (int s = LWS_K / 2; s > 0; s >>= 1)
+        {
+            if (lid < s && red_cost[lid + s] < red_cost[lid]) red_cost[lid] = red_cost[lid + s];
+            barrier(CLK_LOCAL_MEM_FENCE);
+        }
+        second = red_cost[0];
+#endif
+#endif
         if (lid == 0)
         {
+#if CONFIDENCE
+            peak_ratio_out[y * cols + x] = peak_ratio(best_cost, second);
+#endif
             float d = (float)(min_disp + best);
 #if SUBPIXEL
             if (best > k0 && best < k1)
@@ -795,7 +849,8 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
 // bottom cells), `tb`: row y's top-bottom cells. Returns the disparity of row y.
 inline __attribute__((always_inline)) float bt_wta_row(floatV* prev, __local const floatV* tb,
                                                        float wy, bool step, bool interior,
-                                                       int k0, int k1, int min_disp)
+                                                       int k0, int k1, int min_disp,
+                                                       float* ratio)
 {
     floatV rowcv[NGROUPS];  // the row's cells, for the parabola's neighbours
     const float* rowc = (const float*)rowcv;
@@ -834,6 +889,14 @@ inline __attribute__((always_inline)) float bt_wta_row(floatV* prev, __local con
 #if SUBPIXEL
     if (best > k0 && best < k1) d += parabola_offset(rowc[best - 1], best_cost, rowc[best + 1]);
 #endif
+#if CONFIDENCE
+    floatV lane_second = INFINITY;
+    _Pragma("unroll")
+    for (int g = 0; g < NGROUPS; ++g) RUNNER_UP_GROUP(prev[g], g, lane_second, k0, k1, best)
+    *ratio = peak_ratio(best_cost, HMIN_OF(lane_second));
+#else
+    *ratio = 0.0f;
+#endif
     return d;
 }
 
@@ -868,7 +931,11 @@ inline __attribute__((always_inline)) void tb_row(floatV* tb, __global const sto
 __kernel __attribute__((reqd_work_group_size(1, 1, 1)))
 void dt_vertical_wta_pipelined(__global const store_t* volume, __global const float* w_vert,
                                __global float* disp, int rows, int cols, int min_disp,
-                               int cols_per_item, __local floatV* columns)
+                               int cols_per_item, __local floatV* columns
+#if CONFIDENCE
+                               , __global float* peak_ratio_out
+#endif
+                               )
 {
     int x0 = get_group_id(1) * cols_per_item, x_end = min(cols, x0 + cols_per_item);
     if (x0 >= cols) return;
@@ -889,12 +956,16 @@ void dt_vertical_wta_pipelined(__global const store_t* volume, __global const fl
         {
             if (has_next) tb_row(tb, volume, w_vert, rows, cols, x + 1, i, next);
             int y = rows - 1 - i;
+            float ratio = 0.0f;
             if (k0 > k1)  // nothing of this column is ever used
                 disp[y * cols + x] = (float)(min_disp - 1);
             else
                 disp[y * cols + x] =
                     bt_wta_row(bt, col + y * NGROUPS, i > 0 ? w_vert[(y + 1) * cols + x] : 0.0f,
-                               i > 0, interior, k0, k1, min_disp);
+                               i > 0, interior, k0, k1, min_disp, &ratio);
+#if CONFIDENCE
+            peak_ratio_out[y * cols + x] = ratio;
+#endif
         }
     }
 }

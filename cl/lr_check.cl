@@ -402,24 +402,28 @@ __kernel void median(__global const float* src, __global float* dst, int rows, i
     }
 }
 
-// Float pixels -> CV_16S (x16, rounded to nearest even) or CV_32F, into a possibly ROI output.
+// Float pixels -> CV_16S (x16, rounded to nearest even) or CV_32F, into a possibly ROI output:
+// sign * d for the disparities d of the range (d >= min_disp - 0.5), `invalid` (pixels) for the
+// others. sign -1 gives the right view in the convention of OpenCV's right matchers.
 __kernel void to_disp16s(__global const float* src, __global uchar* dst, int dst_step,
-                         int dst_offset, int rows, int cols, int min_disp)
+                         int dst_offset, int rows, int cols, int min_disp, float sign,
+                         int invalid)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
     float d = src[y * cols + x];
-    short v = d < (float)min_disp - 0.5f ? (short)((min_disp - 1) * 16)
-                                         : convert_short_sat_rte(d * 16.0f);
+    short v = d < (float)min_disp - 0.5f ? (short)(invalid * 16)
+                                         : convert_short_sat_rte(sign * d * 16.0f);
     *(__global short*)(dst + dst_offset + y * dst_step + x * 2) = v;
 }
 
 __kernel void to_disp32f(__global const float* src, __global uchar* dst, int dst_step,
-                         int dst_offset, int rows, int cols, int min_disp)
+                         int dst_offset, int rows, int cols, int min_disp, float sign,
+                         int invalid)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
     float d = src[y * cols + x];
     *(__global float*)(dst + dst_offset + y * dst_step + x * 4) =
-        d < (float)min_disp - 0.5f ? (float)(min_disp - 1) : d;
+        d < (float)min_disp - 0.5f ? (float)invalid : sign * d;
 }

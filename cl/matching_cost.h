@@ -36,4 +36,13 @@ inline float parabola_offset(float cm, float c0, float cp)
     return denom > 0.0f ? (cm - cp) / (2.0f * denom) : 0.0f;
 }
 
+// The confidence of a winner-takes-all from the winner's aggregated cost c1 and the runner-up's
+// c2 (the smallest cost at least two disparities away from the winner: its neighbours belong to
+// the winner's own minimum): 1 - c1/c2, in [0, 1] since c1 <= c2; 0 when there is no runner-up
+// (c2 = +inf) or both are 0 (a flat cost: any disparity fits).
+inline float peak_ratio(float c1, float c2)
+{
+    return c2 > 0.0f && c2 < INFINITY ? 1.0f - c1 / c2 : 0.0f;
+}
+
 #endif

@@ -8,7 +8,7 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config clang \
-  libopencv-dev \
+  libopencv-dev libopencv-contrib-dev \
   opencl-headers ocl-icd-opencl-dev pocl-opencl-icd clinfo \
   libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev nlohmann-json3-dev \
   python3 python3-torch python3-numpy python3-pil python3-pytest \

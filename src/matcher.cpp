@@ -63,10 +63,7 @@ public:
         if (oclTarget_.kind == ocl::Target::OWN_CONTEXT)
         {
             ocl::TargetScope scope(oclTarget_);
-            oclBuffers_ = Buffers<UMat>();
-            oclLeft_.release();
-            oclRight_.release();
-            oclOut_.release();
+            releaseDeviceBuffers();
         }
     }
 
@@ -80,87 +77,86 @@ public:
         // classical weights take over instead of an error.
         if (p.cnn && std::min(size.width, size.height) < p.cnn->minImageSize()) p.cnn = nullptr;
 
-        ocl::Target target = ocl::selectTarget(executionMode_);
+        const ocl::Target target = ocl::selectTarget(executionMode_);
         deviceInfo_ = target.info;
+        last_ = LastFrame();  // nothing to read back until this frame is through
         stageTimes_.clear();
         stageDeviceTimes_.clear();
-        TickMeter clock;
-        std::map<std::string, int> seen;
-        // Profiling only: kernels then run one at a time, timed by profiling events.
-        std::unique_ptr<ocl::KernelTimer> kernelTimer;
-        if (profiling_)
-        {
-            const bool device = target.kind != ocl::Target::REFERENCE;
-            if (device) kernelTimer.reset(new ocl::KernelTimer);
-            ocl::KernelTimer* timer = kernelTimer.get();
-            clock.start();
-            p.mark = [this, device, timer, &clock, &seen](const char* stage, bool perView) {
-                if (device) cv::ocl::finish();
-                clock.stop();
-                const int n = seen[stage]++;  // per-view stages run for the left view first
-                const String name = perView ? String(n == 0 ? "left view: " : "right view: ") + stage
-                                            : String(stage);
-                stageTimes_.emplace_back(name, clock.getTimeMilli());
-                if (timer) stageDeviceTimes_.emplace_back(name, timer->take());
-                clock.reset();
-                clock.start();
-            };
-        }
+        Profiler profiler;
+        if (profiling_) startProfiling(target, profiler, p);
         if (target.kind == ocl::Target::REFERENCE)
         {
             const Mat& d = frameDisparity(left.getMat(), right.getMat(), p, refBuffers_);
             disparity.create(size, dtype);
             Mat out = disparity.getMat();
-            finish(d, p, out);
-            return;
+            finish(d, p, refBuffers_, out);
         }
-        void* context = target.kind == ocl::Target::OWN_CONTEXT
-                            ? target.own.getContext().ptr()
-                            : cv::ocl::Context::getDefault().ptr();
-        if (context != bufferContext_)
+        else
         {
-            oclBuffers_ = Buffers<UMat>();  // buffers of another context
-            oclLeft_.release();
-            oclRight_.release();
-            oclOut_.release();
-            bufferContext_ = context;
-        }
-        oclTarget_ = target;
-
-        if (target.kind == ocl::Target::OPENCV_CONTEXT)
-        {
-            checkVolumeFits(size, p.range.numDisparities);
-            const UMat l = left.getUMat(), r = right.getUMat();
-            const UMat& d = frameDisparity(l, r, p, oclBuffers_);
-            if (disparity.isUMat())
-            {
-                disparity.create(size, dtype);
-                UMat out = disparity.getUMat();
-                finish(d, p, out);
-            }
+            useContext(target);
+            if (target.kind == ocl::Target::OPENCV_CONTEXT)
+                computeInOpenCVContext(left, right, p, size, dtype, disparity);
             else
-            {
-                oclOut_.create(size, dtype);
-                finish(d, p, oclOut_);
-                oclOut_.copyTo(disparity);  // the one download
-            }
+                computeInOwnContext(left, right, p, size, dtype, disparity);
+        }
+        last_ = LastFrame{ true, target.kind, p.range, size, p.lrCheck, p.confidence };
+    }
+
+    void setConfidenceEnabled(bool v) CV_OVERRIDE { confidenceEnabled_ = v; }
+    bool getConfidenceEnabled() const CV_OVERRIDE { return confidenceEnabled_; }
+
+    void getConfidenceMap(OutputArray confidence) const CV_OVERRIDE
+    {
+        if (!confidenceEnabled_)
+            CV_Error(Error::StsError,
+                     "StereoDTMatcher::getConfidenceMap: the confidence map is off; call "
+                     "setConfidenceEnabled(true) before compute()");
+        if (!last_.valid || !last_.confidence)
+            CV_Error(Error::StsError,
+                     "StereoDTMatcher::getConfidenceMap: no confidence map yet; call compute() "
+                     "with setConfidenceEnabled(true) first");
+        if (last_.kind == ocl::Target::REFERENCE)
+            refBuffers_.confidence.copyTo(confidence);
+        else if (last_.kind == ocl::Target::OPENCV_CONTEXT)
+            oclBuffers_.confidence.copyTo(confidence);
+        else
+        {
+            confidence.create(last_.size, CV_32F);
+            Mat out = confidence.getMat();
+            ocl::TargetScope scope(oclTarget_);
+            oclBuffers_.confidence.copyTo(out);
+        }
+    }
+
+    void getRightDisparity(OutputArray disparity) const CV_OVERRIDE
+    {
+        if (!last_.valid)
+            CV_Error(Error::StsError,
+                     "StereoDTMatcher::getRightDisparity: no right view yet; call compute() first");
+        if (!last_.lrCheck)
+            CV_Error(Error::StsError,
+                     "StereoDTMatcher::getRightDisparity: the last compute() ran without the "
+                     "left-right check (disp12MaxDiff < 0), which computes no right view; set "
+                     "disp12MaxDiff >= 0");
+        const int dtype = outputType(disparity);
+        if (last_.kind == ocl::Target::OPENCV_CONTEXT && disparity.isUMat())
+        {
+            disparity.create(last_.size, dtype);
+            UMat out = disparity.getUMat();
+            stages::toOutput(oclBuffers_.dispRight, last_.range, out, true);
             return;
         }
-
-        // Our own context: OpenCV has no device, so the caller's arrays live in host memory.
-        const Mat lm = left.getMat(), rm = right.getMat();
-        Mat result;
+        disparity.create(last_.size, dtype);
+        Mat out = disparity.getMat();
+        if (last_.kind == ocl::Target::REFERENCE)
         {
-            ocl::TargetScope scope(target);
-            checkVolumeFits(size, p.range.numDisparities);
-            lm.copyTo(oclLeft_);  // the one upload
-            rm.copyTo(oclRight_);
-            const UMat& d = frameDisparity(oclLeft_, oclRight_, p, oclBuffers_);
-            oclOut_.create(size, dtype);
-            finish(d, p, oclOut_);
-            oclOut_.copyTo(result);
+            stages::toOutput(refBuffers_.dispRight, last_.range, out, true);
+            return;
         }
-        result.copyTo(disparity);
+        ocl::TargetScope scope(oclTarget_);  // no-op in OpenCV's context
+        rightOut_.create(last_.size, dtype);
+        stages::toOutput(oclBuffers_.dispRight, last_.range, rightOut_, true);
+        rightOut_.copyTo(out);
     }
 
     // ---- cv::StereoMatcher ----
@@ -305,7 +301,7 @@ public:
     {
         if (!bufferContext_) return 0;  // no OpenCL compute() yet
         std::vector<const UMat*> held = oclBuffers_.all();
-        held.insert(held.end(), { &oclLeft_, &oclRight_, &oclOut_ });
+        held.insert(held.end(), { &oclLeft_, &oclRight_, &oclOut_, &rightOut_ });
         return umatBytes(held) + (cnn_ ? cnn_->deviceMemoryUsage(bufferContext_) : 0);
     }
 
@@ -321,6 +317,7 @@ public:
            << disp12MaxDiff_ << "alpha" << alpha_ << "sigmaSpatial" << sigmaSpatial_
            << "sigmaColor" << sigmaColor_ << "dtIterations" << dtIterations_ << "medianSize"
            << medianSize_ << "subpixel" << int(subpixel_) << "executionMode" << executionMode_
+           << "confidenceEnabled" << int(confidenceEnabled_)
            << "weights" << weightsPath_;  // "" = classical, or weights given from memory
     }
 
@@ -353,6 +350,7 @@ public:
         readInt(fn, "medianSize", [&](int v) { t.setMedianSize(v); });
         readInt(fn, "subpixel", [&](int v) { t.setSubpixel(v != 0); });
         readInt(fn, "executionMode", [&](int v) { t.setExecutionMode(v); });
+        readInt(fn, "confidenceEnabled", [&](int v) { t.setConfidenceEnabled(v != 0); });
         copyParams(t);
     }
 
@@ -375,6 +373,7 @@ private:
         subpixel_ = o.subpixel_;
         executionMode_ = o.executionMode_;
         profiling_ = o.profiling_;
+        confidenceEnabled_ = o.confidenceEnabled_;
         cnn_ = o.cnn_;
         weightsPath_ = o.weightsPath_;
     }
@@ -519,13 +518,15 @@ private:
         p.lrCheck = disp12MaxDiff_ >= 0;
         p.maxDiff = float(std::max(disp12MaxDiff_, 0));
         p.medianSize = medianSize_ >= 3 ? medianSize_ : 0;
+        p.confidence = confidenceEnabled_;
         p.cnn = cnn_.get();
         return p;
     }
 
-    // Speckle filter (host, OpenCV's), then the conversion into `out`.
+    // Speckle filter (host, OpenCV's), then the conversion into `out`. The speckles' pixels get
+    // no disparity and no confidence.
     template <class M>
-    void finish(const M& disp, const PipelineParams& p, M& out)
+    void finish(const M& disp, const PipelineParams& p, Buffers<M>& buf, M& out)
     {
         if (speckleWindowSize_ > 0)
         {
@@ -534,7 +535,9 @@ private:
             stages::toOutput(f, p.range, d16);
             const short inv = short((p.range.minDisparity - 1) * 16);
             cv::filterSpeckles(d16, inv, speckleWindowSize_, 16 * speckleRange_, speckleBuf_);
-            f.setTo(p.range.invalid(), d16 == inv);
+            const Mat removed = d16 == inv;
+            f.setTo(p.range.invalid(), removed);
+            if (p.confidence) buf.confidence.setTo(Scalar::all(0), removed);
             M fm;
             f.copyTo(fm);
             stages::toOutput(fm, p.range, out);
@@ -543,6 +546,111 @@ private:
         stages::toOutput(disp, p.range, out);
     }
 
+    // Per call: what profiling records (p.mark) while compute() runs.
+    struct Profiler
+    {
+        TickMeter clock;
+        std::map<std::string, int> seen;
+        std::unique_ptr<ocl::KernelTimer> kernelTimer;
+    };
+
+    // Profiling only: kernels then run one at a time, timed by profiling events.
+    void startProfiling(const ocl::Target& target, Profiler& prof, PipelineParams& p)
+    {
+        const bool device = target.kind != ocl::Target::REFERENCE;
+        if (device) prof.kernelTimer.reset(new ocl::KernelTimer);
+        prof.clock.start();
+        p.mark = [this, device, &prof](const char* stage, bool perView) {
+            if (device) cv::ocl::finish();
+            prof.clock.stop();
+            const int n = prof.seen[stage]++;  // per-view stages run for the left view first
+            const String name = perView ? String(n == 0 ? "left view: " : "right view: ") + stage
+                                        : String(stage);
+            stageTimes_.emplace_back(name, prof.clock.getTimeMilli());
+            if (prof.kernelTimer) stageDeviceTimes_.emplace_back(name, prof.kernelTimer->take());
+            prof.clock.reset();
+            prof.clock.start();
+        };
+    }
+
+    // The device buffers belong to one context: those of another are dropped.
+    void useContext(const ocl::Target& target)
+    {
+        void* context = target.kind == ocl::Target::OWN_CONTEXT
+                            ? target.own.getContext().ptr()
+                            : cv::ocl::Context::getDefault().ptr();
+        if (context != bufferContext_)
+        {
+            releaseDeviceBuffers();
+            bufferContext_ = context;
+        }
+        oclTarget_ = target;
+    }
+
+    void releaseDeviceBuffers()
+    {
+        oclBuffers_ = Buffers<UMat>();
+        oclLeft_.release();
+        oclRight_.release();
+        oclOut_.release();
+        rightOut_.release();
+    }
+
+    // A UMat input as it is; a Mat uploaded into `upload`, reused from frame to frame (wrapping
+    // it with getUMat() would allocate a device buffer per frame).
+    static UMat deviceInput(InputArray in, UMat& upload)
+    {
+        if (in.isUMat()) return in.getUMat();
+        in.copyTo(upload);
+        return upload;
+    }
+
+    // UMats in and out: only enqueues (see the header's "Video"); a Mat output waits.
+    void computeInOpenCVContext(InputArray left, InputArray right, const PipelineParams& p,
+                                Size size, int dtype, OutputArray disparity)
+    {
+        checkVolumeFits(size, p.range.numDisparities);
+        const UMat& d = frameDisparity(deviceInput(left, oclLeft_), deviceInput(right, oclRight_),
+                                       p, oclBuffers_);
+        if (disparity.isUMat())
+        {
+            disparity.create(size, dtype);
+            UMat out = disparity.getUMat();
+            finish(d, p, oclBuffers_, out);
+            return;
+        }
+        oclOut_.create(size, dtype);
+        finish(d, p, oclBuffers_, oclOut_);
+        oclOut_.copyTo(disparity);  // the one download
+    }
+
+    // Our own context: OpenCV has no device, so the caller's arrays live in host memory.
+    void computeInOwnContext(InputArray left, InputArray right, const PipelineParams& p,
+                             Size size, int dtype, OutputArray disparity)
+    {
+        const Mat lm = left.getMat(), rm = right.getMat();
+        disparity.create(size, dtype);
+        Mat out = disparity.getMat();
+        ocl::TargetScope scope(oclTarget_);
+        checkVolumeFits(size, p.range.numDisparities);
+        lm.copyTo(oclLeft_);  // the one upload
+        rm.copyTo(oclRight_);
+        const UMat& d = frameDisparity(oclLeft_, oclRight_, p, oclBuffers_);
+        oclOut_.create(size, dtype);
+        finish(d, p, oclBuffers_, oclOut_);
+        oclOut_.copyTo(out);  // the one download
+    }
+
+    // What the last compute() left to read back (getConfidenceMap, getRightDisparity).
+    struct LastFrame
+    {
+        bool valid = false;
+        ocl::Target::Kind kind = ocl::Target::REFERENCE;
+        stages::DisparityRange range;
+        Size size;
+        bool lrCheck = false, confidence = false;
+    };
+
     int minDisparity_ = 0, numDisparities_ = 128, blockSize_ = 7;
     int speckleWindowSize_ = 0, speckleRange_ = 0, disp12MaxDiff_ = 1;
     double alpha_ = 0.43, sigmaSpatial_ = 60.0, sigmaColor_ = 60.0;
@@ -550,6 +658,7 @@ private:
     bool subpixel_ = true;
     int executionMode_ = EXEC_AUTO;
     bool profiling_ = false;
+    bool confidenceEnabled_ = false;
     std::shared_ptr<const EdgeCnn> cnn_;
     String weightsPath_;
     std::vector<std::pair<String, double> > stageTimes_, stageDeviceTimes_;
@@ -560,6 +669,8 @@ private:
     ocl::Target oclTarget_;
     void* bufferContext_ = nullptr;
     UMat oclLeft_, oclRight_, oclOut_;
+    mutable UMat rightOut_;  // getRightDisparity's conversion, when it must download
+    LastFrame last_;
     Mat speckleBuf_;
 };
 

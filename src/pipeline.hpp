@@ -31,6 +31,9 @@ struct PipelineParams
     // Cost volume, DT and WTA in the fused kernels (stages/fused.hpp); false: the simple ones,
     // kept as the reference the fused kernels are tested against. The Mat path is the same.
     bool fused = true;
+    // The left view's WTA also keeps its peak ratio and the frame ends with the confidence map
+    // (Buffers::confidence; stages::confidence).
+    bool confidence = false;
     const EdgeCnn* cnn = nullptr;  // learned edge weights, or null for the classical ones
     // Called after each stage with its name and whether it runs once per view (profiling);
     // null: run the stages back to back.
@@ -50,6 +53,8 @@ struct Buffers
     M censusFlip;                                            // the right view's census, mirrored
     stages::FusedScratch<M> fused;                           // likewise (p.fused)
     M flipA, flipB, dispView, dispLeft, dispRight, labels, filled, median;
+    M peakRatio, confidence;  // p.confidence: the left view's WTA peak ratio, the final map
+    stages::StageScratch<M> scratch;                         // the stages' intermediate maps
 
     /** Every buffer above, for counting the memory held (getDeviceMemoryUsage): a new buffer
     belongs in this list too. */
@@ -58,7 +63,9 @@ struct Buffers
         return { &grayA,    &grayB,    &censusA,  &censusB,   &volume,    &wHor,   &wVert,
                  &wHorRight, &wVertRight, &fused.volume, &fused.packedLeft, &fused.packedRight, &censusFlip,
                  &flipA,    &flipB,    &dispView, &dispLeft,  &dispRight, &labels, &filled,
-                 &median };
+                 &median, &peakRatio, &confidence, &scratch.edgeTable, &scratch.diffHor,
+                 &scratch.diffVert, &scratch.lrHits, &scratch.fillLabels, &scratch.fillSteps,
+                 &scratch.fillLineSteps, &scratch.fillDist };
     }
 };
 
@@ -88,6 +95,7 @@ void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& 
                    const M* pairImage = nullptr)
 {
     const bool reusePacked = mirrored && reusesPackedViews<M>(p);
+    M* peakRatio = p.confidence && !mirrored ? &buf.peakRatio : nullptr;  // the left view's
     if (mirrored && !reusePacked)
     {
         // Mirroring an image permutes the bits of every census descriptor alike (dx -> -dx), and
@@ -119,7 +127,7 @@ void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& 
         if (p.cnn)
             p.cnn->edgeWeights(a, buf.wHor, buf.wVert);
         else
-            stages::edgeWeights(a, p.sigmaSpatial, p.sigmaColor, buf.wHor, buf.wVert);
+            stages::edgeWeights(a, p.sigmaSpatial, p.sigmaColor, buf.wHor, buf.wVert, &buf.scratch);
         markStage(p, p.cnn ? "edge weights (CNN)" : "edge weights (classical)");
     }
     const bool other = weights == ViewWeights::COMPUTED;
@@ -138,18 +146,20 @@ void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& 
             }
         stages::costAggregateWta(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range,
                                  p.alpha, wHor, wVert, p.dtIterations, p.subpixel, buf.fused,
-                                 disp);
+                                 disp, peakRatio);
         markStage(p, "cost volume + domain transform + winner-takes-all (fused)");
         return;
     }
     stages::domainTransform(buf.volume, wHor, wVert, p.range.numDisparities, p.dtIterations);
     markStage(p, "domain transform");
-    stages::wta(buf.volume, a.size(), p.range, p.subpixel, disp);
+    stages::wta(buf.volume, a.size(), p.range, p.subpixel, disp, peakRatio);
     markStage(p, "winner-takes-all");
 }
 
 /** The whole frame: float disparity of the left view (CV_32F, pixels), after the left-right
-check, the fill and the median. Returns a reference to the buffer holding it. */
+check, the fill and the median. Returns a reference to the buffer holding it. The right view's
+disparity (with the check) stays in buf.dispRight, the confidence map (p.confidence) in
+buf.confidence. */
 template <class M>
 const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, Buffers<M>& buf)
 {
@@ -168,8 +178,8 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
         viewDisparity(buf.flipA, buf.flipB, p, buf, buf.dispView, true,
                       pair ? ViewWeights::COMPUTED : ViewWeights::COMPUTE);
         cv::flip(buf.dispView, buf.dispRight, 1);
-        stages::lrCheck(buf.dispLeft, buf.dispRight, p.range, p.maxDiff, buf.labels);
-        stages::fillInvalid(buf.dispLeft, buf.labels, buf.filled);
+        stages::lrCheck(buf.dispLeft, buf.dispRight, p.range, p.maxDiff, buf.labels, &buf.scratch);
+        stages::fillInvalid(buf.dispLeft, buf.labels, buf.filled, &buf.scratch);
         result = &buf.filled;
         markStage(p, "left-right check + fill", false);
     }
@@ -178,6 +188,12 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
         stages::medianFilter(*result, p.medianSize, p.range, buf.median);
         result = &buf.median;
         markStage(p, "median", false);
+    }
+    if (p.confidence)
+    {
+        stages::confidence(buf.peakRatio, p.lrCheck ? &buf.labels : nullptr, *result, p.range,
+                           buf.confidence);
+        markStage(p, "confidence", false);
     }
     return *result;
 }

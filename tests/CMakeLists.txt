@@ -4,8 +4,11 @@ include(GoogleTest)
 file(GLOB OPENCV_DT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(opencv_dt_tests ${OPENCV_DT_TEST_SOURCES})
 target_include_directories(opencv_dt_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+# ximgproc (libopencv-contrib-dev): the right view fed to its WLS filter (test_right_view.cpp).
+find_package(OpenCV 4 REQUIRED COMPONENTS ximgproc)
 target_link_libraries(opencv_dt_tests PRIVATE opencv_dt opencv_imgcodecs opencv_imgproc opencv_calib3d
-                                              nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+                                              opencv_ximgproc nlohmann_json::nlohmann_json
+                                              GTest::gtest GTest::gtest_main)
 target_compile_definitions(opencv_dt_tests PRIVATE
   OPENCV_DT_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   OPENCV_DT_TESTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
@@ -20,7 +23,11 @@ gtest_discover_tests(opencv_dt_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900
 # invisible to OpenCV without this variable), covering the "OpenCV's context and queue" path and
 # cv::ocl::setUseOpenCL(false).
 add_executable(opencv_dt_tests_opencv_context opencv_context/test_opencv_context.cpp)
-target_link_libraries(opencv_dt_tests_opencv_context PRIVATE opencv_dt GTest::gtest GTest::gtest_main)
+# The video tests hold OpenCV's queue with an OpenCL user event (the OpenCL C API) and count
+# programs (src/ocl/program.hpp).
+find_package(OpenCL REQUIRED)
+target_include_directories(opencv_dt_tests_opencv_context PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(opencv_dt_tests_opencv_context PRIVATE opencv_dt OpenCL::OpenCL GTest::gtest GTest::gtest_main)
 add_test(NAME opencv_context COMMAND opencv_dt_tests_opencv_context)
 set_tests_properties(opencv_context PROPERTIES ENVIRONMENT "OPENCV_OPENCL_DEVICE=:CPU:" TIMEOUT 300)
 

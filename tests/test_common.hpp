@@ -32,6 +32,21 @@ protected:
     std::unique_ptr<cv::dt::ocl::TargetScope> scope_;
 };
 
+/** Runs `f`, expects a cv::Exception whose message contains `what`. */
+template <class F>
+void expectError(F f, const std::string& what)
+{
+    try
+    {
+        f();
+        ADD_FAILURE() << "no exception; expected one saying '" << what << "'";
+    }
+    catch (const cv::Exception& e)
+    {
+        EXPECT_NE(e.msg.find(what), std::string::npos) << "message: " << e.msg;
+    }
+}
+
 inline std::string dataPath(const std::string& rel) { return std::string(OPENCV_DT_DATA_DIR) + "/" + rel; }
 
 /** A smooth random image with texture and edges, so that matching is meaningful. */

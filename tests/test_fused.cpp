@@ -58,14 +58,15 @@ Mat referenceDisparity(const Inputs& in, const stages::DisparityRange& range, in
 }
 
 Mat fusedDisparity(const Inputs& in, const stages::DisparityRange& range, int iterations,
-                   bool subpixel, const dt::ocl::FusedTuning& tuning)
+                   bool subpixel, const dt::ocl::FusedTuning& tuning, Mat* peakRatio = nullptr)
 {
     UMat l = in.left.getUMat(ACCESS_READ), r = in.right.getUMat(ACCESS_READ);
     UMat cl = in.censusLeft.getUMat(ACCESS_READ), cr = in.censusRight.getUMat(ACCESS_READ);
-    UMat wh = in.wHor.getUMat(ACCESS_READ), wv = in.wVert.getUMat(ACCESS_READ), disp;
+    UMat wh = in.wHor.getUMat(ACCESS_READ), wv = in.wVert.getUMat(ACCESS_READ), disp, ratio;
     stages::FusedScratch<UMat> scratch;
     stages::costAggregateWta(l, r, cl, cr, 7, range, 0.43f, wh, wv, iterations, subpixel, tuning,
-                             scratch, disp);
+                             scratch, disp, peakRatio ? &ratio : nullptr);
+    if (peakRatio) *peakRatio = ratio.getMat(ACCESS_READ).clone();
     return disp.getMat(ACCESS_READ).clone();
 }
 
@@ -143,6 +144,28 @@ TEST_P(FusedStage, IdenticalToReferenceInEveryShape)
 }
 
 INSTANTIATE_TEST_SUITE_P(AwkwardSizes, FusedStage, ::testing::ValuesIn(dttest::stageCases()));
+
+// The WTA's confidence (CONFIDENCE): the reference's peak ratio in every shape (float storage),
+// with the disparities unchanged.
+TEST_P(FusedStage, PeakRatioIdenticalToReferenceInEveryShape)
+{
+    const StageCase c = GetParam();
+    if (c.size.area() > 100000) return;  // the slow cases: the real pairs cover large sizes
+    const Inputs in = makeInputs(c, 41);
+    const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
+    stages::FusedScratch<Mat> refScratch;
+    Mat refDisp, refRatio;
+    stages::costAggregateWta(in.left, in.right, in.censusLeft, in.censusRight, 7, range, 0.43f,
+                             in.wHor, in.wVert, 1, true, refScratch, refDisp, &refRatio);
+    const std::vector<dt::ocl::FusedTuning> shapes = allTunings(c.numDisparities);
+    for (size_t i = 0; i < shapes.size(); ++i)
+    {
+        Mat ratio;
+        EXPECT_EQ(dttest::maxAbsDiff(refDisp, fusedDisparity(in, range, 1, true, shapes[i], &ratio)), 0)
+            << c << " " << describe(shapes[i]);
+        EXPECT_EQ(dttest::maxAbsDiff(refRatio, ratio), 0) << c << " " << describe(shapes[i]);
+    }
+}
 
 TEST_F(FusedOcl, TiesGoToTheSmallestDisparityInEveryShape)
 {

@@ -10,20 +10,7 @@ using namespace cv::dt;
 
 namespace {
 
-// Runs `f`, expects a cv::Exception whose message contains `what`.
-template <class F>
-void expectError(F f, const std::string& what)
-{
-    try
-    {
-        f();
-        ADD_FAILURE() << "no exception; expected one saying '" << what << "'";
-    }
-    catch (const cv::Exception& e)
-    {
-        EXPECT_NE(e.msg.find(what), std::string::npos) << "message: " << e.msg;
-    }
-}
+using dttest::expectError;
 
 Ptr<StereoDTMatcher> customized()
 {

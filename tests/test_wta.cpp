@@ -3,6 +3,9 @@
 #include "stages/stages.hpp"
 #include "test_common.hpp"
 
+#include <algorithm>
+#include <limits>
+
 using namespace cv;
 using namespace cv::dt;
 using dttest::StageCase;
@@ -56,4 +59,51 @@ TEST(WtaReference, ValidRangeTiesAndParabola)
     EXPECT_EQ(d2.at<float>(0, 0), 2.0f);
     EXPECT_EQ(d2.at<float>(0, 2), 2.0f);
     EXPECT_EQ(d2.at<float>(0, 3), 3.0f);
+}
+
+// The WTA's confidence (CONFIDENCE of cl/wta.cl): identical to the reference on every case, and
+// the disparities are those of the plain kernel.
+TEST_P(WtaStage, PeakRatioIdenticalToReference)
+{
+    const StageCase c = GetParam();
+    const int D = c.numDisparities;
+    Mat vol(c.size.height, c.size.width * D, CV_32F);
+    RNG(32).fill(vol, RNG::UNIFORM, 0.0f, 1.0f);
+    stages::DisparityRange range{ c.minDisparity, D };
+    Mat d, ratio, plain;
+    stages::wta(vol, c.size, range, true, d, &ratio);
+    stages::wta(vol, c.size, range, true, plain);
+    EXPECT_EQ(dttest::maxAbsDiff(d, plain), 0) << c;
+    UMat ud, uratio;
+    stages::wta(vol.getUMat(ACCESS_READ), c.size, range, true, ud, &uratio);
+    EXPECT_EQ(dttest::maxAbsDiff(d, ud.getMat(ACCESS_READ)), 0) << c;
+    EXPECT_EQ(dttest::maxAbsDiff(ratio, uratio.getMat(ACCESS_READ)), 0) << c;
+    double lo, hi;
+    minMaxLoc(ratio, &lo, &hi);
+    EXPECT_GE(lo, 0.0) << c;
+    EXPECT_LE(hi, 1.0) << c;
+    if (D >= 4) EXPECT_GT(hi, 0.0) << c;  // random costs: some winner stands out
+}
+
+TEST(WtaReference, PeakRatioAgainstTheRunnerUpTwoAway)
+{
+    // costs (k = 0..5) of one pixel at x = 5: winner k = 2 (0.2); its neighbours 0.25 and 0.3
+    // are part of its minimum; the runner-up is k = 5 (0.4): 1 - 0.2/0.4 = 0.5
+    const Size size(6, 1);
+    const int D = 6;
+    Mat vol(1, size.width * D, CV_32F, Scalar(1.0f));
+    float* c = vol.ptr<float>(0) + 5 * D;
+    const float costs[D] = { 0.9f, 0.25f, 0.2f, 0.3f, 0.8f, 0.4f };
+    std::copy(costs, costs + D, c);
+    // x = 1: only k = 0, 1 are inside: no runner-up two away, confidence 0
+    c = vol.ptr<float>(0) + 1 * D;
+    c[0] = 0.1f; c[1] = 0.5f;
+    Mat d, ratio;
+    stages::wta(vol, size, stages::DisparityRange{ 0, D }, false, d, &ratio);
+    EXPECT_EQ(d.at<float>(0, 5), 2.0f);
+    EXPECT_EQ(ratio.at<float>(0, 5), 1.0f - 0.2f / 0.4f);
+    EXPECT_EQ(ratio.at<float>(0, 1), 0.0f);
+    EXPECT_EQ(stages::peakRatio(0.0f, 0.0f), 0.0f);  // flat costs
+    EXPECT_EQ(stages::runnerUpCost(costs, 0, 5, 2), 0.4f);
+    EXPECT_EQ(stages::runnerUpCost(costs, 1, 3, 2), std::numeric_limits<float>::infinity());
 }

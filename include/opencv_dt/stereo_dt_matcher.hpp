@@ -47,6 +47,16 @@ device, without changing OpenCV's state. When the caller disabled OpenCL
 (cv::ocl::setUseOpenCL(false)) while OpenCV has a device, or when there is no OpenCL device, the
 C++ reference path computes the same result. setExecutionMode() overrides this choice;
 getDeviceInfo() says what ran.
+
+Video: a matcher reused for frames of one size and unchanged parameters allocates no buffer and
+builds no OpenCL program after the first frame (getDeviceMemoryUsage() stays constant). With
+UMat inputs and a UMat output in OpenCV's context, compute() only enqueues the frame's kernels
+on OpenCV's queue and returns without waiting for the device (no cv::ocl::finish(), no blocking
+read), so the caller can prepare frame n+1 while frame n runs; reading the output (getMat(),
+copyTo() to a Mat) waits for it. Each frame then needs its own output UMat if earlier outputs
+are still to be read, and the inputs must stay unchanged until the output is read. Mat inputs
+are uploaded and a Mat output downloaded, which waits; profiling and the speckle filter (a host
+step with its own temporary buffers) wait too.
 */
 class CV_EXPORTS_W StereoDTMatcher : public StereoMatcher
 {
@@ -144,6 +154,52 @@ builtinWeights() the built-in model. Throws
     that device. 0 before the first compute() on OpenCL; the C++ reference path holds host
     memory only and adds nothing. Grows with width x height x numDisparities (the volume). */
     CV_WRAP virtual size_t getDeviceMemoryUsage() const = 0;
+
+    /** @brief Turns the confidence map on or off (off by default: it costs a second pass over
+    each pixel's aggregated costs in the winner-takes-all and one more kernel per frame; the
+    disparities do not change). Saved by write() as "confidenceEnabled".
+    @param enabled whether compute() computes the map read by getConfidenceMap()
+    */
+    CV_WRAP virtual void setConfidenceEnabled(bool enabled) = 0;
+    /** @brief Whether compute() computes the confidence map.
+    @return the value of setConfidenceEnabled(), false by default
+    */
+    CV_WRAP virtual bool getConfidenceEnabled() const = 0;
+
+    /** @brief The confidence of the last compute()'s disparities, computed on its device.
+
+    For pixel p with winner-takes-all disparity k (before subpixel refinement, over the left
+    view's aggregated costs C(p, k), the disparities whose match lies in the image):
+    `conf(p) = 1 - C(p, k) / C2(p)`, where C2(p) is the smallest cost among the disparities at
+    least two away from k (the runner-up: k's neighbours belong to its own minimum); 0 when no
+    such disparity exists or C2(p) = 0. conf(p) is then set to 0 where the output has no
+    disparity and, with the left-right check on (disp12MaxDiff >= 0), where the pixel failed it
+    (its disparity was filled in from neighbours, not matched). Values lie in [0, 1]; higher
+    means more reliable (docs/pipeline.md has the measured sparsification on the bundled pairs).
+    The C++ reference path computes the same formula; on the device the costs are stored in half
+    precision by default, so both maps agree only where the costs round alike.
+    @param confidence output, CV_32F of the input size (a UMat stays on the device)
+    @throws cv::Exception if the confidence is off (setConfidenceEnabled) or compute() has not
+    run with it on
+    */
+    CV_WRAP virtual void getConfidenceMap(OutputArray confidence) const = 0;
+
+    /** @brief The right view's disparity of the last compute(), as OpenCV's right matchers give
+    it (ximgproc::createRightMatcher): for ximgproc::DisparityWLSFilter::filter(left, leftImage,
+    out, right) with a filter from createDisparityWLSFilterGeneric(true).
+
+    It is the disparity the left-right check compared against (the right view's winner-takes-all,
+    with subpixel refinement, before any fill or median), indexed by right-image pixel, negated:
+    the right pixel x_r matches left pixel x_r + d and gets -d. CV_16S holding -d * 16 by default,
+    or CV_32F pixels when `disparity` has the fixed type CV_32F (as compute()). Pixels without a
+    disparity get -(minDisparity + numDisparities) (* 16), the invalid value of a right matcher
+    whose range is [-(minDisparity + numDisparities - 1), -minDisparity]. compute() computes it
+    anyway for the check: this call only converts it.
+    @param disparity output, the input size (a UMat stays on the device)
+    @throws cv::Exception if compute() has not run, or ran with the check off
+    (disp12MaxDiff < 0), which computes no right view
+    */
+    CV_WRAP virtual void getRightDisparity(OutputArray disparity) const = 0;
 };
 
 }  // namespace dt

@@ -5,6 +5,8 @@
 
 #include <map>
 #include <mutex>
+#include <set>
+#include <tuple>
 
 namespace cv { namespace dt { namespace ocl {
 
@@ -26,6 +28,17 @@ const cv::ocl::ProgramSource& programSource(const char* file)
 
 thread_local KernelTimer* currentTimer = nullptr;
 
+std::mutex builtMutex;
+std::set<std::tuple<const void*, std::string, std::string>> builtPrograms;  // context, file, options
+
+// Counts the first request of (context, file, options); a context freed and replaced at the
+// same address may count too few, never too many.
+void countProgram(const char* file, const std::string& options)
+{
+    std::lock_guard<std::mutex> lock(builtMutex);
+    builtPrograms.emplace(cv::ocl::Context::getDefault().ptr(), file, options);
+}
+
 }  // namespace
 
 KernelTimer::KernelTimer() : previous_(currentTimer) { currentTimer = this; }
@@ -38,8 +51,15 @@ double KernelTimer::take()
     return ms;
 }
 
+int programsBuilt()
+{
+    std::lock_guard<std::mutex> lock(builtMutex);
+    return int(builtPrograms.size());
+}
+
 cv::ocl::Kernel getKernel(const char* file, const char* name, const std::string& options)
 {
+    countProgram(file, options);
     cv::ocl::Kernel k(name, programSource(file), options);
     if (k.empty())
         CV_Error(Error::OpenCLApiCallError,

@@ -45,6 +45,22 @@ private:
     int kernels_ = 0;
 };
 
+/** k.args(a..., PtrWriteOnly(*out)) when `out` is set, else k.args(a...): for kernels whose
+last parameter, an extra output, exists only under a -D option. */
+template <class... A>
+void argsWithOptionalOutput(cv::ocl::Kernel& k, cv::UMat* out, const A&... a)
+{
+    if (out)
+        k.args(a..., cv::ocl::KernelArg::PtrWriteOnly(*out));
+    else
+        k.args(a...);
+}
+
+/** Programs requested for the first time in a context, with their options, since the process
+started: what OpenCV's program cache (unbounded by default) had to build. getKernel() counts
+them; tests check that a matcher's second frame builds nothing. */
+int programsBuilt();
+
 /** `-D NAME=VALUE` for building. */
 std::string define(const char* name, int value);
 

@@ -42,11 +42,14 @@ void channelDifferences(const Mat& img, Mat& hor, Mat& vert)
     }
 }
 
-void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert)
+void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert,
+                 StageScratch<Mat>* scratch)
 {
     float a, b;
     edgeWeightCoefficients(sigmaSpatial, sigmaColor, a, b);
-    Mat sh, sv;
+    StageScratch<Mat> own;
+    Mat& sh = (scratch ? *scratch : own).diffHor;
+    Mat& sv = (scratch ? *scratch : own).diffVert;
     channelDifferences(img, sh, sv);
     wHor.create(img.size(), CV_32F);
     wVert.create(img.size(), CV_32F);
@@ -60,7 +63,7 @@ void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor
 }
 
 void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wHor,
-                    UMat& wVert)
+                    UMat& wVert, StageScratch<UMat>* scratch)
 {
     CV_Assert(img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3));
     float a, b;
@@ -68,8 +71,10 @@ void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wH
     wHor.create(img.size(), CV_32F);
     wVert.create(img.size(), CV_32F);
     const std::string opts = ocl::define("CN", img.channels());
-    // exp(-(a + b s)) for every sum s of channel differences; the buffer pool recycles it.
-    UMat table(1, 255 * img.channels() + 1, CV_32F);
+    // exp(-(a + b s)) for every sum s of channel differences
+    StageScratch<UMat> own;
+    UMat& table = (scratch ? *scratch : own).edgeTable;
+    table.create(1, 255 * img.channels() + 1, CV_32F);
     cv::ocl::Kernel kt = ocl::getKernel("edge_weights", "edge_weight_table", opts);
     kt.args(cv::ocl::KernelArg::PtrWriteOnly(table), a, b);
     const size_t entries[1] = { size_t(table.cols) };

@@ -26,24 +26,24 @@ void checkInputs(Size size, int type, Size rs, int rtype, Size cl, Size cr, Size
 void costAggregateWta(const Mat& left, const Mat& right, const Mat& censusLeft,
                       const Mat& censusRight, int window, const DisparityRange& range,
                       float alpha, const Mat& wHor, const Mat& wVert, int iterations,
-                      bool subpixel, FusedScratch<Mat>& scratch, Mat& disp)
+                      bool subpixel, FusedScratch<Mat>& scratch, Mat& disp, Mat* peakRatio)
 {
     checkInputs(left.size(), left.type(), right.size(), right.type(), censusLeft.size(),
                 censusRight.size(), wHor.size(), wVert.size(), iterations);
     costVolume(left, right, censusLeft, censusRight, window, range, alpha, scratch.volume);
     domainTransform(scratch.volume, wHor, wVert, range.numDisparities, iterations);
-    wta(scratch.volume, left.size(), range, subpixel, disp);
+    wta(scratch.volume, left.size(), range, subpixel, disp, peakRatio);
 }
 
 void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
                       const UMat& censusRight, int window, const DisparityRange& range,
                       float alpha, const UMat& wHor, const UMat& wVert, int iterations,
-                      bool subpixel, FusedScratch<UMat>& scratch, UMat& disp)
+                      bool subpixel, FusedScratch<UMat>& scratch, UMat& disp, UMat* peakRatio)
 {
     costAggregateWta(left, right, censusLeft, censusRight, window, range, alpha, wHor, wVert,
                      iterations, subpixel,
                      ocl::fusedTuning(cv::ocl::Device::getDefault(), range.numDisparities),
-                     scratch, disp);
+                     scratch, disp, peakRatio);
 }
 
 namespace {
@@ -59,21 +59,22 @@ int packStride(int cols, const DisparityRange& range, const ocl::FusedTuning& tu
 }
 
 std::string fusedOptions(const ocl::FusedTuning& tuning, const DisparityRange& range, int rows,
-                         int channels, int window, bool subpixel, bool* columnLocal)
+                         int channels, int window, bool subpixel, bool confidence,
+                         bool* columnLocal)
 {
     *columnLocal = ocl::columnInLocal(tuning, cv::ocl::Device::getDefault(), rows,
                                       range.numDisparities);
     return ocl::tuningOptions(tuning, range.numDisparities, *columnLocal) +
            ocl::define("CN", channels) + ocl::define("CENSUS_R", window / 2) +
-           ocl::define("SUBPIXEL", subpixel ? 1 : 0);
+           ocl::define("SUBPIXEL", subpixel ? 1 : 0) + ocl::define("CONFIDENCE", confidence ? 1 : 0);
 }
 
 // Stages 1 + 3 + 4 of the view whose packed rows are `reference` against `match`, with the
-// caller's fusedOptions.
+// caller's fusedOptions (CONFIDENCE iff `peakRatio`).
 void aggregate(const UMat& reference, const UMat& match, Size size, const DisparityRange& range,
                float alpha, const UMat& wHor, const UMat& wVert, int iterations,
                const ocl::FusedTuning& tuning, const std::string& opts, bool columnLocal,
-               UMat& volume, UMat& disp)
+               UMat& volume, UMat& disp, UMat* peakRatio)
 {
     CV_Assert(wHor.type() == CV_32F && wVert.type() == CV_32F && wHor.isContinuous() &&
               wVert.isContinuous() && wHor.size() == size && wVert.size() == size);
@@ -85,6 +86,7 @@ void aggregate(const UMat& reference, const UMat& match, Size size, const Dispar
     // The stored volume: float, or half floats in a CV_16S buffer of the same cell count.
     volume.create(rows, cols * DP, tuning.halfStorage ? CV_16S : CV_32F);
     disp.create(size, CV_32F);
+    if (peakRatio) peakRatio->create(size, CV_32F);
     using cv::ocl::KernelArg;
     const int pad = packPad(range), pstride = packStride(cols, range, tuning);
     CV_Assert(reference.cols == pstride && match.cols == pstride);
@@ -118,9 +120,10 @@ void aggregate(const UMat& reference, const UMat& match, Size size, const Dispar
     {
         const int perItem = tuning.columnsPerItem;
         cv::ocl::Kernel k = ocl::getKernel("dt_fused", "dt_vertical_wta_pipelined", opts);
-        k.args(KernelArg::PtrReadOnly(volume), KernelArg::PtrReadOnly(wVert),
-               KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity, perItem,
-               KernelArg::Local(2 * column));
+        ocl::argsWithOptionalOutput(k, peakRatio, KernelArg::PtrReadOnly(volume),
+                                    KernelArg::PtrReadOnly(wVert), KernelArg::PtrWriteOnly(disp),
+                                    rows, cols, range.minDisparity, perItem,
+                                    KernelArg::Local(2 * column));
         const size_t items[2] = { 1, size_t((cols + perItem - 1) / perItem) };
         const size_t one[2] = { 1, 1 };
         ocl::launch(k, "dt_vertical_wta_pipelined", 2, items, one);
@@ -128,12 +131,13 @@ void aggregate(const UMat& reference, const UMat& match, Size size, const Dispar
     }
     cv::ocl::Kernel k = ocl::getKernel("dt_fused", "dt_vertical_wta", opts);
     if (columnLocal)  // the top-bottom pass stays in local memory: the volume is only read
-        k.args(KernelArg::PtrReadOnly(volume), KernelArg::PtrReadOnly(wVert),
-               KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity,
-               KernelArg::Local(column));
+        ocl::argsWithOptionalOutput(k, peakRatio, KernelArg::PtrReadOnly(volume),
+                                    KernelArg::PtrReadOnly(wVert), KernelArg::PtrWriteOnly(disp),
+                                    rows, cols, range.minDisparity, KernelArg::Local(column));
     else
-        k.args(KernelArg::PtrReadWrite(volume), KernelArg::PtrReadOnly(wVert),
-               KernelArg::PtrWriteOnly(disp), rows, cols, range.minDisparity);
+        ocl::argsWithOptionalOutput(k, peakRatio, KernelArg::PtrReadWrite(volume),
+                                    KernelArg::PtrReadOnly(wVert), KernelArg::PtrWriteOnly(disp),
+                                    rows, cols, range.minDisparity);
     ocl::launch(k, "dt_vertical_wta", 2, perCol, local);
 }
 
@@ -143,7 +147,7 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
                       const UMat& censusRight, int window, const DisparityRange& range,
                       float alpha, const UMat& wHor, const UMat& wVert, int iterations,
                       bool subpixel, const ocl::FusedTuning& tuning, FusedScratch<UMat>& scratch,
-                      UMat& disp)
+                      UMat& disp, UMat* peakRatio)
 {
     checkInputs(left.size(), left.type(), right.size(), right.type(), censusLeft.size(),
                 censusRight.size(), wHor.size(), wVert.size(), iterations);
@@ -153,8 +157,8 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
     ocl::checkTuning(tuning);
     const int rows = left.rows, cols = left.cols;
     bool columnLocal = false;
-    const std::string opts =
-        fusedOptions(tuning, range, rows, left.channels(), window, subpixel, &columnLocal);
+    const std::string opts = fusedOptions(tuning, range, rows, left.channels(), window, subpixel,
+                                          peakRatio != nullptr, &columnLocal);
     // Each view packed once (pack_view): the left one as it is, the right one mirrored. The
     // mirrored pair (flip(right), flip(left)) is then the same two buffers with their roles
     // swapped (costAggregateWtaMirrored).
@@ -174,7 +178,7 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
         ocl::launch(k, "pack_view", 2, cells);
     }
     aggregate(scratch.packedLeft, scratch.packedRight, left.size(), range, alpha, wHor, wVert,
-              iterations, tuning, opts, columnLocal, scratch.volume, disp);
+              iterations, tuning, opts, columnLocal, scratch.volume, disp, peakRatio);
 }
 
 void costAggregateWtaMirrored(Size size, int channels, int window, const DisparityRange& range,
@@ -204,9 +208,9 @@ void costAggregateWtaMirrored(Size size, int channels, int window, const Dispari
                             scratch.packedRight.cols, scratch.packedRight.rows, pstride, planes));
     bool columnLocal = false;
     const std::string opts =
-        fusedOptions(tuning, range, size.height, channels, window, subpixel, &columnLocal);
+        fusedOptions(tuning, range, size.height, channels, window, subpixel, false, &columnLocal);
     aggregate(scratch.packedRight, scratch.packedLeft, size, range, alpha, wHor, wVert,
-              iterations, tuning, opts, columnLocal, scratch.volume, disp);
+              iterations, tuning, opts, columnLocal, scratch.volume, disp, nullptr);
 }
 
 Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations,

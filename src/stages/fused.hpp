@@ -22,21 +22,25 @@ struct FusedScratch
 then wta, in one call. `scratch` is kept by the caller so that it is reused across frames.
 On Mats it runs those three reference stages; on UMats the fused kernels with the tuning of the
 current device (ocl::fusedTuning). With float storage the result is identical to the simple
-stages; with half storage the stored volume is rounded to half precision. */
+stages; with half storage the stored volume is rounded to half precision. `peakRatio`: also the
+WTA's confidence, as wta() gives it (CONFIDENCE of cl/dt_fused.cl; identical with float storage).
+*/
 void costAggregateWta(const Mat& left, const Mat& right, const Mat& censusLeft,
                       const Mat& censusRight, int window, const DisparityRange& range,
                       float alpha, const Mat& wHor, const Mat& wVert, int iterations,
-                      bool subpixel, FusedScratch<Mat>& scratch, Mat& disp);
+                      bool subpixel, FusedScratch<Mat>& scratch, Mat& disp,
+                      Mat* peakRatio = nullptr);
 void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
                       const UMat& censusRight, int window, const DisparityRange& range,
                       float alpha, const UMat& wHor, const UMat& wVert, int iterations,
-                      bool subpixel, FusedScratch<UMat>& scratch, UMat& disp);
+                      bool subpixel, FusedScratch<UMat>& scratch, UMat& disp,
+                      UMat* peakRatio = nullptr);
 /** The same with an explicit tuning (tests run the GPU shapes on a CPU device and back). */
 void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
                       const UMat& censusRight, int window, const DisparityRange& range,
                       float alpha, const UMat& wHor, const UMat& wVert, int iterations,
                       bool subpixel, const ocl::FusedTuning& tuning, FusedScratch<UMat>& scratch,
-                      UMat& disp);
+                      UMat& disp, UMat* peakRatio = nullptr);
 
 /** The right view's disparity after a costAggregateWta call on UMats (left, right): the same
 as costAggregateWta(flip(right), flip(left), their census, ...) (frameDisparity's mirrored pair)

@@ -42,7 +42,7 @@ size_t* globalSize2D(Size s, size_t (&g)[2])
 }  // namespace
 
 void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& range,
-             float maxDiff, Mat& labels)
+             float maxDiff, Mat& labels, StageScratch<Mat>*)
 {
     CV_Assert(dispLeft.type() == CV_32F && dispRight.type() == CV_32F &&
               dispLeft.size() == dispRight.size());
@@ -83,14 +83,15 @@ void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& ra
 }
 
 void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& range,
-                float maxDiff, UMat& labels)
+                float maxDiff, UMat& labels, StageScratch<UMat>* scratch)
 {
     CV_Assert(dispLeft.type() == CV_32F && dispRight.type() == CV_32F &&
               dispLeft.size() == dispRight.size());
     labels.create(dispLeft.size(), CV_8UC1);
-    // Which left pixels some right pixel makes consistent (lr_hits, one work-item per row);
-    // OpenCV's buffer pool recycles the map.
-    UMat hits(dispLeft.size(), CV_8UC1);
+    // Which left pixels some right pixel makes consistent (lr_hits, one work-item per row)
+    StageScratch<UMat> own;
+    UMat& hits = (scratch ? *scratch : own).lrHits;
+    hits.create(dispLeft.size(), CV_8UC1);
     cv::ocl::Kernel kh = ocl::getKernel("lr_check", "lr_hits");
     kh.args(cv::ocl::KernelArg::PtrReadOnly(dispRight), cv::ocl::KernelArg::PtrWriteOnly(hits),
             dispLeft.rows, dispLeft.cols, range.minDisparity, range.numDisparities, maxDiff);
@@ -104,7 +105,7 @@ void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& 
     ocl::launch(k, "lr_check", 2, globalSize2D(dispLeft.size(), g));
 }
 
-void fillInvalid(const Mat& disp, const Mat& labels, Mat& out)
+void fillInvalid(const Mat& disp, const Mat& labels, Mat& out, StageScratch<Mat>*)
 {
     CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
     CV_Assert(out.data != disp.data);
@@ -146,17 +147,28 @@ void fillInvalid(const Mat& disp, const Mat& labels, Mat& out)
     });
 }
 
-void fillInvalid(const UMat& disp, const UMat& labels, UMat& out)
+void fillInvalid(const UMat& disp, const UMat& labels, UMat& out, StageScratch<UMat>* scratch)
 {
     CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
     out.create(disp.size(), CV_32F);
+    StageScratch<UMat> own;
+    StageScratch<UMat>& buf = scratch ? *scratch : own;
     // The labels with a one-pixel border that stops every walk (LABEL_OUTSIDE in lr_check.cl)
-    // and the walks' offsets (fill_steps); OpenCV's buffer pool recycles both.
-    UMat bordered;
-    cv::copyMakeBorder(labels, bordered, 1, 1, 1, 1, BORDER_CONSTANT, Scalar(kLabelOutside));
+    // and the walks' offsets (fill_steps).
+    // The border never changes: written when the buffer is new (copyMakeBorder would allocate
+    // a host Mat for its value every call); the interior is this frame's labels.
+    UMat& bordered = buf.fillLabels;
+    const Size bsize(labels.cols + 2, labels.rows + 2);
+    const bool fresh = bordered.size() != bsize || bordered.type() != CV_8UC1;
+    bordered.create(bsize, CV_8UC1);
+    if (fresh) bordered.setTo(Scalar::all(kLabelOutside));
+    labels.copyTo(bordered(Rect(1, 1, labels.cols, labels.rows)));
     CV_Assert(bordered.isContinuous());
     const int maxR = disp.rows + disp.cols + 1, lstride = int(bordered.step);
-    UMat steps(16, maxR, CV_32SC2), lsteps(16, maxR, CV_32S);
+    UMat& steps = buf.fillSteps;
+    UMat& lsteps = buf.fillLineSteps;
+    steps.create(16, maxR, CV_32SC2);
+    lsteps.create(16, maxR, CV_32S);
     cv::ocl::Kernel ks = ocl::getKernel("lr_check", "fill_steps");
     ks.args(cv::ocl::KernelArg::PtrWriteOnly(steps), cv::ocl::KernelArg::PtrWriteOnly(lsteps),
             maxR, lstride);
@@ -168,7 +180,8 @@ void fillInvalid(const UMat& disp, const UMat& labels, UMat& out)
         CV_Error(Error::StsOutOfRange,
                  cv::format("opencv_dt: fill of a %dx%d disparity map; expected fewer than 65536 "
                             "rows and columns", disp.cols, disp.rows));
-    UMat dist(8 * disp.rows, disp.cols, CV_16U);
+    UMat& dist = buf.fillDist;
+    dist.create(8 * disp.rows, disp.cols, CV_16U);
     cv::ocl::Kernel kr = ocl::getKernel("lr_check", "fill_scan_rows");
     kr.args(cv::ocl::KernelArg::PtrReadOnly(bordered), lstride,
             cv::ocl::KernelArg::PtrWriteOnly(dist), disp.rows, disp.cols);
@@ -228,11 +241,23 @@ void medianFilter(const UMat& disp, int ksize, const DisparityRange& range, UMat
     ocl::launch(k, "median", 2, g);
 }
 
-void toOutput(const Mat& disp, const DisparityRange& range, Mat& out)
+namespace {
+
+// The sign of toOutput's values and its invalid disparity (pixels).
+float outputSign(bool negate) { return negate ? -1.0f : 1.0f; }
+int outputInvalid(const DisparityRange& range, bool negate)
+{
+    return negate ? -(range.minDisparity + range.numDisparities) : range.minDisparity - 1;
+}
+
+}  // namespace
+
+void toOutput(const Mat& disp, const DisparityRange& range, Mat& out, bool negate)
 {
     CV_Assert(disp.type() == CV_32F && out.size() == disp.size() &&
               (out.type() == CV_16S || out.type() == CV_32F));
-    const float lo = invalidBelow(range);
+    const float lo = invalidBelow(range), sign = outputSign(negate);
+    const int invalid = outputInvalid(range, negate);
     for (int y = 0; y < disp.rows; ++y)
     {
         const float* d = disp.ptr<float>(y);
@@ -240,25 +265,26 @@ void toOutput(const Mat& disp, const DisparityRange& range, Mat& out)
         {
             short* o = out.ptr<short>(y);
             for (int x = 0; x < disp.cols; ++x)
-                o[x] = d[x] < lo ? short((range.minDisparity - 1) * 16)
-                                 : saturate_cast<short>(std::nearbyint(d[x] * 16.0f));
+                o[x] = d[x] < lo ? short(invalid * 16)
+                                 : saturate_cast<short>(std::nearbyint(sign * d[x] * 16.0f));
         }
         else
         {
             float* o = out.ptr<float>(y);
-            for (int x = 0; x < disp.cols; ++x) o[x] = d[x] < lo ? range.invalid() : d[x];
+            for (int x = 0; x < disp.cols; ++x) o[x] = d[x] < lo ? float(invalid) : sign * d[x];
         }
     }
 }
 
-void toOutput(const UMat& disp, const DisparityRange& range, UMat& out)
+void toOutput(const UMat& disp, const DisparityRange& range, UMat& out, bool negate)
 {
     CV_Assert(disp.type() == CV_32F && out.size() == disp.size() &&
               (out.type() == CV_16S || out.type() == CV_32F));
     const char* name = out.type() == CV_16S ? "to_disp16s" : "to_disp32f";
     cv::ocl::Kernel k = ocl::getKernel("lr_check", name);
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::WriteOnlyNoSize(out),
-           disp.rows, disp.cols, range.minDisparity);
+           disp.rows, disp.cols, range.minDisparity, outputSign(negate),
+           outputInvalid(range, negate));
     size_t g[2];
     ocl::launch(k, name, 2, globalSize2D(disp.size(), g));
 }

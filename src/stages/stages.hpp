@@ -20,6 +20,19 @@ struct DisparityRange
     float invalid() const { return float(minDisparity - 1); }
 };
 
+/** The stages' intermediate maps, kept by a caller across frames (the pipeline's Buffers), so
+that a frame of an unchanged size allocates nothing; a stage given none allocates its own (on the
+device from OpenCV's buffer pool). */
+template <class M>
+struct StageScratch
+{
+    M edgeTable;                 //!< edgeWeights on UMats: exp(-(a + b s)) for every channel sum s
+    M diffHor, diffVert;         //!< edgeWeights on Mats: channelDifferences
+    M lrHits;                    //!< lrCheck on UMats: lr_hits
+    M fillLabels, fillSteps, fillLineSteps, fillDist;  //!< fillInvalid on UMats: the bordered
+                                                       //!< labels, fill_steps, the scans' steps
+};
+
 // ---- stage 1: grayscale, census, cost volume (cl/cost_volume.cl) --------------------------
 /** 8UC3 (BGR) -> 8UC1 with OpenCV's fixed-point BT.601 weights; 8UC1 is copied. */
 void grayscale(const Mat& src, Mat& gray);
@@ -46,13 +59,14 @@ and (x,y); W_vert(x,y) links (x,y-1) and (x,y); 0 where that neighbour does not 
 /** The classical weights' W = exp(-(a + b * sum_c |dI_c|)): a = sqrt(2)/sigma_s, b = sqrt(2)/sigma_c
 (also the coefficients of a prior model's weights, cnn::priorWeights). */
 void edgeWeightCoefficients(float sigmaSpatial, float sigmaColor, float& a, float& b);
-void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert);
+void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor, Mat& wVert,
+                 StageScratch<Mat>* scratch = nullptr);
 /** The sums of channel differences the edge weights are made of (8UC1 or 8UC3 `img`; CV_32S):
 hor(x, y) = sum_c |I_c(x, y) - I_c(x-1, y)|, vert(x, y) = sum_c |I_c(x, y) - I_c(x, y-1)|, and -1
 where that neighbour is missing (x = 0, y = 0). */
 void channelDifferences(const Mat& img, Mat& hor, Mat& vert);
 void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wHor,
-                    UMat& wVert);
+                    UMat& wVert, StageScratch<UMat>* scratch = nullptr);
 
 // ---- stage 3: domain transform (cl/domain_transform.cl) ------------------------------------
 /** In place: `iterations` times left-right, right-left, top-bottom, bottom-top. */
@@ -63,10 +77,19 @@ void domainTransform(UMat& volume, const UMat& wHor, const UMat& wVert, int numD
 
 // ---- stage 4: winner-takes-all (cl/wta.cl) -------------------------------------------------
 /** Disparity (CV_32F, h x w) of minimum cost among d with 0 <= x - d <= w - 1 (ties: smallest
-d), refined by a parabola through the neighbouring costs when `subpixel`. */
-void wta(const Mat& volume, Size size, const DisparityRange& range, bool subpixel, Mat& disp);
+d), refined by a parabola through the neighbouring costs when `subpixel`. With `peakRatio`, also
+each pixel's peakRatio(winner's cost, runnerUpCost) (CV_32F, 0 where no disparity): the
+confidence of the choice (CONFIDENCE in cl/wta.cl). */
+void wta(const Mat& volume, Size size, const DisparityRange& range, bool subpixel, Mat& disp,
+         Mat* peakRatio = nullptr);
 void wta(const UMat& volume, Size size, const DisparityRange& range, bool subpixel,
-            UMat& disp);
+            UMat& disp, UMat* peakRatio = nullptr);
+/** 1 - c1/c2 for the winner's cost c1 <= the runner-up's c2, in [0, 1]; 0 when c2 is +inf (no
+runner-up) or 0 (flat costs). peak_ratio of cl/matching_cost.h. */
+float peakRatio(float c1, float c2);
+/** The runner-up of a winner-takes-all over costs c[k0..k1] won by `best`: the smallest cost at
+least two disparities from it (its neighbours belong to the winner's own minimum); +inf if none. */
+float runnerUpCost(const float* c, int k0, int k1, int best);
 
 // ---- stage 5: left-right check, fill, median, output (cl/lr_check.cl) ----------------------
 enum Label { LABEL_CORRECT = 0, LABEL_MISMATCH = 1, LABEL_OCCLUSION = 2 };
@@ -75,14 +98,16 @@ enum Label { LABEL_CORRECT = 0, LABEL_MISMATCH = 1, LABEL_OCCLUSION = 2 };
 as they are); mismatch when another disparity of the range would be
 consistent; occlusion otherwise (or no disparity). */
 void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& range,
-             float maxDiff, Mat& labels);
+             float maxDiff, Mat& labels, StageScratch<Mat>* scratch = nullptr);
 void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& range,
-                float maxDiff, UMat& labels);
+                float maxDiff, UMat& labels, StageScratch<UMat>* scratch = nullptr);
 
 /** MC-CNN interpolation of the pixels not labelled correct (see cl/lr_check.cl); a pixel for
 which no correct pixel is found keeps its own value. */
-void fillInvalid(const Mat& disp, const Mat& labels, Mat& out);
-void fillInvalid(const UMat& disp, const UMat& labels, UMat& out);
+void fillInvalid(const Mat& disp, const Mat& labels, Mat& out,
+                 StageScratch<Mat>* scratch = nullptr);
+void fillInvalid(const UMat& disp, const UMat& labels, UMat& out,
+                 StageScratch<UMat>* scratch = nullptr);
 
 /** Median of the valid values in a ksize x ksize window (ksize 3 or 5). */
 void medianFilter(const Mat& disp, int ksize, const DisparityRange& range, Mat& out);
@@ -90,9 +115,18 @@ void medianFilter(const UMat& disp, int ksize, const DisparityRange& range, UMat
 
 /** Float disparities -> CV_16S (x16, round half to even) or CV_32F, invalid as
 (minDisparity - 1) * 16 or minDisparity - 1. `out` must already have the size and type (it may
-be a ROI). */
-void toOutput(const Mat& disp, const DisparityRange& range, Mat& out);
-void toOutput(const UMat& disp, const DisparityRange& range, UMat& out);
+be a ROI). `negate`: the right view's disparities (of `range`) in the convention of OpenCV's
+right matchers (ximgproc::createRightMatcher: range [-(min + num - 1), -min]): -d, invalid as
+-(minDisparity + numDisparities) (* 16). */
+void toOutput(const Mat& disp, const DisparityRange& range, Mat& out, bool negate = false);
+void toOutput(const UMat& disp, const DisparityRange& range, UMat& out, bool negate = false);
+
+/** The confidence map (CV_32F in [0, 1], cl/confidence.cl): `peakRatio` (wta()'s) where `disp`
+has a disparity and, with `labels` (lrCheck's), the pixel is LABEL_CORRECT; 0 elsewhere. */
+void confidence(const Mat& peakRatio, const Mat* labels, const Mat& disp,
+                const DisparityRange& range, Mat& conf);
+void confidence(const UMat& peakRatio, const UMat* labels, const UMat& disp,
+                const DisparityRange& range, UMat& conf);
 
 }}}  // namespace cv::dt::stages
 
