@@ -42,6 +42,7 @@
 #include <cstring>
 #include <iostream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -271,6 +272,76 @@ void BM_StereoBM(benchmark::State& st, cv::Size sz, int ndisp)
     timeOpenCV(st, *cv::dt::eval::createBM(ndisp), p.lg, p.rg, sz, ndisp);
 }
 
+// ---- video: 100 frames of one size per iteration ----
+// kDistinct frames (the pair widened by their count and cropped one column further each time:
+// new content, one size), cycled to kFrames computes. "fps" = frames per second.
+const int kFrames = 100, kDistinct = 10;
+
+std::vector<Pair> videoFrames(cv::Size sz, int ndisp)
+{
+    const Pair wide = makePair(cv::Size(sz.width + kDistinct, sz.height), ndisp);
+    std::vector<Pair> f(kDistinct);
+    for (int i = 0; i < kDistinct; ++i)
+    {
+        const cv::Rect crop(i, 0, sz.width, sz.height);
+        f[i].l = wide.l(crop).clone();
+        f[i].r = wide.r(crop).clone();
+    }
+    return f;
+}
+
+void setFps(benchmark::State& st)
+{
+    st.counters["fps"] = benchmark::Counter(kFrames, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// DT on UMats already on the device. Synchronous: each frame's output is read (waited for) before
+// the next frame is enqueued. Pipelined: frame n + 1 is enqueued before frame n's output is read
+// (two outputs in turn), so that the host's work on a frame overlaps the device's on the previous
+// one; this needs OpenCV's context (OPENCV_OPENCL_DEVICE=:CPU: for PoCL), elsewhere compute()
+// itself waits and both rows time the same thing.
+void BM_Video_DT(benchmark::State& st, cv::Size sz, int ndisp, bool pipelined)
+{
+    const std::vector<Pair> f = videoFrames(sz, ndisp);
+    std::vector<cv::UMat> l(f.size()), r(f.size()), out(2);
+    for (size_t i = 0; i < f.size(); ++i)
+    {
+        f[i].l.copyTo(l[i]);
+        f[i].r.copyTo(r[i]);
+    }
+    cv::Ptr<cv::dt::StereoDTMatcher> m = dtMatcher(ndisp, false);
+    m->compute(l[0], r[0], out[0]);  // warm-up: program build, buffers
+    m->compute(l[0], r[0], out[1]);
+    for (auto _ : st)
+        for (int n = 0; n < kFrames; ++n)
+        {
+            m->compute(l[n % kDistinct], r[n % kDistinct], out[n % 2]);
+            if (pipelined && n == 0) continue;
+            const cv::Mat h = out[(pipelined ? n - 1 : n) % 2].getMat(cv::ACCESS_READ);
+            benchmark::DoNotOptimize(h.data);
+            if (pipelined && n == kFrames - 1)
+                benchmark::DoNotOptimize(out[n % 2].getMat(cv::ACCESS_READ).data);
+        }
+    setFps(st);
+    st.SetLabel(shortDevice(m->getDeviceInfo()));
+}
+
+void BM_Video_SGBM3Way(benchmark::State& st, cv::Size sz, int ndisp)
+{
+    const std::vector<Pair> f = videoFrames(sz, ndisp);
+    cv::Ptr<cv::StereoMatcher> m = cv::dt::eval::createSGBM(cv::StereoSGBM::MODE_SGBM_3WAY, ndisp, 3);
+    cv::Mat disp;
+    m->compute(f[0].l, f[0].r, disp);
+    for (auto _ : st)
+        for (int n = 0; n < kFrames; ++n)
+        {
+            m->compute(f[n % kDistinct].l, f[n % kDistinct].r, disp);
+            benchmark::DoNotOptimize(disp.data);
+        }
+    setFps(st);
+    st.SetLabel("OpenCV CPU, " + std::to_string(cv::getNumThreads()) + " threads");
+}
+
 struct Case
 {
     int w, h, ndisp;
@@ -299,6 +370,21 @@ int main(int argc, char** argv)
         b.push_back(benchmark::RegisterBenchmark(("SGBM3Way" + suffix).c_str(), BM_SGBM3Way, sz, c.ndisp));
         b.push_back(benchmark::RegisterBenchmark(("StereoBM" + suffix).c_str(), BM_StereoBM, sz, c.ndisp));
         for (auto* x : b)
+        {
+            x->Unit(benchmark::kMillisecond)->UseRealTime();
+            if (tiny) x->Iterations(1);
+        }
+    }
+    {
+        const Case& c = cases.front();  // 1242x375/128 (smoke run: the first tiny case)
+        const cv::Size sz(c.w, c.h);
+        const std::string suffix = "/" + std::to_string(c.w) + "x" + std::to_string(c.h) + "/" +
+                                   std::to_string(c.ndisp) + "/" + std::to_string(kFrames) + "frames";
+        benchmark::internal::Benchmark* v[3] = {
+            benchmark::RegisterBenchmark(("Video_DT_UMat_sync" + suffix).c_str(), BM_Video_DT, sz, c.ndisp, false),
+            benchmark::RegisterBenchmark(("Video_DT_UMat_pipelined" + suffix).c_str(), BM_Video_DT, sz, c.ndisp, true),
+            benchmark::RegisterBenchmark(("Video_SGBM3Way" + suffix).c_str(), BM_Video_SGBM3Way, sz, c.ndisp)};
+        for (auto* x : v)
         {
             x->Unit(benchmark::kMillisecond)->UseRealTime();
             if (tiny) x->Iterations(1);
