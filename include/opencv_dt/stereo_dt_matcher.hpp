@@ -49,7 +49,9 @@ C++ reference path computes the same result. setExecutionMode() overrides this c
 getDeviceInfo() says what ran.
 
 Video: a matcher reused for frames of one size and unchanged parameters allocates no buffer and
-builds no OpenCL program after the first frame (getDeviceMemoryUsage() stays constant). With
+builds no OpenCL program after the first frame (getDeviceMemoryUsage() stays constant), with the
+classical edge weights (learned weights: the CNN takes its layers' outputs from OpenCV's buffer
+pool each frame, so that no queued kernel still reads a reused one). With
 UMat inputs and a UMat output in OpenCV's context, compute() only enqueues the frame's kernels
 on OpenCV's queue and returns without waiting for the device (no cv::ocl::finish(), no blocking
 read), so the caller can prepare frame n+1 while frame n runs; reading the output (getMat(),
