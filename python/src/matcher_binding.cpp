@@ -156,6 +156,8 @@ void defParameters(MatcherClass& cls)
     defOwn(cls, "ExecutionMode", "mode", &StereoDTMatcher::getExecutionMode,
            &StereoDTMatcher::setExecutionMode);
     defOwn(cls, "Profiling", "profiling", &StereoDTMatcher::getProfiling, &StereoDTMatcher::setProfiling);
+    defOwn(cls, "ConfidenceEnabled", "enabled", &StereoDTMatcher::getConfidenceEnabled,
+           &StereoDTMatcher::setConfidenceEnabled);
 }
 
 // Read-only reports of the last compute().
@@ -253,6 +255,40 @@ void defPersistence(MatcherClass& cls)
                    py::arg("path"), kLoadDoc);
 }
 
+// The maps the last compute() left: the confidence (float32) and the right view's disparity
+// (compute()'s dtype and convention, negated as OpenCV's right matchers give it).
+void defLastFrameMaps(MatcherClass& cls)
+{
+    cls.def("getConfidenceMap",
+            [](Matcher& self) {
+                const cv::Mat confidence = self.call([](StereoDTMatcher& m) {
+                    cv::Mat c;
+                    m.getConfidenceMap(c);
+                    return c;
+                });
+                return toArray(confidence);
+            },
+            headerDoc("getConfidenceMap"));
+    cls.def("getRightDisparity",
+            [](Matcher& self, const py::object& dtype) {
+                const int depth = outputDepth(dtype);
+                const cv::Mat disparity = self.call([depth](StereoDTMatcher& m) {
+                    if (depth == CV_32F)
+                    {
+                        cv::Mat_<float> d;
+                        m.getRightDisparity(d);
+                        return cv::Mat(d);
+                    }
+                    cv::Mat d;
+                    m.getRightDisparity(d);
+                    return d;
+                });
+                return toArray(disparity);
+            },
+            py::kw_only(), py::arg("dtype") = py::module_::import("numpy").attr("int16"),
+            headerDoc("getRightDisparity"));
+}
+
 void defCompute(MatcherClass& cls)
 {
     cls.def("compute",
@@ -306,6 +342,7 @@ void bindStereoDTMatcher(py::module_& m)
     MatcherClass cls(m, "StereoDTMatcher", doc.c_str());
     defCreate(cls);
     defCompute(cls);
+    defLastFrameMaps(cls);
     defParameters(cls);
     defReports(cls);
     defWeights(cls);

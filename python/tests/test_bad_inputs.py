@@ -83,10 +83,10 @@ BAD_VALUES = [
     ("setMinDisparity", 5000, r"minDisparity = 5000 is out of range; expected \[-2047, 2047\]"),
     ("setBlockSize", 4, r"blockSize \(census window\) = 4; expected an odd size 3, 5 or 7"),
     ("setSpeckleWindowSize", -1, r"speckleWindowSize = -1; expected >= 0 \(0 = off\)"),
-    ("setSpeckleRange", -2, r"speckleRange = -2; expected >= 0"),
+    ("setSpeckleRange", -2, r"speckleRange = -2; expected 0\.\.134217727"),
     ("setAlpha", 1.5, r"alpha = 1.5; expected a value in \[0, 1\]"),
-    ("setSigmaSpatial", 0.0, r"sigmaSpatial = 0; expected a finite value > 0"),
-    ("setSigmaColor", float("inf"), r"sigmaColor = inf; expected a finite value > 0"),
+    ("setSigmaSpatial", 0.0, r"sigmaSpatial = 0; expected a value in \[1e-06, 1e\+06\]"),
+    ("setSigmaColor", float("inf"), r"sigmaColor = inf; expected a value in \[1e-06, 1e\+06\]"),
     ("setDTIterations", 17, r"DT iterations = 17; expected 1..16"),
     ("setMedianSize", 4, r"median size = 4; expected 0 or 1 \(off\), 3 or 5"),
     ("setExecutionMode", 3, r"execution mode = 3; expected EXEC_AUTO \(0\), EXEC_REFERENCE \(1\) or "
