@@ -10,6 +10,7 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include <climits>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -40,6 +41,8 @@ const int kMaxAbsDisparity = 2047;
 // Each image dimension: the fill's distances are 16-bit (cl/lr_check.cl), and below it every row
 // of the volume (width x numDisparities cells, padded) fits an int-indexed Mat/UMat row.
 const int kMaxImageSide = 65535;
+// A CV_32F map's byte offsets (y * step + 4 * x) are ints in the kernels.
+const int kMaxImagePixels = INT_MAX / 4;
 // The speckle filter's threshold, 16 * speckleRange, is an int.
 const int kMaxSpeckleRange = std::numeric_limits<int>::max() / 16;
 
@@ -504,6 +507,12 @@ private:
             CV_Error(Error::StsBadSize,
                      cv::format("StereoDTMatcher::compute: the images are %dx%d; each dimension "
                                 "must be at most %d pixels", ls.width, ls.height, kMaxImageSide));
+        if (int64_t(ls.width) * ls.height > kMaxImagePixels)
+            CV_Error(Error::StsBadSize,
+                     cv::format("StereoDTMatcher::compute: the images are %dx%d = %lld pixels; at "
+                                "most %d pixels (the kernels address a CV_32F map with 32-bit "
+                                "offsets)", ls.width, ls.height,
+                                (long long)ls.width * ls.height, kMaxImagePixels));
         if (numDisparities_ >= ls.width)
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher::compute: numDisparities = %d must be smaller than "

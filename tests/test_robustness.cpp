@@ -50,6 +50,21 @@ TEST(RobustSizes, WideImagesAreRefusedOnBothPaths)
         }
 }
 
+// Sides within 65,535 but more than INT_MAX / 4 pixels: the kernels' 32-bit byte offsets into a
+// CV_32F map would overflow. The image is allocated, never written (validated before any work).
+TEST(RobustSizes, ImagesOfMoreThanIntMaxOverFourPixelsAreRefusedOnBothPaths)
+{
+    const Mat img(23200, 23200, CV_8UC1);
+    for (int mode : { StereoDTMatcher::EXEC_REFERENCE, StereoDTMatcher::EXEC_OPENCL })
+    {
+        Ptr<StereoDTMatcher> m = StereoDTMatcher::create(8);
+        m->setExecutionMode(mode);
+        Mat disp;
+        expectError([&] { m->compute(img, img, disp); },
+                    { "the images are 23200x23200 = 538240000 pixels", "at most 536870911 pixels" });
+    }
+}
+
 TEST(RobustSizes, VolumeLimitsAreCountedIn64Bits)
 {
     // Rows of more than INT_MAX cells, and volumes larger than the memory, with the numbers.

@@ -359,6 +359,19 @@ TEST(SafetensorsFile, ValuesWhoseResultsCannotBeFinite)
     prior["prior_sigma_spatial"] = "45";
     prior["prior_sigma_color"] = "1e-45";
     expectError(dttest::safetensorsBytes(validTensors(), prior), { "prior_sigma_color", "outside [1e-06, 1e+06]" });
+    // The range's own ends are in it, as for setSigmaColor (compared as doubles: float(1e-6) < 1e-6).
+    for (const char* edge : { "1e-6", "1e6" })
+    {
+        prior["prior_sigma_color"] = edge;
+        try
+        {
+            EdgeCnn::loadFromMemory(dttest::safetensorsBytes(validTensors(), prior), "prior");
+        }
+        catch (const cv::Exception& e)
+        {
+            EXPECT_EQ(e.msg.find("prior_sigma_color"), std::string::npos) << edge << ": " << e.msg;
+        }
+    }
     // The bound is not so tight that it refuses the shipped models.
     for (const char* f : { "/../models/edge_cnn_small.safetensors", "/data/golden/golden_model.safetensors",
                            "/data/golden/golden_prior_model.safetensors" })

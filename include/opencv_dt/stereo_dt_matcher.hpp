@@ -51,7 +51,9 @@ precision by default, so about 1 % of the disparities differ by rounding). setEx
 getDeviceInfo() says what ran.
 
 Limits (compute() throws a cv::Exception giving the value and the limit, before allocating):
-- image size: each dimension at most 65,535 pixels (the fill's distances are 16-bit);
+- image size: each dimension at most 65,535 pixels (the fill's distances are 16-bit), and at
+  most 536,870,911 pixels in all (INT_MAX / 4: the kernels address a CV_32F map with 32-bit
+  byte offsets);
 - disparity range: numDisparities in 1..4094 and smaller than the width, minDisparity in
   [-2047, 2047], the range [minDisparity, minDisparity + numDisparities - 1] within
   (-width, width) and within [-2047, 2047] (the CV_16S output holds disparity * 16);

@@ -304,22 +304,24 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
     if (version != "1")
         fail(src, "unsupported format_version '" + version + "': this library reads version \"1\"");
 
-    auto positiveNumber = [&](const char* key) {
+    auto positiveDouble = [&](const char* key) {
         const std::string& t = required(key, "a positive number");
         double v;
         if (!parseNumber(t, v) || !(v > 0))
             fail(src, std::string("metadata '") + key + "' = '" + t + "' is not a positive number");
-        return float(v);
+        return v;
     };
+    auto positiveNumber = [&](const char* key) { return float(positiveDouble(key)); };
 
-    // The classical weights' sigmas, in the range the matcher's setters accept.
+    // The classical weights' sigmas, in the range the matcher's setters accept (compared as
+    // doubles, as the setters do: float(1e-6) is below 1e-6).
     auto priorSigma = [&](const char* key) {
-        const float v = positiveNumber(key);
+        const double v = positiveDouble(key);
         if (!(v >= stages::kMinSigma && v <= stages::kMaxSigma))
             fail(src, cv::format("metadata '%s' = '%s' is outside [%g, %g] (the classical weights' "
                                  "sigmas)", key, meta.at(key).c_str(), stages::kMinSigma,
                                  stages::kMaxSigma));
-        return v;
+        return float(v);
     };
 
     std::shared_ptr<EdgeCnn> net = std::make_shared<EdgeCnn>();
