@@ -24,7 +24,11 @@ for shard in 0 1; do
     build-asan/tests/opencv_dt_tests --gtest_filter="$REFERENCE:$OPENCL" --gtest_brief=1 &
   pids+=($!)
 done
-for pid in "${pids[@]}"; do wait "$pid"; done
+status=0
+for pid in "${pids[@]}"; do wait "$pid" || status=1; done  # both shards finish, either may fail
+[ "$status" -eq 0 ]
 unset ASAN_OPTIONS UBSAN_OPTIONS
 
-bash tests/fuzz/run.sh build-asan "${FUZZ_SECONDS:-45}"
+# A fixed seed: CI replays the same input sequence each time (a new find is a real, repeatable
+# crash); longer random runs are for by hand (tests/fuzz/README.md).
+bash tests/fuzz/run.sh build-asan "${FUZZ_SECONDS:-45}" -seed=1

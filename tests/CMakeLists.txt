@@ -41,7 +41,8 @@ set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
 # python3-torch (scripts/install-deps.sh); a missing torch fails the test, it does not skip.
 find_program(OPENCV_DT_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(OPENCV_DT_PYTHON NAMES python3)
-if(TARGET stereo_dt_match)
+# Both use the eval tool too (tools/eval, OPENCV_DT_BUILD_TOOLS), added after this folder.
+if(TARGET stereo_dt_match AND OPENCV_DT_BUILD_TOOLS)
 add_test(NAME trainer_python
          COMMAND ${OPENCV_DT_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tools/train/tests)
 set_tests_properties(trainer_python PROPERTIES TIMEOUT 600
@@ -62,7 +63,7 @@ if(TARGET stereo_dt_sample_support)
 endif()
 
 # The sample's and the evaluation tool's command-line hygiene: exit codes and messages.
-if(TARGET stereo_dt_match)
+if(TARGET stereo_dt_match AND OPENCV_DT_BUILD_TOOLS)
 add_test(NAME cli_hygiene
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh $<TARGET_FILE:stereo_dt_match>
                  $<TARGET_FILE:stereo_dt_eval> ${PROJECT_SOURCE_DIR}/data)
