@@ -14,7 +14,7 @@ import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DATA = os.path.join(REPO, "data")
-# The Python sample's modules (stereo_calibration, stereo_geometry, frame_source), which the
+# The Python sample's modules (stereo_calibration, stereo_geometry, frame_source, ground_truth), which the
 # tests of its 3D and video flags import; conftest is loaded before any test module.
 PY_SAMPLE_DIR = os.path.join(REPO, "samples", "python")
 sys.path.insert(0, PY_SAMPLE_DIR)

@@ -84,3 +84,51 @@ def test_errors_exit_with_1_and_a_message(tmp_path):
     rc, _, err = run_sample(py_sample(os.path.join(DATA, pair["left"]), os.path.join(DATA, pair["right"]),
                                       "--max-disparity=0"))
     assert rc == 1 and "error: StereoDTMatcher: numDisparities = 0 is out of range" in err
+
+
+def write_pfm(path, values, scale):
+    """A one-channel PFM of `values` (rows top-down) with this scale field: > 0 = big-endian."""
+    with open(path, "wb") as f:
+        f.write(b"Pf\n%d %d\n%s\n" % (values.shape[1], values.shape[0], str(scale).encode()))
+        f.write(np.ascontiguousarray(values[::-1], ">f4" if scale > 0 else "<f4").tobytes())
+
+
+def venus_args(*flags):
+    pair = pair_by_scene("venus")
+    return [os.path.join(DATA, pair["left"]), os.path.join(DATA, pair["right"]), "--max-disparity=20", *flags]
+
+
+def test_pfm_ground_truth_scale_is_only_its_byte_order(cpp_sample, tmp_path):
+    # venus's GT (disparity * 8) as a big-endian PFM whose scale field says 4: both samples divide
+    # by --gt-scale=8 only, so the line is that of the PGM (cv2.imread would divide by 4 too).
+    stored = cv2.imread(os.path.join(DATA, pair_by_scene("venus")["gt"]), cv2.IMREAD_UNCHANGED)
+    write_pfm(tmp_path / "gt.pfm", stored.astype(np.float32), 4.0)
+    pfm_args = venus_args(f"--gt={tmp_path / 'gt.pfm'}", "--gt-scale=8")
+    pgm_args = venus_args(f"--gt={os.path.join(DATA, pair_by_scene('venus')['gt'])}", "--gt-scale=8")
+    py_line = line(run(py_sample(*pfm_args)), "ground truth:")
+    assert py_line == line(run([cpp_sample, *pfm_args]), "ground truth:")
+    assert py_line == line(run(py_sample(*pgm_args)), "ground truth:")
+    assert float(re.search(r"bad-1 ([0-9.]+)%", py_line).group(1)) < 20, py_line
+
+
+@pytest.mark.parametrize("flags", [["--no-lr"], ["--no-lr", "--min-disparity=3"]], ids=["no-lr", "no-lr min 3"])
+def test_metrics_count_pixels_without_a_disparity_like_the_cpp_sample(cpp_sample, flags):
+    # --min-disparity=3 leaves x < 3 without a disparity: bad for every threshold, out of EPE.
+    args = venus_args(f"--gt={os.path.join(DATA, pair_by_scene('venus')['gt'])}", "--gt-scale=8", *flags)
+    assert line(run(py_sample(*args)), "ground truth:") == line(run([cpp_sample, *args]), "ground truth:")
+
+
+def test_ground_truth_without_a_disparity_is_an_error(cpp_sample, tmp_path):
+    left = cv2.imread(venus_args()[0])
+    write_pfm(tmp_path / "zero.pfm", np.zeros(left.shape[:2], np.float32), -1.0)
+    args = venus_args(f"--gt={tmp_path / 'zero.pfm'}")
+    for command in ([cpp_sample, *args], py_sample(*args)):
+        rc, out, err = run_sample(command)
+        assert rc == 1 and "has no pixel with a disparity" in err and "ground truth:" not in out, command
+
+
+@pytest.mark.parametrize("scale", ["0", "-1", "nan", "inf", "2e9"])
+def test_bad_gt_scale_exits_with_1_and_a_message(scale):
+    rc, _, err = run_sample(py_sample(*venus_args(f"--gt-scale={scale}")))
+    assert rc == 1 and f"--gt-scale={scale}: expected a number in [1e-09, 1e+09]" in err
+    assert "Traceback" not in err

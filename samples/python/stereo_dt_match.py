@@ -11,8 +11,8 @@ twin of samples/stereo_dt_match.cpp (the same flags, the same output files and l
                        [outputs as above, each a pattern with one %d: --disparity=disp_%06d.png ...]
 
 The calibration readers and the 3D writers are in stereo_calibration.py and stereo_geometry.py,
-the video input in frame_source.py, beside this file. A user error (a bad flag, file or frame)
-prints "error: ..." and exits with 1.
+the video input in frame_source.py, the --gt evaluation in ground_truth.py, beside this file. A
+user error (a bad flag, file or frame) prints "error: ..." and exits with 1.
 """
 import argparse
 import sys
@@ -24,6 +24,7 @@ import numpy as np
 
 import opencv_dt
 from frame_source import format_frame_path, is_frame_pattern, print_frame_times, run_frames, sequences, side_by_side
+from ground_truth import error_stats, read_disparity_gt
 from sample_error import SampleError
 from stereo_calibration import StereoCalibration, load_calibration, read_opencv_rectification
 from stereo_geometry import StereoRectifier, count_points, depth_millimetres, reproject_disparity, write_point_cloud
@@ -46,6 +47,17 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(1, f"error: {message}\n")
 
 
+def gt_scale(text):
+    """--gt-scale: a finite number in [1e-9, 1e9], as the C++ sample's realFlag."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 1e-9 <= value <= 1e9:  # also rejects nan
+        raise argparse.ArgumentTypeError(f"--gt-scale={text}: expected a number in [1e-09, 1e+09]")
+    return value
+
+
 def parse_args(argv):
     p = ArgumentParser(
         description="Dense stereo with opencv_dt.StereoDTMatcher (domain-transform cost aggregation)",
@@ -60,7 +72,7 @@ def parse_args(argv):
                    help="write the disparity: .pfm (float pixels) or .png (16-bit, disparity*256, 0 = invalid)")
     p.add_argument("--color", default="", help="write a colourized disparity map (.png)")
     p.add_argument("--gt", default="", help="ground-truth disparity (PNG/PGM/PFM) to evaluate against")
-    p.add_argument("--gt-scale", type=float, default=1.0,
+    p.add_argument("--gt-scale", type=gt_scale, default=1.0,
                    help="divide the ground truth's stored values by this (e.g. 256 for KITTI, 4 for teddy)")
     p.add_argument("--no-lr", action="store_true", help="no left-right check and fill")
     p.add_argument("--cpu", action="store_true", help="run the C++ reference path instead of OpenCL")
@@ -132,26 +144,12 @@ def write_color(path, disp, min_disparity, num_disparities):
     write_image(path, color)
 
 
-def evaluate(disp, gt_path, gt_scale):
-    stored = cv2.imread(gt_path, cv2.IMREAD_UNCHANGED)
-    if stored is None:
-        raise SampleError(f"cannot read the ground truth {gt_path}")
-    if stored.ndim == 3:
-        stored = stored[:, :, 0]
-    gt = stored if stored.dtype == np.float32 else stored.astype(np.float32) * np.float32(1.0 / gt_scale)
+def evaluate(disp, gt_path, gt_scale, min_disparity):
+    gt = read_disparity_gt(gt_path, gt_scale)
     if gt.shape != disp.shape:
         raise SampleError("the ground truth and the images differ in size")
-    known = (gt > 0) & np.isfinite(gt)  # 0 / inf = no ground truth
-    g = gt[known].astype(np.float64)
-    e = np.abs(disp[known].astype(np.float64) - g)
-    n = float(known.sum())
-    if n == 0:
-        print("ground truth: no pixel has a ground-truth disparity")
-        return
-    bad = [100 * np.count_nonzero(e > t) / n for t in (1, 2, 3)]
-    d1 = 100 * np.count_nonzero((e > 3) & (e > 0.05 * g)) / n
-    print("ground truth: %.0f pixels  bad-1 %.2f%%  bad-2 %.2f%%  bad-3 %.2f%%  D1 %.2f%%  EPE %.3f px"
-          % (n, bad[0], bad[1], bad[2], d1, e.sum() / n))
+    print("ground truth: %d pixels  bad-1 %.2f%%  bad-2 %.2f%%  bad-3 %.2f%%  D1 %.2f%%  EPE %.3f px"
+          % error_stats(disp, gt, min_disparity))
 
 
 def print_stage_times(matcher):
@@ -270,7 +268,7 @@ def run_still(args, matcher, three_d):
         print_stage_times(matcher)
     write_outputs(args, three_d, -1, left, disp)
     if args.gt:
-        evaluate(disp, args.gt, args.gt_scale)
+        evaluate(disp, args.gt, args.gt_scale, args.min_disparity)
     return 0
 
 
