@@ -17,6 +17,9 @@ add_executable(opencv_dt_perf perf_stereo.cpp perf_bandwidth.cpp perf_cnn.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(opencv_dt_perf PRIVATE opencv_dt ${OPENCV_DT_PERF_CODECS} opencv_imgproc opencv_calib3d
                                              nlohmann_json::nlohmann_json benchmark::benchmark)
+# OpenCV's matchers as the evaluation tool configures them (tools/common/opencv_matchers.hpp,
+# header-only): the include folder only, since the library itself needs opencv_imgcodecs.
+target_include_directories(opencv_dt_perf PRIVATE ${PROJECT_SOURCE_DIR}/tools/common)
 target_compile_definitions(opencv_dt_perf PRIVATE OPENCV_DT_PERF_IMGCODECS=$<BOOL:${OPENCV_DT_PERF_IMGCODECS}>)
 # The "_CNN" rows write their random model with the tests' safetensors writer.
 target_include_directories(opencv_dt_perf PRIVATE ${PROJECT_SOURCE_DIR}/tests

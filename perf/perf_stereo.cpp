@@ -22,7 +22,7 @@
 // matcher holds ("devmem", bytes).
 #include <opencv_dt/stereo_dt_matcher.hpp>
 
-#include "../tools/eval/opencv_matchers.hpp"
+#include "opencv_matchers.hpp"  // tools/common
 #include "perf_bandwidth.hpp"  // DeviceCopy, DTStage_* rows
 #include "perf_cnn.hpp"        // Conv3x3_*, EdgeCnn_* rows
 #include "edge_cnn_cases.hpp"  // tests/: random paper-sized weights
@@ -257,7 +257,7 @@ void timeOpenCV(benchmark::State& st, cv::StereoMatcher& m, const cv::Mat& l, co
     st.SetLabel("OpenCV CPU, " + std::to_string(cv::getNumThreads()) + " threads");
 }
 
-// The parameters of tools/eval (see opencv_matchers.hpp).
+// The evaluation tool's parameters (tools/common/opencv_matchers.hpp).
 void BM_SGBM3Way(benchmark::State& st, cv::Size sz, int ndisp)
 {
     const Pair p = makePair(sz, ndisp);
@@ -265,7 +265,7 @@ void BM_SGBM3Way(benchmark::State& st, cv::Size sz, int ndisp)
                p.l, p.r, sz, ndisp);
 }
 
-// The parameters of tools/eval (see opencv_matchers.hpp), grayscale Mat input (CPU path).
+// The evaluation tool's parameters (tools/common/opencv_matchers.hpp), grayscale Mat input (CPU path).
 void BM_StereoBM(benchmark::State& st, cv::Size sz, int ndisp)
 {
     const Pair p = makePair(sz, ndisp);

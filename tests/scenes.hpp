@@ -1,11 +1,11 @@
 // The real stereo pairs bundled in data/ (see data/README.md), read through data/index.json with
-// the evaluation tool's loader and scored with its metrics (tools/eval), so that the tests and
+// the evaluation tool's loader and scored with its metrics (tools/common), so that the tests and
 // docs/results.md count alike.
 #ifndef OPENCV_DT_TEST_SCENES_HPP
 #define OPENCV_DT_TEST_SCENES_HPP
 
-#include "../tools/eval/dataset.hpp"
-#include "../tools/common/metrics.hpp"
+#include "dataset.hpp"  // tools/common
+#include "metrics.hpp"
 
 #include <stdexcept>
 #include <string>

@@ -1,10 +1,12 @@
-// Metric functions of tools/eval (header-only) on known inputs, and the evaluation pipeline of
+// Metric functions of tools/common on known inputs, and the evaluation pipeline of
 // stereo_dt_eval on two bundled scenes.
 #include "../tools/eval/evaluation.hpp"
+#include "disparity_io.hpp"  // tools/common
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <limits>
 
 using namespace cv::dt::eval;
@@ -259,4 +261,169 @@ TEST(EvalTool, TsukubaVenusTableMatchesMetrics)
         EXPECT_NEAR(m.regions[0].raw.bad1, 0.5 * (s[0]->regions[0].raw.bad1 + s[1]->regions[0].raw.bad1), 1e-9);
         EXPECT_NEAR(m.regions[1].filled.d1, 0.5 * (s[0]->regions[1].filled.d1 + s[1]->regions[1].filled.d1), 1e-9);
     }
+}
+
+// ---- where the errors are (issue 20): the regions of the breakdown on synthetic inputs ----
+
+// 30x20, GT 5 everywhere: the 8 px frame holds all but the 14x4 centre, x < 5 is unmatchable.
+TEST(ErrorRegions, FrameAndUnmatchableColumnsPartitionThePixels)
+{
+    const cv::Mat gt(20, 30, CV_32F, cv::Scalar(5));
+    EXPECT_EQ(cv::countNonZero(borderFrameMask(gt.size(), 8)), 30 * 20 - 14 * 4);
+    const cv::Mat unmatchable = unmatchableMask(gt);
+    EXPECT_EQ(cv::countNonZero(unmatchable), 5 * 20);
+    EXPECT_EQ(cv::countNonZero(unmatchable.colRange(0, 5)), 5 * 20);
+    const std::vector<ErrorRegion> r = errorRegions(gt, cv::Mat(), cv::Mat(gt.size(), CV_8UC1, cv::Scalar(0)));
+    ASSERT_EQ(r.size(), 4u);  // no occlusion mask: no "occluded"
+    EXPECT_EQ(r[0].name, "interior");
+    EXPECT_EQ(r[1].name, "border");
+    EXPECT_EQ(r[2].name, "unmatchable");
+    EXPECT_EQ(r[3].name, "textureless");
+    EXPECT_EQ(cv::countNonZero(r[0].mask), 14 * 4);
+    EXPECT_EQ(cv::countNonZero(r[1].mask), 30 * 20 - 14 * 4 - 5 * 20);
+    EXPECT_EQ(cv::countNonZero(r[0].mask & r[1].mask), 0);
+    EXPECT_EQ(cv::countNonZero(r[2].mask & (r[0].mask | r[1].mask)), 0);
+    EXPECT_EQ(cv::countNonZero(r[3].mask), 30 * 20 - 5 * 20);  // a flat image, matchable pixels only
+    cv::Mat noGT = gt.clone();
+    noGT.colRange(0, 3).setTo(0);  // pixels without GT are in no region
+    EXPECT_EQ(cv::countNonZero(unmatchableMask(noGT)), 2 * 20);
+}
+
+// A foreground bar (disparity 6, left columns 10..14) over a background at 2: in the right view
+// the bar covers columns 4..8, which hides the background seen at left columns 6..9.
+TEST(ErrorRegions, OcclusionFromRightGTFindsTheHiddenBackground)
+{
+    cv::Mat gt(3, 30, CV_32F, cv::Scalar(2)), gtRight(3, 30, CV_32F, cv::Scalar(2));
+    gt.colRange(10, 15).setTo(6);
+    gtRight.colRange(4, 9).setTo(6);
+    cv::Mat occ = occlusionFromRightGT(gt, gtRight);
+    for (int x = 0; x < 30; ++x)
+        EXPECT_EQ(occ.at<uchar>(1, x), x >= 6 && x <= 9 ? 255 : 0) << "x " << x;
+    gtRight.at<float>(1, 5) = 0;  // no right GT at the match of x = 7: not called occluded
+    occ = occlusionFromRightGT(gt, gtRight);
+    EXPECT_EQ(occ.at<uchar>(1, 7), 0);
+    EXPECT_EQ(occ.at<uchar>(0, 7), 255);
+    // The breakdown keeps the occluded pixels that are matchable (x >= d).
+    const std::vector<ErrorRegion> r = errorRegions(gt, occ, cv::Mat(gt.size(), CV_8UC1, cv::Scalar(0)), 1);
+    ASSERT_EQ(r[3].name, "occluded");
+    EXPECT_EQ(cv::countNonZero(r[3].mask), cv::countNonZero(occ));
+    cv::Mat wide(gt.size(), CV_8UC1, cv::Scalar(255));  // every pixel "occluded": x < d ones dropped
+    EXPECT_EQ(cv::countNonZero(errorRegions(gt, wide, wide, 1)[3].mask), 3 * 28);
+}
+
+// Scharstein & Szeliski's rule: mean squared horizontal gradient over 3x3 below 4. A ramp of 1
+// level per pixel has gradient 1 (textureless), one of 3 levels has 9 (textured).
+TEST(ErrorRegions, TexturelessIsTheLowGradientRule)
+{
+    cv::Mat slow(9, 20, CV_8UC1), steep(9, 20, CV_8UC1);
+    for (int x = 0; x < 20; ++x)
+    {
+        slow.col(x).setTo(100 + x);
+        steep.col(x).setTo(100 + 3 * x);
+    }
+    EXPECT_EQ(cv::countNonZero(texturelessMask(slow)), 9 * 20);
+    EXPECT_EQ(cv::countNonZero(texturelessMask(steep)), 0);
+    cv::Mat bgr;
+    cv::cvtColor(steep, bgr, cv::COLOR_GRAY2BGR);  // colour images are judged on their gray level
+    EXPECT_EQ(cv::countNonZero(texturelessMask(bgr)), 0);
+    cv::Mat rows = steep.t();  // a vertical ramp has no horizontal gradient
+    EXPECT_EQ(cv::countNonZero(texturelessMask(rows)), rows.rows * rows.cols);
+}
+
+// Where "occluded" comes from: the data's mask, else the right GT, else a non-occlusion mask.
+TEST(ErrorRegions, SceneOcclusionSourcesInOrder)
+{
+    SceneData d;
+    d.gt = cv::Mat(3, 30, CV_32F, cv::Scalar(2));
+    d.gt.colRange(10, 15).setTo(6);
+    std::string source;
+    EXPECT_TRUE(sceneOcclusion(d, source).empty());
+    EXPECT_EQ(source, "none");
+    d.noc = cv::Mat(d.gt.size(), CV_8UC1, cv::Scalar(255));
+    d.noc.col(20).setTo(0);
+    EXPECT_EQ(cv::countNonZero(sceneOcclusion(d, source)), 3);
+    EXPECT_EQ(source, "noc-mask");
+    d.gtRight = cv::Mat(d.gt.size(), CV_32F, cv::Scalar(2));
+    d.gtRight.colRange(4, 9).setTo(6);
+    EXPECT_EQ(cv::countNonZero(sceneOcclusion(d, source)), 3 * 4);
+    EXPECT_EQ(source, "lr-gt");
+    d.occ = cv::Mat(d.gt.size(), CV_8UC1, cv::Scalar(0));
+    d.occ.col(25).setTo(255);
+    EXPECT_EQ(cv::countNonZero(sceneOcclusion(d, source) != d.occ), 0);
+    EXPECT_EQ(source, "mask");
+}
+
+// An index.json whose ndisp_suggested is negative is an error naming the scene and the value
+// (it fell back to 64 silently); a calib.txt's ndisp is read by the same strict parser.
+TEST(Dataset, BadNdispIsAnErrorWithAMessage)
+{
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / "opencv_dt_bad_ndisp";
+    fs::create_directories(dir);
+    for (const char* value : { "-5", "0", "\"64\"", "12.5", "5000" })
+    {
+        std::ofstream(dir / "index.json") << "[{\"dataset\": \"t\", \"scene\": \"s\", \"left\": \"l.png\", "
+                                             "\"right\": \"r.png\", \"gt\": \"g.png\", \"ndisp_suggested\": "
+                                          << value << "}]";
+        try
+        {
+            listIndexScenes(dir.string());
+            ADD_FAILURE() << "ndisp_suggested " << value << " accepted";
+        }
+        catch (const cv::Exception& e)
+        {
+            EXPECT_NE(e.msg.find("t/s: ndisp_suggested " + std::string(value) +
+                                 ": expected an integer in [1, 4094]"), std::string::npos) << e.msg;
+        }
+    }
+    std::ofstream(dir / "index.json") << "[{\"scene\": \"s\", \"ndisp_suggested\": 48}, {\"scene\": \"u\"}]";
+    const std::vector<SceneInfo> ok = listIndexScenes(dir.string());
+    ASSERT_EQ(ok.size(), 2u);
+    EXPECT_EQ(ok[0].ndisp, 48);
+    EXPECT_EQ(ok[1].ndisp, 0);  // absent: the tool's default range
+    std::ofstream(dir / "calib.txt") << "cam0=[1 0 0]\r\nndisp=64\r\n";
+    EXPECT_EQ(calibNdisp((dir / "calib.txt").string()), 64);
+    std::ofstream(dir / "calib.txt") << "ndisp=6x4\n";
+    EXPECT_THROW(calibNdisp((dir / "calib.txt").string()), cv::Exception);
+    fs::remove_all(dir);
+}
+
+// The tool's breakdown on venus (StereoSGBM, fast): each region's numbers are the metrics over
+// that region's mask, and the table prints them.
+TEST(EvalTool, BreakdownMatchesTheRegionMasks)
+{
+    const std::vector<SceneInfo> scenes = listScenes(indexPath());
+    const std::vector<Method> methods = {makeSGBMMethod(cv::StereoSGBM::MODE_SGBM_3WAY)};
+    EvalOptions opt;
+    opt.sceneFilter = {"venus"};
+    opt.keepDisparities = true;
+    const EvalResult res = evaluateDataset(scenes, methods, opt);
+    ASSERT_EQ(res.scenes.size(), 1u);
+    const SceneResult& r = res.scenes[0];
+    auto info = std::find_if(scenes.begin(), scenes.end(), [](const SceneInfo& s) { return s.scene == "venus"; });
+    ASSERT_NE(info, scenes.end());
+    const SceneData d = loadScene(*info);
+    ASSERT_FALSE(d.gtRight.empty());  // venus has a right-view GT
+    EXPECT_EQ(r.occlusionSource, "lr-gt");
+    std::string source;
+    const std::vector<ErrorRegion> want = errorRegions(d.gt, sceneOcclusion(d, source), d.left);
+    ASSERT_EQ(r.breakdown.size(), want.size() + 1);  // + "all"
+    EXPECT_EQ(r.breakdown[0].region, "all");
+    int64_t partition = 0;
+    for (size_t i = 0; i < want.size(); ++i)
+    {
+        const RegionResult& got = r.breakdown[i + 1];
+        SCOPED_TRACE(want[i].name);
+        EXPECT_EQ(got.region, want[i].name);
+        const ErrorStats e = computeErrorStats(r.disparity, d.gt, want[i].mask);
+        EXPECT_GT(e.count, 0);
+        EXPECT_EQ(got.raw.count, e.count);
+        EXPECT_DOUBLE_EQ(got.raw.bad2, e.bad2);
+        EXPECT_DOUBLE_EQ(got.raw.d1, e.d1);
+        if (i < 3) partition += e.count;
+    }
+    EXPECT_EQ(partition, r.breakdown[0].raw.count);  // interior + border + x < d = all
+    const std::string table = breakdownTable(res);
+    EXPECT_NE(table.find("| middlebury2001 | venus | sgbm3way | " + fmt2(r.breakdown[0].raw.bad2) + " (100) | " +
+                         fmt2(r.breakdown[1].raw.bad2) + " ("), std::string::npos) << table;
 }

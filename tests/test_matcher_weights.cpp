@@ -5,6 +5,7 @@
 #include "test_common.hpp"
 
 #include <cstdio>
+#include <fstream>
 
 using namespace cv;
 using namespace cv::dt;

@@ -79,6 +79,10 @@ cat > "$TMP/index.json" <<JSON
   "gt_format": "pfm", "gt_scale": 1.0, "channels": 3, "ndisp_suggested": 16}]
 JSON
 expect_fail "has no pixel with a disparity" "$EVAL" "$TMP/index.json" --methods=bm -q
+# A negative ndisp_suggested: an error naming the scene (it fell back to 64 silently).
+sed 's/"ndisp_suggested": 16/"ndisp_suggested": -16/' "$TMP/index.json" > "$TMP/neg.json"
+expect_fail "t/zero: ndisp_suggested -16: expected an integer in [1, 4094]" "$EVAL" "$TMP/neg.json" --methods=bm -q
+expect_fail "--tables=all: expected main and/or breakdown" "$EVAL" "$DATA" --tables=all
 
 echo "$failures failure(s)"
 [ "$failures" -eq 0 ]

@@ -27,16 +27,23 @@ bool writableFolder(const std::filesystem::path& dir)
 
 }  // namespace
 
-int intFlag(const CommandLineParser& parser, const std::string& name, int lo, int hi)
+bool parseInt(const std::string& text, int lo, int hi, int& value)
 {
-    const std::string text = parser.get<std::string>(name);
-    const std::string expected = cv::format("an integer in [%d, %d]", lo, hi);
     char* end = nullptr;
     errno = 0;
     const long long v = std::strtoll(text.c_str(), &end, 10);
     if (text.empty() || end != text.c_str() + text.size() || errno != 0 || v < lo || v > hi)
-        badFlag(name, text, expected);
-    return int(v);
+        return false;
+    value = int(v);
+    return true;
+}
+
+int intFlag(const CommandLineParser& parser, const std::string& name, int lo, int hi)
+{
+    const std::string text = parser.get<std::string>(name);
+    int v = 0;
+    if (!parseInt(text, lo, hi, v)) badFlag(name, text, cv::format("an integer in [%d, %d]", lo, hi));
+    return v;
 }
 
 double realFlag(const CommandLineParser& parser, const std::string& name, double lo, double hi)

@@ -11,8 +11,13 @@ namespace cv {
 namespace dt {
 namespace cli {
 
-/** The value of --name as an int in [lo, hi]: the whole text must be the number; throws a
-cv::Exception saying the flag, its text and what is expected. */
+/** `text` as an int in [lo, hi], strictly: the whole text must be the number (no sign-only, no
+trailing characters, no overflow). Returns false instead of throwing, so that each caller words
+its own message. */
+bool parseInt(const std::string& text, int lo, int hi, int& value);
+
+/** The value of --name as an int in [lo, hi], parsed by parseInt(); throws a cv::Exception
+saying the flag, its text and what is expected. */
 int intFlag(const CommandLineParser& parser, const std::string& name, int lo, int hi);
 
 /** The value of --name as a finite double in [lo, hi], parsed like intFlag. */

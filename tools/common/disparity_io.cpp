@@ -19,14 +19,6 @@ uint32_t byteSwapped(uint32_t u)
     return (u >> 24) | ((u >> 8) & 0xff00u) | ((u << 8) & 0xff0000u) | (u << 24);
 }
 
-int countGT(const Mat& gt)
-{
-    int n = 0;
-    for (int y = 0; y < gt.rows; ++y)
-        for (int x = 0; x < gt.cols; ++x) n += hasGT(gt.at<float>(y, x));
-    return n;
-}
-
 }  // namespace
 
 Mat readPFM(const std::string& path)
@@ -89,7 +81,7 @@ Mat readDisparityGT(const std::string& path, const std::string& format, double s
         raw.convertTo(gt, CV_32F);
     }
     if (scale != 1.0) gt.convertTo(gt, CV_32F, 1.0 / scale);  // inf / NaN stay non-finite
-    if (countGT(gt) == 0)
+    if (countNonZero(gtMask(gt)) == 0)
         CV_Error(Error::StsError, "the ground truth " + path + " has no pixel with a disparity "
                                   "(finite and > 0): nothing to evaluate");
     return gt;

@@ -44,6 +44,16 @@ struct ErrorStats
 /** Pixel has ground truth: finite and > 0. */
 inline bool hasGT(float g) { return std::isfinite(g) && g > 0.f; }
 
+/** The pixels with ground truth (hasGT) as a CV_8UC1 mask, 255 = has GT. */
+inline Mat gtMask(const Mat& gt)
+{
+    CV_Assert(gt.type() == CV_32FC1);
+    Mat m(gt.size(), CV_8UC1);
+    for (int y = 0; y < gt.rows; ++y)
+        for (int x = 0; x < gt.cols; ++x) m.at<uchar>(y, x) = hasGT(gt.at<float>(y, x)) ? 255 : 0;
+    return m;
+}
+
 /** True when |err| is a KITTI D1 outlier for true disparity gt (> 3 px and > 5 % of gt). */
 inline bool isD1Outlier(float err, float gt)
 {

@@ -1,8 +1,8 @@
 # stereo_dt_eval: accuracy evaluation (see tools/eval/README.md).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 
-# Header-only evaluation code (../common/metrics.hpp, dataset.hpp, opencv_matchers.hpp, evaluation.hpp); tests include it by
-# relative path, other targets may link this interface target.
+# The evaluation runner and its tables (evaluation.hpp, header-only, over tools/common); the
+# tests include it by relative path, other targets may link this interface target.
 add_library(opencv_dt_eval INTERFACE)
 target_include_directories(opencv_dt_eval INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(opencv_dt_eval INTERFACE opencv_dt opencv_dt_tools_common opencv_core opencv_imgproc opencv_imgcodecs

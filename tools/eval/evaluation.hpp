@@ -4,7 +4,8 @@
 #define OPENCV_DT_EVAL_EVALUATION_HPP
 
 #include "dataset.hpp"
-#include "../common/metrics.hpp"
+#include "error_regions.hpp"
+#include "metrics.hpp"
 #include "opencv_matchers.hpp"
 
 #include <opencv_dt/stereo_dt_matcher.hpp>
@@ -163,7 +164,7 @@ inline std::vector<Method> makeMethods(const std::vector<std::string>& ids,
 
 struct RegionResult
 {
-    std::string region;   //!< "all" (every pixel with GT) or "noc" (non-occluded)
+    std::string region;   //!< "all" (every pixel with GT), "noc" (non-occluded) or an ErrorRegion's name
     ErrorStats raw;       //!< INVALID_AS_ERROR
     ErrorStats filled;    //!< INVALID_FILLED
     int scenes = 1;       //!< scenes averaged (> 1 only in per-dataset means)
@@ -175,7 +176,9 @@ struct SceneResult
     int width = 0, height = 0, ndisp = 0;  //!< ndisp: the scene's range (before rounding)
     int scenes = 1;                        //!< scenes averaged (per-dataset means)
     double timeMs = 0;                     //!< wall time of run() (first call includes setup)
-    std::vector<RegionResult> regions;
+    std::string occlusionSource;           //!< where "occluded" comes from (sceneOcclusion)
+    std::vector<RegionResult> regions;     //!< "all", "noc" (where the data has it)
+    std::vector<RegionResult> breakdown;   //!< "all" and the errorRegions (breakdownTable)
     Mat disparity;                         //!< kept when EvalOptions::keepDisparities
 };
 
@@ -194,18 +197,46 @@ struct EvalResult
     std::vector<SceneResult> means;   //!< one per (dataset, method): mean of per-scene numbers
 };
 
-/** Mean of the per-scene percentages / EPE (each scene weighs the same, like the Middlebury
-tables); count and validPred are summed. Regions missing in a scene are averaged over the
-scenes that have them. */
-inline std::vector<SceneResult> datasetMeans(const std::vector<SceneResult>& scenes)
+/** Adds `scene`'s regions to the running sums `sum` (matched by name; a region without a pixel,
+such as tsukuba's border frame that has no GT, is left out). */
+inline void accumulateRegions(std::vector<RegionResult>& sum, const std::vector<RegionResult>& scene)
 {
-    std::vector<SceneResult> out;
-    std::map<std::pair<std::string, std::string>, size_t> at;
     auto add = [](ErrorStats& a, const ErrorStats& b) {
         a.count += b.count; a.validPred += b.validPred;
         a.bad1 += b.bad1; a.bad2 += b.bad2; a.bad3 += b.bad3; a.d1 += b.d1; a.epe += b.epe;
         a.density += b.density;
     };
+    for (const auto& r : scene)
+    {
+        if (r.raw.count == 0) continue;
+        auto it = std::find_if(sum.begin(), sum.end(), [&](const RegionResult& x) { return x.region == r.region; });
+        if (it == sum.end()) { sum.push_back(RegionResult{r.region, {}, {}, 0}); it = sum.end() - 1; }
+        add(it->raw, r.raw);
+        add(it->filled, r.filled);
+        ++it->scenes;
+    }
+}
+
+/** Divides the sums of accumulateRegions() by each region's scene count. */
+inline void averageRegions(std::vector<RegionResult>& sum)
+{
+    for (auto& r : sum)
+    {
+        const double k = 1.0 / r.scenes;
+        for (ErrorStats* e : {&r.raw, &r.filled})
+        {
+            e->bad1 *= k; e->bad2 *= k; e->bad3 *= k; e->d1 *= k; e->epe *= k; e->density *= k;
+        }
+    }
+}
+
+/** Mean of the per-scene percentages / EPE (each scene weighs the same, like the Middlebury
+tables); count and validPred are summed. Regions missing in a scene, or without a pixel there,
+are averaged over the scenes that have them. */
+inline std::vector<SceneResult> datasetMeans(const std::vector<SceneResult>& scenes)
+{
+    std::vector<SceneResult> out;
+    std::map<std::pair<std::string, std::string>, size_t> at;
     for (const auto& s : scenes)
     {
         auto key = std::make_pair(s.dataset, s.method);
@@ -217,30 +248,29 @@ inline std::vector<SceneResult> datasetMeans(const std::vector<SceneResult>& sce
             out.push_back(m);
         }
         SceneResult& m = out[at[key]];
+        m.occlusionSource = m.scenes == 0 || m.occlusionSource == s.occlusionSource ? s.occlusionSource : "mixed";
         ++m.scenes;
         m.timeMs += s.timeMs;
-        for (const auto& r : s.regions)
-        {
-            auto it = std::find_if(m.regions.begin(), m.regions.end(),
-                                   [&](const RegionResult& x) { return x.region == r.region; });
-            if (it == m.regions.end()) { m.regions.push_back(RegionResult{r.region, {}, {}, 0}); it = m.regions.end() - 1; }
-            add(it->raw, r.raw);
-            add(it->filled, r.filled);
-            ++it->scenes;
-        }
+        accumulateRegions(m.regions, s.regions);
+        accumulateRegions(m.breakdown, s.breakdown);
     }
-    for (size_t i = 0; i < out.size(); ++i)
+    for (SceneResult& m : out)
     {
-        out[i].timeMs /= out[i].scenes;
-        for (auto& r : out[i].regions)
-        {
-            const double k = 1.0 / r.scenes;
-            for (ErrorStats* e : {&r.raw, &r.filled})
-            {
-                e->bad1 *= k; e->bad2 *= k; e->bad3 *= k; e->d1 *= k; e->epe *= k; e->density *= k;
-            }
-        }
+        m.timeMs /= m.scenes;
+        averageRegions(m.regions);
+        averageRegions(m.breakdown);
     }
+    return out;
+}
+
+/** Scores `pred` on each named region (empty mask = every pixel with GT), both policies. */
+inline std::vector<RegionResult> regionStats(const Mat& pred, const Mat& gt,
+                                             const std::vector<ErrorRegion>& regions)
+{
+    std::vector<RegionResult> out;
+    for (const ErrorRegion& r : regions)
+        out.push_back({r.name, computeErrorStats(pred, gt, r.mask, INVALID_AS_ERROR),
+                       computeErrorStats(pred, gt, r.mask, INVALID_FILLED)});
     return out;
 }
 
@@ -248,13 +278,9 @@ inline std::vector<SceneResult> datasetMeans(const std::vector<SceneResult>& sce
 non-occlusion mask / noc GT. */
 inline std::vector<RegionResult> evaluatePrediction(const Mat& pred, const SceneData& d)
 {
-    std::vector<RegionResult> out;
-    out.push_back({"all", computeErrorStats(pred, d.gt, Mat(), INVALID_AS_ERROR),
-                   computeErrorStats(pred, d.gt, Mat(), INVALID_FILLED)});
-    if (!d.noc.empty())
-        out.push_back({"noc", computeErrorStats(pred, d.gt, d.noc, INVALID_AS_ERROR),
-                       computeErrorStats(pred, d.gt, d.noc, INVALID_FILLED)});
-    return out;
+    std::vector<ErrorRegion> regions = {{"all", Mat()}};
+    if (!d.noc.empty()) regions.push_back({"noc", d.noc});
+    return regionStats(pred, d.gt, regions);
 }
 
 inline EvalResult evaluateDataset(const std::vector<SceneInfo>& scenes,
@@ -269,6 +295,9 @@ inline EvalResult evaluateDataset(const std::vector<SceneInfo>& scenes,
             std::find(opt.sceneFilter.begin(), opt.sceneFilter.end(), info.scene) == opt.sceneFilter.end())
             continue;
         const SceneData d = loadScene(info);
+        std::string occSource;
+        std::vector<ErrorRegion> breakdown = errorRegions(d.gt, sceneOcclusion(d, occSource), d.left);
+        breakdown.insert(breakdown.begin(), ErrorRegion{"all", Mat()});
         const int ndisp = opt.ndispOverride > 0 ? opt.ndispOverride : (info.ndisp > 0 ? info.ndisp : 64);
         float gtMax = 0;
         for (int y = 0; y < d.gt.rows; ++y)
@@ -285,6 +314,8 @@ inline EvalResult evaluateDataset(const std::vector<SceneInfo>& scenes,
             r.width = d.left.cols; r.height = d.left.rows; r.ndisp = ndisp;
             r.timeMs = std::chrono::duration<double, std::milli>(t1 - t0).count();
             r.regions = evaluatePrediction(pred, d);
+            r.breakdown = regionStats(pred, d.gt, breakdown);
+            r.occlusionSource = occSource;
             if (opt.keepDisparities) r.disparity = pred;
             if (opt.log) *opt.log << r.timeMs << " ms\n";
             if (!opt.outDir.empty())
@@ -309,6 +340,53 @@ inline std::string markdownRow(const SceneResult& s, const RegionResult& r, Inva
     return "| " + s.dataset + " | " + (s.scene == "mean" ? "mean of " + std::to_string(r.scenes) : s.scene) +
            " | " + s.method + " | " + r.region + " | " + fmt2(e.density) + " | " + fmt2(e.bad1) + " | " +
            fmt2(e.bad2) + " | " + fmt2(e.bad3) + " | " + fmt2(e.d1) + " | " + fmt2(e.epe) + " |";
+}
+
+/** The bad-2 rate of `region` in `s` and, in per-scene rows, its share of the scene's bad-2
+pixels: "rate (share)"; "-" when the scene lacks the region. */
+inline std::string breakdownCell(const SceneResult& s, const std::string& region)
+{
+    const RegionResult* all = nullptr;
+    const RegionResult* r = nullptr;
+    for (const auto& x : s.breakdown)
+    {
+        if (x.region == "all") all = &x;
+        if (x.region == region) r = &x;
+    }
+    if (!r || r->raw.count == 0) return "-";
+    const double errors = r->raw.bad2 * double(r->raw.count), total = all->raw.bad2 * double(all->raw.count);
+    if (s.scene == "mean" || total <= 0) return fmt2(r->raw.bad2);
+    return fmt2(r->raw.bad2) + " (" + cv::format("%.0f", 100.0 * errors / total) + ")";
+}
+
+/** "Where the errors are": per scene and dataset mean, the bad-2 rate of each breakdown region
+(errorRegions; invalid pixels counted as errors). */
+inline std::string breakdownTable(const EvalResult& res)
+{
+    const char* regions[] = {"all", "interior", "border", "unmatchable", "occluded", "textureless"};
+    std::ostringstream o;
+    o << "## Where the errors are\n\n"
+         "bad-2 % of each region; in brackets, per scene: the region's share of the scene's bad-2 "
+         "pixels (%).\n\n"
+         "| dataset | scene | method | all | interior | border 8 px | x < d | occluded | textureless | occlusion from |\n"
+         "|---|---|---|---:|---:|---:|---:|---:|---:|---|\n";
+    for (const auto* rows : {&res.scenes, &res.means})
+        for (const auto& s : *rows)
+        {
+            o << "| " << s.dataset << " | " << (s.scene == "mean" ? "mean of " + std::to_string(s.scenes) : s.scene)
+              << " | " << s.method;
+            for (const char* r : regions) o << " | " << breakdownCell(s, r);
+            o << " | " << (s.occlusionSource.empty() ? "-" : s.occlusionSource) << " |\n";
+        }
+    o << "\nRegions (pixels with GT of the left view): `interior` and `border 8 px` (within 8 px of an "
+         "image edge) split the pixels whose true match x - d lies inside the right image; `x < d` "
+         "are the others, which no matcher can match; `occluded` (matchable pixels hidden from the "
+         "right camera) comes from the data's occlusion mask (`mask`), else from the two views' GT "
+         "(`lr-gt`: the right GT at x - d differs by more than 1 px), else from a non-occlusion mask "
+         "(`noc-mask`); `textureless`: matchable pixels where the 3x3 mean of the squared horizontal "
+         "gradient ((I(x+1) - I(x-1)) / 2)^2 of the gray left image is below 4 (Scharstein & "
+         "Szeliski 2002). occluded and textureless overlap interior and border.\n";
+    return o.str();
 }
 
 inline std::string markdownTables(const EvalResult& res, const std::vector<Method>& methods)
@@ -339,13 +417,22 @@ inline std::string markdownTables(const EvalResult& res, const std::vector<Metho
     return o.str();
 }
 
+/** The regions of a row of the CSV: the main ones, then the breakdown's (its "all" is the same). */
+inline std::vector<RegionResult> csvRegions(const SceneResult& s)
+{
+    std::vector<RegionResult> out = s.regions;
+    for (const auto& r : s.breakdown)
+        if (r.region != "all") out.push_back(r);
+    return out;
+}
+
 inline std::string csvTable(const EvalResult& res)
 {
     std::ostringstream o;
     o << "dataset,scene,method,region,policy,scenes,width,height,ndisp,count,valid,density,bad1,bad2,bad3,d1,epe,time_ms\n";
     for (const auto* rows : {&res.scenes, &res.means})
         for (const auto& s : *rows)
-            for (const auto& r : s.regions)
+            for (const auto& r : csvRegions(s))
                 for (int p = 0; p < 2; ++p)
                 {
                     const ErrorStats& e = p ? r.filled : r.raw;
@@ -372,9 +459,12 @@ inline nlohmann::json toJson(const EvalResult& res, const std::vector<Method>& m
         {
             nlohmann::json j{{"dataset", s.dataset}, {"scene", s.scene}, {"method", s.method},
                              {"scenes", s.scenes}, {"width", s.width}, {"height", s.height},
-                             {"ndisp", s.ndisp}, {"time_ms", s.timeMs}};
+                             {"ndisp", s.ndisp}, {"time_ms", s.timeMs},
+                             {"occlusion_source", s.occlusionSource}};
             for (const auto& r : s.regions)
                 j["regions"][r.region] = {{"scenes", r.scenes}, {"invalid_as_error", stats(r.raw)}, {"filled", stats(r.filled)}};
+            for (const auto& r : s.breakdown)
+                j["breakdown"][r.region] = {{"scenes", r.scenes}, {"invalid_as_error", stats(r.raw)}, {"filled", stats(r.filled)}};
             a.push_back(j);
         }
         return a;

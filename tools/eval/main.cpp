@@ -42,6 +42,7 @@ int main(int argc, char** argv)
         "{csv            |      | write every number as CSV }"
         "{json           |      | write every number as JSON }"
         "{out-dir        |      | write per scene and method a colourized disparity and a KITTI error image }"
+        "{tables         | main,breakdown | markdown on stdout, comma-separated: main (density, bad-t, D1, EPE per region and policy), breakdown (where the errors are: interior, 8 px border, x < d, occluded, textureless) }"
         "{quiet q        |      | no progress on stderr }";
     cv::CommandLineParser parser(argc, argv, keys);
     parser.about("stereo_dt_eval: bad-1/2/3, D1, EPE and density of StereoDTMatcher and OpenCV's matchers");
@@ -69,6 +70,14 @@ int main(int argc, char** argv)
     }
     try
     {
+        bool printMain = false, printBreakdown = false;
+        for (const std::string& t : splitList(parser.get<std::string>("tables")))
+        {
+            if (t != "main" && t != "breakdown")
+                CV_Error(cv::Error::StsBadArg, "--tables=" + parser.get<std::string>("tables") +
+                                                   ": expected main and/or breakdown, comma-separated");
+            (t == "main" ? printMain : printBreakdown) = true;
+        }
         opt.ndispOverride = cv::dt::cli::intFlag(parser, "ndisp", 0, 4094);
         const int kittiNdisp = cv::dt::cli::intFlag(parser, "kitti-ndisp", 1, 4094);
         for (const char* flag : { "csv", "json" })
@@ -82,7 +91,9 @@ int main(int argc, char** argv)
         }
         const std::vector<Method> methods = makeMethods(ids, weights, std::cerr);
         const EvalResult res = evaluateDataset(scenes, methods, opt);
-        std::cout << markdownTables(res, methods);
+        if (printMain) std::cout << markdownTables(res, methods);
+        if (printMain && printBreakdown) std::cout << "\n";
+        if (printBreakdown) std::cout << breakdownTable(res);
         if (parser.has("csv")) writeText(parser.get<std::string>("csv"), csvTable(res));
         if (parser.has("json")) writeText(parser.get<std::string>("json"), toJson(res, methods).dump(1) + "\n");
         if (opt.log)

@@ -7,7 +7,9 @@
 #              PERF_REPS (repetitions of those rows, default 5: the table gives each row's fastest,
 #              the estimate least disturbed by other load, and the median),
 #              WEIGHTS=FILE (adds the dt_learned rows; the model of the benchmarks' _CNN rows too), PERF_MIN_TIME (default 0.5), PERF_BIG=0 (skip 1242x375/256 and 1920x1080/256, which
-#              run one iteration each), SKIP_PERF=1 (accuracy only).
+#              run one iteration each), SKIP_PERF=1 (accuracy only),
+#              BREAKDOWN_DATA (index.json of the "Where the errors are" section, dt only; default
+#              ../shared/data/stereo/index.json when it exists, else data/index.json).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${1:-$ROOT/build-eval}
@@ -22,7 +24,9 @@ REPS=${PERF_REPS:-5}
 mkdir -p "$ROOT/docs"
 cd "$ROOT"
 
-"$EVAL" data/index.json ${WEIGHTS:+--weights="$WEIGHTS"} --csv="$TMP/accuracy.csv" --json="$TMP/accuracy.json" > "$TMP/accuracy.md" 2> "$TMP/eval.log"
+"$EVAL" data/index.json ${WEIGHTS:+--weights="$WEIGHTS"} --tables=main --csv="$TMP/accuracy.csv" --json="$TMP/accuracy.json" > "$TMP/accuracy.md" 2> "$TMP/eval.log"
+BREAKDOWN_DATA=${BREAKDOWN_DATA:-$( [ -f ../shared/data/stereo/index.json ] && echo ../shared/data/stereo/index.json || echo data/index.json )}
+"$EVAL" "$BREAKDOWN_DATA" --methods=dt --tables=breakdown -q > "$TMP/breakdown.md"
 LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo '?')
 if [ "${SKIP_PERF:-0}" != 1 ]; then
   export OPENCV_DT_PERF_WEIGHTS=${WEIGHTS:-${OPENCV_DT_PERF_WEIGHTS:-}}  # the _CNN rows' model
@@ -53,7 +57,8 @@ COMMIT="$(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 
   echo '```sh'
   echo "cmake -S . -B build-eval && make -C build-eval -j2 stereo_dt_eval opencv_dt_perf"
   echo "tools/eval/make_results.sh build-eval        # this whole file; or separately:"
-  echo "build-eval/tools/eval/stereo_dt_eval data/index.json --csv=accuracy.csv --json=accuracy.json"
+  echo "build-eval/tools/eval/stereo_dt_eval data/index.json --tables=main --csv=accuracy.csv --json=accuracy.json"
+  echo "build-eval/tools/eval/stereo_dt_eval $BREAKDOWN_DATA --methods=dt --tables=breakdown   # where the errors are"
   echo "build-eval/perf/opencv_dt_perf --benchmark_filter='$FILTER' --benchmark_min_time=$MINTIME --benchmark_repetitions=$REPS"
   echo "build-eval/perf/opencv_dt_perf --benchmark_filter='^(Conv3x3|EdgeCnn)_' --benchmark_min_time=$MINTIME   # the edge CNN alone"
   echo "build-eval/perf/opencv_dt_perf --benchmark_filter='/(1242x375/256|1920x1080/256)/' --benchmark_min_time=0   # one iteration"
@@ -66,6 +71,12 @@ COMMIT="$(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 
   echo "numDisparities per scene = index.json \`ndisp_suggested\` (StereoDTMatcher takes it as is; OpenCV's matchers get it rounded up to a multiple of 16). Timings of this run are in the CSV/JSON only (the first call of each method includes one-time setup)."
   echo
   sed 's/^## /### /; s/^### \(invalid\)/#### \1/' "$TMP/accuracy.md"
+  echo
+  echo "# Where the errors are"
+  echo
+  echo "\`stereo_dt_eval $BREAKDOWN_DATA --methods=dt --tables=breakdown\` ($(python3 -c 'import json,sys; print(len(json.load(open(sys.argv[1]))))' "$BREAKDOWN_DATA") pairs; \`dt\` = StereoDTMatcher defaults, classical edge weights; invalid pixels counted as errors; the per-region numbers for every metric and both policies are in the tool's CSV/JSON)."
+  echo
+  sed '/^## Where the errors are$/,+1d' "$TMP/breakdown.md"
   if [ -f "$TMP/perf.json" ]; then
     echo
     echo "# Speed"

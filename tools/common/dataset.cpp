@@ -1,73 +1,41 @@
-// opencv_dt evaluation: dataset loading (header-only; OpenCV imgcodecs + nlohmann_json).
-//
-// Three layouts (detectDatasetLayout):
-// - INDEX: a folder holding index.json (format of data/README.md: left, right, gt, gt_noc,
-//   gt_format png|pgm|pfm, gt_scale, invalid "0"|"inf", masks {mask_nonocc: 255 = evaluated,
-//   occ_left: 255 = occluded}, channels, ndisp_suggested); paths relative to the folder.
-// - KITTI: KITTI 2015 (image_2, image_3, disp_occ_0, disp_noc_0) or 2012 (colored_0/colored_1 or
-//   image_0/image_1, disp_occ, disp_noc) training folder; GT 16-bit PNG / 256, 0 = no GT.
-//   Scenes are the *_10.png files of the occ GT folder.
-// - MB2014: Middlebury 2014 folder of scene folders with im0.png, im1.png, disp0GT.pfm (inf = no
-//   GT), calib.txt (ndisp=...), optional mask0nocc.png (255 = non-occluded).
-#ifndef OPENCV_DT_EVAL_DATASET_HPP
-#define OPENCV_DT_EVAL_DATASET_HPP
+#include "dataset.hpp"
 
-#include "../common/disparity_io.hpp"
+#include "cli.hpp"
+#include "disparity_io.hpp"
+#include "metrics.hpp"
 
-#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
-#include <cctype>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <limits>
-#include <sstream>
-#include <string>
-#include <vector>
 
 namespace cv {
 namespace dt {
 namespace eval {
 
-/** One stereo pair with ground truth; images are loaded lazily by loadScene(). */
-struct SceneInfo
-{
-    std::string dataset, scene;
-    std::string left, right;   //!< absolute or cwd-relative paths
-    std::string gt;            //!< GT disparity of the left view (all pixels with GT)
-    std::string gtFormat;      //!< "png", "pgm" or "pfm"
-    double gtScale = 1.0;      //!< stored value / gtScale = disparity in px
-    std::string gtNoc;         //!< optional GT restricted to non-occluded pixels (KITTI)
-    std::string nocMask;       //!< optional mask file
-    bool nocMaskIsOcclusion = false;  //!< mask file marks occluded pixels (255) instead of evaluated
-    bool nocMaskStrict255 = false;    //!< only value 255 is "non-occluded" (Middlebury 2014: 128 = occ)
-    int channels = 3;          //!< 1: read the images as grayscale
-    int ndisp = 0;             //!< disparity search range [0, ndisp) that covers the GT
-};
+namespace {
 
-/** A loaded scene. gt is CV_32F (px; non-finite or 0 = no GT). noc is empty or CV_8U (!= 0 =
-non-occluded pixel to evaluate in the "noc" region). */
-struct SceneData
-{
-    Mat left, right, gt, noc;
-};
+const int MAX_NDISP = 4094;  // the evaluation tool's --ndisp range
 
-enum DatasetLayout
+// ndisp_suggested of one index.json entry: 0 when absent (the tool's default range applies).
+int indexNdisp(const nlohmann::json& e, const std::string& where)
 {
-    LAYOUT_UNKNOWN = 0,
-    LAYOUT_INDEX = 1,
-    LAYOUT_KITTI = 2,
-    LAYOUT_MB2014 = 3
-};
+    if (!e.contains("ndisp_suggested")) return 0;
+    const nlohmann::json& v = e["ndisp_suggested"];
+    if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > MAX_NDISP)
+        CV_Error(Error::StsParseError, where + ": ndisp_suggested " + v.dump() +
+                                           ": expected an integer in [1, " +
+                                           std::to_string(MAX_NDISP) + "]");
+    return v.get<int>();
+}
 
-inline DatasetLayout detectDatasetLayout(const std::string& dir)
+}  // namespace
+
+DatasetLayout detectDatasetLayout(const std::string& dir)
 {
     namespace fs = std::filesystem;
     const fs::path p(dir);
@@ -82,8 +50,7 @@ inline DatasetLayout detectDatasetLayout(const std::string& dir)
     return LAYOUT_UNKNOWN;
 }
 
-/** Scenes of an index.json (`path` = the file or its folder). */
-inline std::vector<SceneInfo> listIndexScenes(const std::string& path)
+std::vector<SceneInfo> listIndexScenes(const std::string& path)
 {
     namespace fs = std::filesystem;
     fs::path file(path);
@@ -92,6 +59,7 @@ inline std::vector<SceneInfo> listIndexScenes(const std::string& path)
     std::ifstream in(file);
     if (!in) CV_Error(Error::StsError, "cannot open " + file.string());
     const nlohmann::json j = nlohmann::json::parse(in);
+    const std::string where = file.string();
     auto str = [](const nlohmann::json& e, const char* k) {
         return e.contains(k) && e[k].is_string() ? e[k].get<std::string>() : std::string();
     };
@@ -107,6 +75,7 @@ inline std::vector<SceneInfo> listIndexScenes(const std::string& path)
         s.gtFormat = str(e, "gt_format");
         s.gtScale = e.value("gt_scale", 1.0);
         if (!str(e, "gt_noc").empty()) s.gtNoc = (root / str(e, "gt_noc")).string();
+        if (!str(e, "gt_right").empty()) s.gtRight = (root / str(e, "gt_right")).string();
         if (e.contains("masks") && e["masks"].is_object())
         {
             const auto& m = e["masks"];
@@ -119,14 +88,13 @@ inline std::vector<SceneInfo> listIndexScenes(const std::string& path)
             }
         }
         s.channels = e.value("channels", 3) == 1 ? 1 : 3;
-        s.ndisp = e.value("ndisp_suggested", 0);
+        s.ndisp = indexNdisp(e, where + " scene " + s.dataset + "/" + s.scene);
         out.push_back(s);
     }
     return out;
 }
 
-/** KITTI 2015 / 2012 training folder. ndisp: the search range given to every scene. */
-inline std::vector<SceneInfo> listKittiScenes(const std::string& dir, int ndisp)
+std::vector<SceneInfo> listKittiScenes(const std::string& dir, int ndisp)
 {
     namespace fs = std::filesystem;
     const fs::path root(dir);
@@ -161,9 +129,7 @@ inline std::vector<SceneInfo> listKittiScenes(const std::string& dir, int ndisp)
     return out;
 }
 
-/** The ndisp= line of a Middlebury calib.txt, 0 when there is none (the default applies);
-throws when it is not a positive integer. */
-inline int calibNdisp(const std::string& path)
+int calibNdisp(const std::string& path)
 {
     std::ifstream calib(path);
     std::string line;
@@ -171,21 +137,16 @@ inline int calibNdisp(const std::string& path)
     while (std::getline(calib, line))
     {
         if (line.rfind("ndisp=", 0) != 0) continue;
-        const std::string text = line.substr(6);
-        char* end = nullptr;
-        const long v = std::strtol(text.c_str(), &end, 10);
-        const char* last = text.c_str() + text.size();
-        const bool tail = std::all_of(static_cast<const char*>(end), last, [](char c) { return std::isspace(uchar(c)) != 0; });
-        if (end == text.c_str() || !tail || v <= 0 || v > 4094)
-            CV_Error(Error::StsParseError,
-                     path + ": '" + line + "': expected ndisp=N, a positive integer (at most 4094)");
-        ndisp = int(v);
+        std::string text = line.substr(6);
+        text.erase(text.find_last_not_of(" \t\r") + 1);  // trailing blanks, CRLF files
+        if (!cli::parseInt(text, 1, MAX_NDISP, ndisp))
+            CV_Error(Error::StsParseError, path + ": '" + line + "': expected ndisp=N, a positive "
+                                           "integer (at most " + std::to_string(MAX_NDISP) + ")");
     }
     return ndisp;
 }
 
-/** Middlebury 2014 folder (scene folders with im0.png, im1.png, disp0GT.pfm, calib.txt). */
-inline std::vector<SceneInfo> listMiddlebury2014Scenes(const std::string& dir)
+std::vector<SceneInfo> listMiddlebury2014Scenes(const std::string& dir)
 {
     namespace fs = std::filesystem;
     std::vector<fs::path> dirs;
@@ -214,9 +175,7 @@ inline std::vector<SceneInfo> listMiddlebury2014Scenes(const std::string& dir)
     return out;
 }
 
-/** Lists the scenes of any supported layout; throws on an unknown one.
-@param kittiNdisp search range for KITTI scenes (KITTI has no per-scene value). */
-inline std::vector<SceneInfo> listScenes(const std::string& path, int kittiNdisp = 192)
+std::vector<SceneInfo> listScenes(const std::string& path, int kittiNdisp)
 {
     switch (detectDatasetLayout(path))
     {
@@ -227,7 +186,22 @@ inline std::vector<SceneInfo> listScenes(const std::string& path, int kittiNdisp
     }
 }
 
-inline SceneData loadScene(const SceneInfo& s)
+namespace {
+
+// The "noc" mask of a scene (CV_8U, != 0 = non-occluded), empty when the data has none.
+Mat loadNocMask(const SceneInfo& s)
+{
+    if (!s.gtNoc.empty()) return gtMask(readDisparityGT(s.gtNoc, s.gtFormat, s.gtScale));
+    if (s.nocMask.empty()) return Mat();
+    const Mat m = imread(s.nocMask, IMREAD_GRAYSCALE);
+    if (m.empty()) CV_Error(Error::StsError, "cannot read " + s.nocMask);
+    if (s.nocMaskIsOcclusion) return m == 0;
+    return s.nocMaskStrict255 ? Mat(m == 255) : Mat(m != 0);
+}
+
+}  // namespace
+
+SceneData loadScene(const SceneInfo& s)
 {
     SceneData d;
     const int flag = s.channels == 1 ? IMREAD_GRAYSCALE : IMREAD_COLOR;  // IMREAD_COLOR drops alpha
@@ -237,33 +211,16 @@ inline SceneData loadScene(const SceneInfo& s)
         CV_Error(Error::StsError, "cannot read " + s.left + " / " + s.right);
     d.gt = readDisparityGT(s.gt, s.gtFormat, s.gtScale);
     if (d.gt.size() != d.left.size()) CV_Error(Error::StsError, "GT size differs: " + s.gt);
-    if (!s.gtNoc.empty())
+    if (!s.gtRight.empty())
     {
-        const Mat noc = readDisparityGT(s.gtNoc, s.gtFormat, s.gtScale);
-        d.noc = Mat(noc.size(), CV_8UC1);
-        for (int y = 0; y < noc.rows; ++y)
-            for (int x = 0; x < noc.cols; ++x)
-            {
-                const float v = noc.at<float>(y, x);
-                d.noc.at<uchar>(y, x) = std::isfinite(v) && v > 0 ? 255 : 0;
-            }
+        d.gtRight = readDisparityGT(s.gtRight, gtFormatOf(s.gtRight), s.gtScale);
+        if (d.gtRight.size() != d.left.size()) CV_Error(Error::StsError, "GT size differs: " + s.gtRight);
     }
-    else if (!s.nocMask.empty())
-    {
-        const Mat m = imread(s.nocMask, IMREAD_GRAYSCALE);
-        if (m.empty()) CV_Error(Error::StsError, "cannot read " + s.nocMask);
-        if (s.nocMaskIsOcclusion)
-            d.noc = m == 0;
-        else if (s.nocMaskStrict255)
-            d.noc = m == 255;
-        else
-            d.noc = m != 0;
-    }
+    d.noc = loadNocMask(s);
+    if (s.nocMaskIsOcclusion) d.occ = d.noc == 0;
     return d;
 }
 
 }  // namespace eval
 }  // namespace dt
 }  // namespace cv
-
-#endif
