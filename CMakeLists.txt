@@ -58,25 +58,40 @@ opencv_dt_embed_model(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_model
                       MODEL ${OPENCV_DT_DEFAULT_MODEL} NAME ${_opencv_dt_model_name})
 
 # ---- the library ----
+# Its sources compile once, into opencv_dt_objects: the shared library opencv_dt is made of
+# them and exports only the API (symbols are hidden unless the public header marks them
+# OPENCV_DT_EXPORTS, include/opencv_dt/export.hpp), and the internal static library opencv_dt_internal holds the same objects for the
+# tests, benchmarks and fuzzer that call the stages directly (they link it instead of opencv_dt).
 file(GLOB_RECURSE OPENCV_DT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(opencv_dt ${OPENCV_DT_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
-                      ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_model.cpp)
+add_library(opencv_dt_objects OBJECT ${OPENCV_DT_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_kernels.cpp
+                                     ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_model.cpp)
+set_target_properties(opencv_dt_objects PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(opencv_dt_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(opencv_dt_objects PUBLIC opencv_core opencv_calib3d
+                                        PRIVATE opencv_imgproc Eigen3::Eigen nlohmann_json::nlohmann_json)
+# The C++ reference path must round exactly like the kernels (which disable contraction too).
+target_compile_options(opencv_dt_objects PRIVATE -ffp-contract=off -Wall -Wextra)
+if(TARGET opencv_dt_check_cl)
+  add_dependencies(opencv_dt_objects opencv_dt_check_cl)
+endif()
+if(OPENCV_DT_BUILD_FUZZ)
+  target_compile_options(opencv_dt_objects PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzer
+endif()
+
+add_library(opencv_dt $<TARGET_OBJECTS:opencv_dt_objects>)
 add_library(opencv_dt::opencv_dt ALIAS opencv_dt)
 target_include_directories(opencv_dt
   PUBLIC  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(opencv_dt PUBLIC opencv_core opencv_calib3d
                                 PRIVATE opencv_imgproc Eigen3::Eigen nlohmann_json::nlohmann_json)
-# The C++ reference path must round exactly like the kernels (which disable contraction too).
-target_compile_options(opencv_dt PRIVATE -ffp-contract=off -Wall -Wextra)
 set_target_properties(opencv_dt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-if(TARGET opencv_dt_check_cl)
-  add_dependencies(opencv_dt opencv_dt_check_cl)
-endif()
-if(OPENCV_DT_BUILD_FUZZ)
-  target_compile_options(opencv_dt PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzer
-endif()
+
+# Internal, not installed: the API and the stages (src/ headers), for tests/, perf/, tests/fuzz.
+add_library(opencv_dt_internal STATIC $<TARGET_OBJECTS:opencv_dt_objects>)
+target_include_directories(opencv_dt_internal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(opencv_dt_internal PUBLIC opencv_core opencv_calib3d opencv_imgproc)
 
 # ---- install: headers, library, CMake package, pkg-config ----
 install(TARGETS opencv_dt EXPORT opencv_dtTargets

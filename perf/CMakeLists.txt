@@ -15,7 +15,7 @@ endif()
 
 add_executable(opencv_dt_perf perf_stereo.cpp perf_bandwidth.cpp perf_cnn.cpp)
 find_package(nlohmann_json 3 REQUIRED)
-target_link_libraries(opencv_dt_perf PRIVATE opencv_dt ${OPENCV_DT_PERF_CODECS} opencv_imgproc opencv_calib3d
+target_link_libraries(opencv_dt_perf PRIVATE opencv_dt_internal ${OPENCV_DT_PERF_CODECS} opencv_imgproc opencv_calib3d
                                              nlohmann_json::nlohmann_json benchmark::benchmark)
 # OpenCV's matchers as the evaluation tool configures them (tools/common/opencv_matchers.hpp,
 # header-only): the include folder only, since the library itself needs opencv_imgcodecs.

@@ -6,7 +6,7 @@ add_executable(opencv_dt_tests ${OPENCV_DT_TEST_SOURCES})
 target_include_directories(opencv_dt_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 # ximgproc (libopencv-contrib-dev): the right view fed to its WLS filter (test_right_view.cpp).
 find_package(OpenCV 4 REQUIRED COMPONENTS ximgproc)
-target_link_libraries(opencv_dt_tests PRIVATE opencv_dt opencv_dt_tools_common opencv_imgcodecs opencv_imgproc
+target_link_libraries(opencv_dt_tests PRIVATE opencv_dt_internal opencv_dt_tools_common opencv_imgcodecs opencv_imgproc
                                               opencv_calib3d opencv_ximgproc nlohmann_json::nlohmann_json
                                               GTest::gtest GTest::gtest_main)
 target_compile_definitions(opencv_dt_tests PRIVATE
@@ -27,7 +27,7 @@ add_executable(opencv_dt_tests_opencv_context opencv_context/test_opencv_context
 # programs (src/ocl/program.hpp).
 find_package(OpenCL REQUIRED)
 target_include_directories(opencv_dt_tests_opencv_context PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(opencv_dt_tests_opencv_context PRIVATE opencv_dt OpenCL::OpenCL GTest::gtest GTest::gtest_main)
+target_link_libraries(opencv_dt_tests_opencv_context PRIVATE opencv_dt_internal OpenCL::OpenCL GTest::gtest GTest::gtest_main)
 add_test(NAME opencv_context COMMAND opencv_dt_tests_opencv_context)
 set_tests_properties(opencv_context PROPERTIES ENVIRONMENT "OPENCV_OPENCL_DEVICE=:CPU:" TIMEOUT 300)
 
@@ -35,6 +35,12 @@ set_tests_properties(opencv_context PROPERTIES ENVIRONMENT "OPENCV_OPENCL_DEVICE
 add_test(NAME install_and_consume
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
+
+# The shared library exports its API and nothing of its internals (-fvisibility=hidden).
+if(BUILD_SHARED_LIBS)
+  add_test(NAME library_exports_only_api
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_exports.sh $<TARGET_FILE:opencv_dt>)
+endif()
 
 # The trainer's tests (tools/train/tests, pytest): gradcheck of the DT, training steps, export,
 # and the library loading an export (through the sample). Debian's python3 is the one with

@@ -7,6 +7,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/calib3d.hpp>
 
+#include "opencv_dt/export.hpp"
+
 namespace cv {
 namespace dt {
 
@@ -84,7 +86,7 @@ are still to be read, and the inputs must stay unchanged until the output is rea
 are uploaded and a Mat output downloaded, which waits; profiling and the speckle filter (a host
 step with its own temporary buffers) wait too.
 */
-class CV_EXPORTS_W StereoDTMatcher : public StereoMatcher
+class CV_EXPORTS_W OPENCV_DT_EXPORTS StereoDTMatcher : public StereoMatcher
 {
 public:
     /** Where compute() runs. */

@@ -17,7 +17,7 @@ import textwrap
 DOC_COMMENT = re.compile(r"/\*\*(.*?)\*/|//!<([^\n]*)", re.S)
 LINE_COMMENT = re.compile(r"//[^\n]*")
 METHOD = re.compile(r"\b([a-z]\w*)\s*\(")
-CLASS_OR_ENUM = re.compile(r"^\s*(?:class|struct|enum)\s+(?:CV_\w+\s+)*(\w+)")
+CLASS_OR_ENUM = re.compile(r"^\s*(?:class|struct|enum)\s+(?:(?:CV|OPENCV_DT)_\w+\s+)*(\w+)")
 ENUMERATOR = re.compile(r"(\w+)\s*(?:=[^,]*)?,?\s*$")
 NOT_METHODS = {"if", "for", "while", "switch", "return", "sizeof", "defined"}
 
