@@ -89,7 +89,7 @@ target_link_libraries(opencv_dt PUBLIC opencv_core opencv_calib3d
 set_target_properties(opencv_dt PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
 # Internal, not installed: the API and the stages (src/ headers), for tests/, perf/, tests/fuzz.
-add_library(opencv_dt_internal STATIC $<TARGET_OBJECTS:opencv_dt_objects>)
+add_library(opencv_dt_internal STATIC EXCLUDE_FROM_ALL $<TARGET_OBJECTS:opencv_dt_objects>)
 target_include_directories(opencv_dt_internal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(opencv_dt_internal PUBLIC opencv_core opencv_calib3d opencv_imgproc)
 
