@@ -41,6 +41,7 @@ LIN_PARAMS = {"w_edge": 0.0, "w_bright": 0.0, "w_tex2": 0.0, "w_tex3": 0.0, "w_t
 START = {**LOG_PARAMS, **LIN_PARAMS}
 ROUNDS = ((1.5, 1.0), (1.2, 0.5), (1.1, 0.25))  # per round: factor of log params, step of linear
 GRAD_GAIN = 4.0  # the features' scale: |gradient| of the normalised gray, x4, is about 0.5-1
+TEX_GAIN = 0.25  # and the texture's, about 0.3-0.7 on real images (its max-pools raise it)
 
 
 def parse_args(argv=None):
@@ -52,6 +53,9 @@ def parse_args(argv=None):
     p.add_argument("--out", required=True, help="run folder: index.json, log.jsonl, best.json")
     p.add_argument("--export", metavar="FILE", help="write the best parameters' weights file")
     p.add_argument("--rounds", type=int, default=len(ROUNDS), help="search rounds (shrinking steps)")
+    p.add_argument("--max-evals", type=int, default=0,
+                   help="stop the search after this many evaluations, the start included (0: no "
+                        "limit); the search is deterministic, so a limit gives a reproducible file")
     return p.parse_args(argv)
 
 
@@ -68,8 +72,8 @@ def feature_model(params) -> EdgeCnn:
     `z_dir = logit(s_dir / 2) + w_edge |g_dir| + w_bright gray + sum_k w_texk tex_k`:
     - stage 1: the normalised gray level and its central differences x GRAD_GAIN (ReLU of each
       sign, so the side output gets |g_x|, |g_y|);
-    - stages 2-4: tex_k, the 3x3 mean of the max-pooled |g_x| + |g_y|, at 1/4, 1/8, 1/16 of the
-      input: how textured the surroundings are, at three scales."""
+    - stages 2-4: tex_k, the 3x3 mean of the max-pooled |g_x| + |g_y| (x TEX_GAIN), at 1/4, 1/8,
+      1/16 of the input: how textured the surroundings are, at three scales."""
     model = EdgeCnn(CnnConfig(layers=[1, 1, 1, 1], widths=[8, 8, 8, 8], sigma=2.0,
                               prior="classical", prior_sigma_spatial=params["sigma_spatial"],
                               prior_sigma_color=params["sigma_color"],
@@ -91,7 +95,7 @@ def feature_model(params) -> EdgeCnn:
         for s in (2, 3, 4):
             if s > 2:
                 _box3(getattr(model, f"stage{s}").conv1, [0], 0)
-            getattr(model, f"side{s}").weight[0, 0] = 1.0
+            getattr(model, f"side{s}").weight[0, 0] = TEX_GAIN
         fuse = model.fuse.weight[:, :, 0, 0]  # [2, 32]: side s's map k is channel 8 (s-1) + k
         for ch, key, grad in ((0, "s_hor", 0), (1, "s_vert", 1)):
             model.fuse.bias[ch] = math.log(params[key] / (2.0 - params[key]))
@@ -158,25 +162,40 @@ def neighbours(params, name, factor, step):
     return [clamp(name, t) for t in tries]
 
 
-def coordinate_search(score, start, rounds):
+class Budget(Exception):
+    """The evaluation budget (--max-evals) is spent."""
+
+
+def coordinate_search(score, start, rounds, max_evals=0):
     """Tries each parameter one step up and down, keeping the first improvement, until no step
     improves; then the next (smaller) round's steps. score(params) -> float (lower is better).
-    Returns (best params, best score)."""
-    best, best_score = dict(start), score(start)
-    for factor, step in rounds:
-        improved = True
-        while improved:
-            improved = False
-            for name in start:
-                for value in neighbours(best, name, factor, step):
-                    if value == best[name]:
-                        continue
-                    trial = dict(best, **{name: value})
-                    s = score(trial)
-                    if s < best_score:
-                        best, best_score, improved = trial, s, True
-                        break
-    return best, best_score
+    Stops after max_evals calls of score (0: no limit). Returns (best params, best score)."""
+    state = {"best": dict(start), "score": score(start), "calls": 1}
+    try:
+        for factor, step in rounds:
+            _search_round(score, state, factor, step, max_evals)
+    except Budget:
+        pass
+    return state["best"], state["score"]
+
+
+def _search_round(score, state, factor, step, max_evals):
+    improved = True
+    while improved:
+        improved = False
+        for name in state["best"]:
+            for value in neighbours(state["best"], name, factor, step):
+                if value == state["best"][name]:
+                    continue
+                if max_evals and state["calls"] >= max_evals:
+                    raise Budget()
+                state["calls"] += 1
+                trial = dict(state["best"], **{name: value})
+                s = score(trial)
+                if s < state["score"]:
+                    state.update(best=trial, score=s)
+                    improved = True
+                    break
 
 
 def main(argv=None):
@@ -200,7 +219,7 @@ def main(argv=None):
         print(f"{value:.4f}  " + "  ".join(f"{k} {v:.4g}" for k, v in params.items()), flush=True)
         return value
 
-    best, value = coordinate_search(score, START, ROUNDS[:a.rounds])
+    best, value = coordinate_search(score, START, ROUNDS[:a.rounds], a.max_evals)
     with open(os.path.join(a.out, "best.json"), "w") as f:
         json.dump({"params": best, "objective": value}, f, indent=1)
     print(f"best {value:.4f}: {best}", flush=True)

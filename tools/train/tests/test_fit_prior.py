@@ -70,3 +70,16 @@ def test_fit_runs_through_the_library_and_exports(tmp_path):
     with pytest.raises(SystemExit, match="not found"):
         fp.main(["--eval", binary, "--data", DATA, "--indoor", "middlebury2001/nowhere",
                  "--out", str(out)])
+
+
+def test_coordinate_search_stops_at_the_evaluation_budget():
+    calls = []
+
+    def score(p):
+        calls.append(p)
+        return abs(p["w_edge"] - 3.0)
+
+    best, value = fp.coordinate_search(score, fp.START, fp.ROUNDS, max_evals=12)
+    assert len(calls) == 12
+    assert value == min(score(p) for p in calls[:12])
+    assert best == min(calls[:12], key=lambda p: abs(p["w_edge"] - 3.0))
