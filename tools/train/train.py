@@ -44,9 +44,9 @@ def parse_args(argv=None):
     p.add_argument("--val", default=DEFAULT_VAL, help="validation scenes (never trained on)")
     p.add_argument("--downscale", default="sceneflow=2",
                    help="dataset=factor,...: box-downscale these datasets (and their GT)")
-    p.add_argument("--sample-weight", default="",
+    p.add_argument("--sample-weight", default="sceneflow=2",
                    help="dataset=w,...: relative probability of drawing a crop from a view of "
-                        "that dataset (default 1 each)")
+                        "that dataset (1 for a dataset not named)")
     p.add_argument("--out", required=True, help="run folder: checkpoints, log, config")
     p.add_argument("--resume", action="store_true", help="continue from OUT/last.pt")
     p.add_argument("--export", metavar="FILE", help="write the weights file of OUT/best.pt "
@@ -56,9 +56,10 @@ def parse_args(argv=None):
     p.add_argument("--widths", default="8,16,32,32", help="channels per stage")
     p.add_argument("--sigma", type=float, default=None,
                    help="W = exp(-sigma * E); default 4, or 2 with --prior (exponent 1 at E = 0.5)")
-    p.add_argument("--prior", choices=["", "classical"], default="",
+    p.add_argument("--prior", choices=["", "classical"], default="classical",
                    help="classical: the network refines the classical weights, W = W_classical^"
-                        "(sigma * E) (docs/weights-format.md); no warm start is needed")
+                        "(sigma * E) (docs/weights-format.md); no warm start is needed. "
+                        "\"\": the network predicts W itself")
     p.add_argument("--alpha", type=float, default=0.43, help="SAD weight of the cost")
     p.add_argument("--census", type=int, default=7, help="census window")
     p.add_argument("--temperature", type=float, default=60.0,
@@ -72,7 +73,7 @@ def parse_args(argv=None):
                    help="steps that first fit W to the classical weights (a start better than "
                         "random, since no pretrained HED weights exist); 0: off")
     p.add_argument("--warmup-lr", type=float, default=3e-3)
-    p.add_argument("--distill-steps", type=int, default=0,
+    p.add_argument("--distill-steps", type=int, default=1500,
                    help="prior models: steps regressing the network's exponents onto oracle "
                         "exponents fit to each training view's GT, before the end-to-end steps "
                         "(opencv_dt_train/oracle.py; cached in OUT/oracle)")
@@ -80,7 +81,8 @@ def parse_args(argv=None):
     p.add_argument("--oracle-steps", type=int, default=150,
                    help="Adam steps of each view's oracle exponent fit")
     p.add_argument("--oracle-lr", type=float, default=0.1)
-    p.add_argument("--steps", type=int, default=3000, help="total optimizer steps")
+    p.add_argument("--steps", type=int, default=0,
+                   help="total end-to-end optimizer steps (after any distillation)")
     p.add_argument("--epoch-steps", type=int, default=200, help="steps between validations")
     p.add_argument("--batch", type=int, default=2, help="crops per optimizer step")
     p.add_argument("--crop", default="256x160", help="crop WxH (clipped to the image)")

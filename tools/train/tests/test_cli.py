@@ -14,7 +14,7 @@ def run(tmp_path, *extra):
     return train.main(["--data", DATA, "--out", str(tmp_path / "run"), "--train", "middlebury2001/map",
                        "--val", "middlebury2001/tsukuba", "--layers", "1,1", "--widths", "4,8",
                        "--crop", "64x48", "--batch", "1", "--epoch-steps", "1", "--warmup-steps", "1",
-                       "--threads", "1", *extra])
+                       "--threads", "1", "--prior", "", "--distill-steps", "0", *extra])
 
 
 def test_train_resume_export(tmp_path):
@@ -44,7 +44,7 @@ def test_library_eval_scores_with_the_librarys_pipeline(tmp_path):
     assert exe, "OPENCV_DT_EVAL must name the built stereo_dt_eval (ctest sets it)"
     args = train.parse_args(["--data", DATA, "--out", str(tmp_path), "--train", "middlebury2001/map",
                              "--val", "middlebury2001/tsukuba", "--layers", "1", "--widths", "4",
-                             "--library-eval", exe])
+                             "--prior", "", "--library-eval", exe])
     tr = train.Trainer(args)
     tr.val_views = train.load_split(args.data, args.val, {}, mirrored=False)
     classical = tr.library_scores("")

@@ -93,7 +93,8 @@ def test_trainer_distills_and_caches_the_oracle_fits(tmp_path):
 def test_distillation_needs_a_prior_model(tmp_path):
     args = ["--data", DATA, "--out", str(tmp_path / "run"), "--train", "middlebury2001/map",
             "--val", "middlebury2001/tsukuba", "--layers", "1", "--widths", "4", "--crop", "64x48",
-            "--warmup-steps", "0", "--distill-steps", "1", "--steps", "0", "--threads", "1"]
+            "--warmup-steps", "0", "--distill-steps", "1", "--steps", "0", "--threads", "1",
+            "--prior", ""]
     try:
         train.main(args)
     except SystemExit as e:
