@@ -108,6 +108,8 @@ struct TensorEntry
     int64_t numel = 1;
 };
 
+using TensorTable = std::map<std::string, TensorEntry>;
+
 /** The layers' weights as one kind of matrix (Mat on the host, UMat on a device), with the fuse
 layer folded into the side outputs. The fuse is a 1x1 convolution of the S sides' 8 maps and
 every step between a side's 1x1 convolution and the fuse is linear, so fuse(up(side(x))) =
@@ -195,6 +197,10 @@ struct EdgeCnnLoader
 {
     static std::shared_ptr<const EdgeCnn> parse(const uchar* data, size_t size, const std::string& src);
     static void checkActivationBound(const EdgeCnn& net);
+
+private:
+    static void readMetadata(const std::map<std::string, std::string>& meta, EdgeCnn& net);
+    static void readStructure(const TensorTable& tensors, const uchar* area, EdgeCnn& net);
 };
 
 namespace {
@@ -256,11 +262,19 @@ void EdgeCnnLoader::checkActivationBound(const EdgeCnn& net)
     }
 }
 
-std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t size,
-                                                    const std::string& src)
+namespace {
+
+/** The safetensors framing (docs/weights-format.md): an 8-byte little-endian header length, the
+JSON header, the data area after it. */
+struct Framing
 {
-    using nlohmann::json;
-    // ---- framing ----
+    nlohmann::json header;
+    const uchar* area = nullptr;
+    uint64_t areaSize = 0;
+};
+
+Framing readFraming(const uchar* data, size_t size, const std::string& src)
+{
     if (size < 8)
         fail(src, cv::format("file too short (%zu bytes): expected an 8-byte little-endian header "
                              "length, a JSON header and the tensor data", size));
@@ -272,61 +286,71 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
     if (n > size - 8)
         fail(src, cv::format("header length %llu exceeds the file (%zu bytes): the file is shorter "
                              "than its header (truncated?)", (unsigned long long)n, size));
-    const json header = parseHeader(data + 8, n, src);
-    if (!header.is_object()) fail(src, "the header is not a JSON object (expected {tensor name: {...}})");
-    const uchar* area = data + 8 + n;
-    const uint64_t areaSize = size - 8 - n;
+    Framing f;
+    f.header = parseHeader(data + 8, n, src);
+    if (!f.header.is_object())
+        fail(src, "the header is not a JSON object (expected {tensor name: {...}})");
+    f.area = data + 8 + n;
+    f.areaSize = size - 8 - n;
+    return f;
+}
 
-    // ---- metadata ----
+/** __metadata__ as strings (empty when the header has none). */
+std::map<std::string, std::string> metadataStrings(const nlohmann::json& header, const std::string& src)
+{
     std::map<std::string, std::string> meta;
-    if (header.contains("__metadata__"))
+    if (!header.contains("__metadata__")) return meta;
+    const nlohmann::json& m = header["__metadata__"];
+    if (!m.is_object()) fail(src, "__metadata__ is not a JSON object of strings");
+    for (auto it = m.begin(); it != m.end(); ++it)
     {
-        const json& m = header["__metadata__"];
-        if (!m.is_object()) fail(src, "__metadata__ is not a JSON object of strings");
-        for (auto it = m.begin(); it != m.end(); ++it)
-        {
-            if (!it.value().is_string())
-                fail(src, "metadata '" + it.key() + "' is not a string (safetensors metadata maps "
-                          "strings to strings)");
-            meta[it.key()] = it.value().get<std::string>();
-        }
+        if (!it.value().is_string())
+            fail(src, "metadata '" + it.key() + "' is not a string (safetensors metadata maps "
+                      "strings to strings)");
+        meta[it.key()] = it.value().get<std::string>();
     }
-    auto required = [&](const char* key, const char* expected) -> const std::string& {
-        auto it = meta.find(key);
-        if (it == meta.end())
-            fail(src, std::string("metadata '") + key + "' missing: expected " + expected);
-        return it->second;
-    };
-    const std::string& format = required("format", "\"opencv_dt.edge_cnn\"");
-    if (format != "opencv_dt.edge_cnn")
-        fail(src, "wrong format tag '" + format + "': expected metadata format = \"opencv_dt.edge_cnn\"");
-    const std::string& version = required("format_version", "\"1\"");
-    if (version != "1")
-        fail(src, "unsupported format_version '" + version + "': this library reads version \"1\"");
+    return meta;
+}
 
-    auto positiveDouble = [&](const char* key) {
+/** The metadata's values, each read and checked, failing with the key and what was expected. */
+class MetadataReader
+{
+public:
+    MetadataReader(const std::map<std::string, std::string>& meta, const std::string& src)
+        : meta_(meta), src_(src) {}
+
+    const std::string& required(const char* key, const char* expected) const
+    {
+        auto it = meta_.find(key);
+        if (it == meta_.end())
+            fail(src_, std::string("metadata '") + key + "' missing: expected " + expected);
+        return it->second;
+    }
+
+    double positiveDouble(const char* key) const
+    {
         const std::string& t = required(key, "a positive number");
         double v;
         if (!parseNumber(t, v) || !(v > 0))
-            fail(src, std::string("metadata '") + key + "' = '" + t + "' is not a positive number");
+            fail(src_, std::string("metadata '") + key + "' = '" + t + "' is not a positive number");
         return v;
-    };
-    auto positiveNumber = [&](const char* key) { return float(positiveDouble(key)); };
+    }
 
-    // The classical weights' sigmas, in the range the matcher's setters accept (compared as
-    // doubles, as the setters do: float(1e-6) is below 1e-6).
-    auto priorSigma = [&](const char* key) {
+    float positiveNumber(const char* key) const { return float(positiveDouble(key)); }
+
+    /** The classical weights' sigmas, in the range the matcher's setters accept (compared as
+    doubles, as the setters do: float(1e-6) is below 1e-6). */
+    float priorSigma(const char* key) const
+    {
         const double v = positiveDouble(key);
         if (!(v >= stages::kMinSigma && v <= stages::kMaxSigma))
-            fail(src, cv::format("metadata '%s' = '%s' is outside [%g, %g] (the classical weights' "
-                                 "sigmas)", key, meta.at(key).c_str(), stages::kMinSigma,
-                                 stages::kMaxSigma));
+            fail(src_, cv::format("metadata '%s' = '%s' is outside [%g, %g] (the classical weights' "
+                                  "sigmas)", key, meta_.at(key).c_str(), stages::kMinSigma,
+                                  stages::kMaxSigma));
         return float(v);
-    };
+    }
 
-    std::shared_ptr<EdgeCnn> net = std::make_shared<EdgeCnn>();
-    net->source_ = src;
-    required("architecture", "a string naming the architecture");
+    void mean(float out[3]) const
     {
         const std::string& t = required("mean", "3 comma-separated numbers, e.g. \"123.68,116.78,103.94\"");
         std::vector<std::string> parts;
@@ -337,156 +361,149 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
         double v[3];
         if (parts.size() != 3 || !parseNumber(parts[0], v[0]) || !parseNumber(parts[1], v[1]) ||
             !parseNumber(parts[2], v[2]))
-            fail(src, "metadata 'mean' = '" + t + "' is not 3 comma-separated numbers");
-        for (int c = 0; c < 3; ++c) net->mean_[c] = float(v[c]);
+            fail(src_, "metadata 'mean' = '" + t + "' is not 3 comma-separated numbers");
+        for (int c = 0; c < 3; ++c) out[c] = float(v[c]);
     }
+
+    bool rgb() const
     {
         const std::string& t = required("channel_order", "\"RGB\" or \"BGR\"");
         if (t != "RGB" && t != "BGR")
-            fail(src, "metadata 'channel_order' = '" + t + "': expected \"RGB\" or \"BGR\"");
-        net->rgb_ = t == "RGB";
+            fail(src_, "metadata 'channel_order' = '" + t + "': expected \"RGB\" or \"BGR\"");
+        return t == "RGB";
     }
-    net->inputScale_ = positiveNumber("input_scale");
-    net->sigma_ = positiveNumber("sigma");
-    if (meta.count("prior"))
+
+    /** The matcher parameters the model was trained with, where the file gives them (the
+    matcher adopts them: StereoDTMatcherImpl::adopt). Other keys, such as the trainer's
+    `temperature`, are kept in metadata() unread. */
+    void matcherParameters(std::optional<double>& alpha, std::optional<int>& censusWindow) const
     {
-        const std::string& t = meta.at("prior");
-        if (t != "classical")
-            fail(src, "metadata 'prior' = '" + t + "': expected \"classical\" (or no 'prior' key)");
-        net->prior_ = true;
-        const float sigmaSpatial = priorSigma("prior_sigma_spatial");
-        stages::edgeWeightCoefficients(sigmaSpatial, priorSigma("prior_sigma_color"),
-                                       net->priorA_, net->priorB_);
-    }
-    for (const char* key : { "alpha", "temperature", "census_window" })
-    {
-        auto it = meta.find(key);
         double v;
-        if (it == meta.end()) continue;
+        if (optionalNumber("alpha", v)) alpha = v;
+        if (const std::string* t = optionalNumber("census_window", v))
+        {
+            if (!integerIn(*t, 1, INT_MAX, v))
+                fail(src_, "optional metadata 'census_window' = '" + *t + "' is not a positive integer");
+            censusWindow = int(v);
+        }
+    }
+
+private:
+    /** The value of `key` (nullptr when absent) and the number it holds, in `v`. */
+    const std::string* optionalNumber(const char* key, double& v) const
+    {
+        auto it = meta_.find(key);
+        if (it == meta_.end()) return nullptr;
         if (!parseNumber(it->second, v))
-            fail(src, std::string("optional metadata '") + key + "' = '" + it->second + "' is not a number");
-        if (std::string(key) == "census_window" && !integerIn(it->second, 1, INT_MAX, v))
-            fail(src, "optional metadata 'census_window' = '" + it->second + "' is not a positive integer");
+            fail(src_, std::string("optional metadata '") + key + "' = '" + it->second + "' is not a number");
+        return &it->second;
     }
-    net->metadata_ = meta;
 
-    // ---- the tensor table ----
-    std::map<std::string, TensorEntry> tensors;
-    for (auto it = header.begin(); it != header.end(); ++it)
+    const std::map<std::string, std::string>& meta_;
+    const std::string& src_;
+};
+
+TensorEntry readTensorEntry(const std::string& name, const nlohmann::json& t, uint64_t areaSize,
+                            const std::string& src)
+{
+    using nlohmann::json;
+    TensorEntry e;
+    e.name = name;
+    if (!t.is_object() || !t.contains("dtype") || !t.contains("shape") || !t.contains("data_offsets"))
+        failTensor(src, name, "expected an object with 'dtype', 'shape' and 'data_offsets'");
+    for (auto field = t.begin(); field != t.end(); ++field)
+        if (field.key() != "dtype" && field.key() != "shape" && field.key() != "data_offsets")
+            failTensor(src, name, "unknown field '" + field.key() + "': expected only 'dtype', "
+                                  "'shape' and 'data_offsets'");
+    if (!t["dtype"].is_string()) failTensor(src, name, "'dtype' is not a string (expected F32 or F16)");
+    e.dtype = t["dtype"].get<std::string>();
+    if (e.dtype != "F32" && e.dtype != "F16")
+        failTensor(src, name, "unknown or unsupported dtype '" + e.dtype + "' (expected F32 or F16)");
+    const json& shape = t["shape"];
+    if (!shape.is_array()) failTensor(src, name, "'shape' is not an array of non-negative integers");
+    for (const json& d : shape)
     {
-        if (it.key() == "__metadata__") continue;
-        const std::string& name = it.key();
-        const json& t = it.value();
-        TensorEntry e;
-        e.name = name;
-        if (!t.is_object() || !t.contains("dtype") || !t.contains("shape") || !t.contains("data_offsets"))
-            failTensor(src, name, "expected an object with 'dtype', 'shape' and 'data_offsets'");
-        for (auto field = t.begin(); field != t.end(); ++field)
-            if (field.key() != "dtype" && field.key() != "shape" && field.key() != "data_offsets")
-                failTensor(src, name, "unknown field '" + field.key() + "': expected only 'dtype', "
-                                      "'shape' and 'data_offsets'");
-        if (!t["dtype"].is_string()) failTensor(src, name, "'dtype' is not a string (expected F32 or F16)");
-        e.dtype = t["dtype"].get<std::string>();
-        if (e.dtype != "F32" && e.dtype != "F16")
-            failTensor(src, name, "unknown or unsupported dtype '" + e.dtype + "' (expected F32 or F16)");
-        const json& shape = t["shape"];
-        if (!shape.is_array()) failTensor(src, name, "'shape' is not an array of non-negative integers");
-        for (const json& d : shape)
-        {
-            if (!d.is_number_integer() || d.get<int64_t>() < 0 || d.get<int64_t>() > (int64_t(1) << 31))
-                failTensor(src, name, "'shape' is not an array of non-negative integers");
-            e.shape.push_back(d.get<int64_t>());
-            // Checked before the product, which must not overflow.
-            if (e.shape.back() != 0 && e.numel > kMaxNumel / e.shape.back())
-                failTensor(src, name, "'shape' is absurdly large");
-            e.numel *= e.shape.back();
-        }
-        const json& off = t["data_offsets"];
-        if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() || !off[1].is_number_unsigned())
-            failTensor(src, name, "'data_offsets' is not [begin, end] (two non-negative integers)");
-        e.begin = off[0].get<uint64_t>();
-        e.end = off[1].get<uint64_t>();
-        const std::string offs = cv::format("data_offsets [%llu, %llu]", (unsigned long long)e.begin,
-                                            (unsigned long long)e.end);
-        if (e.begin > e.end) failTensor(src, name, offs + " not ordered: expected begin <= end");
-        if (e.end > areaSize)
-            failTensor(src, name, offs + cv::format(" outside the data area of %llu bytes",
-                                                    (unsigned long long)areaSize));
-        const uint64_t expected = uint64_t(e.numel) * (e.dtype == "F32" ? 4u : 2u);
-        if (e.end - e.begin != expected)
-            failTensor(src, name, cv::format("data size %llu bytes does not match shape ",
-                                             (unsigned long long)(e.end - e.begin)) +
-                                      shapeStr(e.shape) + " x " + e.dtype +
-                                      cv::format(" (expected %llu bytes)", (unsigned long long)expected));
-        tensors[name] = e;
+        if (!d.is_number_integer() || d.get<int64_t>() < 0 || d.get<int64_t>() > (int64_t(1) << 31))
+            failTensor(src, name, "'shape' is not an array of non-negative integers");
+        e.shape.push_back(d.get<int64_t>());
+        // Checked before the product, which must not overflow.
+        if (e.shape.back() != 0 && e.numel > kMaxNumel / e.shape.back())
+            failTensor(src, name, "'shape' is absurdly large");
+        e.numel *= e.shape.back();
     }
+    const json& off = t["data_offsets"];
+    if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() || !off[1].is_number_unsigned())
+        failTensor(src, name, "'data_offsets' is not [begin, end] (two non-negative integers)");
+    e.begin = off[0].get<uint64_t>();
+    e.end = off[1].get<uint64_t>();
+    const std::string offs = cv::format("data_offsets [%llu, %llu]", (unsigned long long)e.begin,
+                                        (unsigned long long)e.end);
+    if (e.begin > e.end) failTensor(src, name, offs + " not ordered: expected begin <= end");
+    if (e.end > areaSize)
+        failTensor(src, name, offs + cv::format(" outside the data area of %llu bytes",
+                                                (unsigned long long)areaSize));
+    const uint64_t expected = uint64_t(e.numel) * (e.dtype == "F32" ? 4u : 2u);
+    if (e.end - e.begin != expected)
+        failTensor(src, name, cv::format("data size %llu bytes does not match shape ",
+                                         (unsigned long long)(e.end - e.begin)) +
+                                  shapeStr(e.shape) + " x " + e.dtype +
+                                  cv::format(" (expected %llu bytes)", (unsigned long long)expected));
+    return e;
+}
+
+void checkNoOverlap(const TensorTable& tensors, const std::string& src)
+{
+    std::vector<const TensorEntry*> byOffset;
+    for (const auto& kv : tensors) byOffset.push_back(&kv.second);
+    std::sort(byOffset.begin(), byOffset.end(), [](const TensorEntry* a, const TensorEntry* b) {
+        return a->begin != b->begin ? a->begin < b->begin : a->end < b->end;
+    });
+    for (size_t i = 1; i < byOffset.size(); ++i)
+        if (byOffset[i]->begin < byOffset[i - 1]->end)
+            failTensor(src, byOffset[i]->name, "data overlaps the data of tensor '" + byOffset[i - 1]->name +
+                                                   "' (data_offsets must not overlap)");
+}
+
+/** Every entry of the header but __metadata__, each checked against the data area. */
+TensorTable readTensorTable(const Framing& f, const std::string& src)
+{
+    TensorTable tensors;
+    for (auto it = f.header.begin(); it != f.header.end(); ++it)
+        if (it.key() != "__metadata__")
+            tensors[it.key()] = readTensorEntry(it.key(), it.value(), f.areaSize, src);
+    checkNoOverlap(tensors, src);
+    return tensors;
+}
+
+/** The network's structure from the tensor table: stages, their layers and side outputs, the
+fuse; each tensor's shape chained to the previous layer's, its values loaded as float. */
+class StructureReader
+{
+public:
+    StructureReader(const TensorTable& tensors, const uchar* area, const std::string& src)
+        : tensors_(tensors), area_(area), src_(src) {}
+
+    bool has(const std::string& k) const { return tensors_.count(k) != 0; }
+
+    int countStages() const
     {
-        std::vector<const TensorEntry*> byOffset;
-        for (const auto& kv : tensors) byOffset.push_back(&kv.second);
-        std::sort(byOffset.begin(), byOffset.end(), [](const TensorEntry* a, const TensorEntry* b) {
-            return a->begin != b->begin ? a->begin < b->begin : a->end < b->end;
-        });
-        for (size_t i = 1; i < byOffset.size(); ++i)
-            if (byOffset[i]->begin < byOffset[i - 1]->end)
-                failTensor(src, byOffset[i]->name, "data overlaps the data of tensor '" + byOffset[i - 1]->name +
-                                                       "' (data_offsets must not overlap)");
+        int S = 0;
+        while (has(cv::format("stage%d.conv1.weight", S + 1))) ++S;
+        if (S == 0)
+            fail(src_, "tensor 'stage1.conv1.weight' missing: expected 1 to 5 stages stage{s}.conv{l}.weight");
+        if (S > kMaxStages)
+            failTensor(src_, cv::format("stage%d.conv1.weight", S),
+                       cv::format("%d stages: expected 1 to 5", S));
+        if (has("side1.up.weight"))
+            failTensor(src_, "side1.up.weight",
+                       "stage 1's side output is at the half resolution already and is not upsampled: "
+                       "expected side{s}.up.weight only for stages s = 2..5");
+        return S;
     }
 
-    // ---- the structure ----
-    auto has = [&](const std::string& k) { return tensors.count(k) != 0; };
-    int S = 0;
-    while (has(cv::format("stage%d.conv1.weight", S + 1))) ++S;
-    if (S == 0)
-        fail(src, "tensor 'stage1.conv1.weight' missing: expected 1 to 5 stages stage{s}.conv{l}.weight");
-    if (S > kMaxStages)
-        failTensor(src, cv::format("stage%d.conv1.weight", S),
-                   cv::format("%d stages: expected 1 to 5", S));
-    if (has("side1.up.weight"))
-        failTensor(src, "side1.up.weight",
-                   "stage 1's side output is at the half resolution already and is not upsampled: "
-                   "expected side{s}.up.weight only for stages s = 2..5");
-
-    std::set<std::string> expectedNames;
-    auto take = [&](const std::string& name, const std::vector<int64_t>& shape, int wildcardDim,
-                    const std::string& why) -> const TensorEntry& {
-        expectedNames.insert(name);
-        std::string expectedStr = "[";
-        for (size_t i = 0; i < shape.size(); ++i)
-            expectedStr += (i ? ", " : "") + (int(i) == wildcardDim ? std::string("out") : std::to_string(shape[i]));
-        expectedStr += "]";
-        auto it = tensors.find(name);
-        if (it == tensors.end()) failTensor(src, name, "missing: expected shape " + expectedStr + why);
-        const TensorEntry& e = it->second;
-        bool ok = e.shape.size() == shape.size();
-        for (size_t i = 0; ok && i < shape.size(); ++i)
-            ok = int(i) == wildcardDim ? e.shape[i] > 0 : e.shape[i] == shape[i];
-        if (!ok)
-            failTensor(src, name, "shape " + shapeStr(e.shape) + " does not chain: expected " +
-                                      expectedStr + why);
-        return e;
-    };
-    auto load = [&](const TensorEntry& e, int rows, int cols) {
-        Mat m(rows, cols, CV_32F);
-        const uchar* p = area + e.begin;
-        if (e.dtype == "F32")
-            std::memcpy(m.data, p, size_t(e.numel) * 4);
-        else
-        {
-            Mat h(rows, cols, CV_16F);
-            std::memcpy(h.data, p, size_t(e.numel) * 2);
-            h.convertTo(m, CV_32F);
-        }
-        const float* v = m.ptr<float>();
-        for (int64_t i = 0; i < e.numel; ++i)
-            if (!std::isfinite(v[i]))
-                failTensor(src, e.name, cv::format("element %lld is %s: expected finite values",
-                                                   (long long)i, std::isnan(v[i]) ? "NaN" : "Inf"));
-        return m;
-    };
-
-    int channels = 3;
-    std::string prevName = "the 3 input channels";
-    for (int s = 1; s <= S; ++s)
+    /** Stage s (from 1) reading `channels` channels, the outputs of `prevName`; both become the
+    stage's last layer's. */
+    EdgeCnn::Stage stage(int s, int& channels, std::string& prevName)
     {
         EdgeCnn::Stage stage;
         int L = 0;
@@ -494,19 +511,8 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
         for (int l = 1; l <= L; ++l)
         {
             const std::string wn = cv::format("stage%d.conv%d.weight", s, l);
-            const TensorEntry& w = take(wn, { 0, channels, 3, 3 }, 0,
-                                        cv::format(" (input channels %d = outputs of %s)", channels,
-                                                   prevName.c_str()));
-            const int cout = int(w.shape[0]);
-            const TensorEntry& b = take(cv::format("stage%d.conv%d.bias", s, l), { cout }, -1,
-                                        " (one per output channel of '" + wn + "')");
-            EdgeCnn::Layer layer;
-            layer.cin = channels;
-            layer.cout = cout;
-            layer.weight = load(w, cout, channels * 9);
-            layer.bias = load(b, 1, cout);
-            stage.convs.push_back(layer);
-            channels = cout;
+            stage.convs.push_back(conv3x3(s, l, channels, prevName));
+            channels = stage.convs.back().cout;
             prevName = "'" + wn + "'";
         }
         const std::string sn = cv::format("side%d.weight", s);
@@ -526,23 +532,150 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
                                                    "f = %d for stage %d)", 2 * f, f, s));
             stage.up = load(u, kSideMaps, kSideMaps * 4 * f * f);
         }
-        net->stages_.push_back(stage);
+        return stage;
     }
+
+    EdgeCnn::Layer fuse(int S)
     {
         const TensorEntry& w = take("fuse.weight", { 2, kSideMaps * S, 1, 1 }, -1,
                                     cv::format(" (fuse input = 8 x %d stages)", S));
         const TensorEntry& b = take("fuse.bias", { 2 }, -1, "");
-        net->fuse_.cin = kSideMaps * S;
-        net->fuse_.cout = 2;
-        net->fuse_.weight = load(w, 2, kSideMaps * S);
-        net->fuse_.bias = load(b, 1, 2);
+        EdgeCnn::Layer fuse;
+        fuse.cin = kSideMaps * S;
+        fuse.cout = 2;
+        fuse.weight = load(w, 2, kSideMaps * S);
+        fuse.bias = load(b, 1, 2);
+        return fuse;
     }
-    for (const auto& kv : tensors)
-        if (!expectedNames.count(kv.first))
-            failTensor(src, kv.first, cv::format("unexpected tensor (a network of %d stages has stage{s}.conv{l}"
-                                                 ".weight/bias, side{s}.weight/bias, side{s}.up.weight (s >= 2), "
-                                                 "fuse.weight/bias only)", S));
-    for (const auto& kv : tensors) net->parameterCount_ += kv.second.numel;
+
+    /** Fails on a tensor that none of stage(), fuse() took. */
+    void checkNoneLeft(int S) const
+    {
+        for (const auto& kv : tensors_)
+            if (!taken_.count(kv.first))
+                failTensor(src_, kv.first, cv::format("unexpected tensor (a network of %d stages has stage{s}.conv{l}"
+                                                      ".weight/bias, side{s}.weight/bias, side{s}.up.weight (s >= 2), "
+                                                      "fuse.weight/bias only)", S));
+    }
+
+private:
+    EdgeCnn::Layer conv3x3(int s, int l, int channels, const std::string& prevName)
+    {
+        const std::string wn = cv::format("stage%d.conv%d.weight", s, l);
+        const TensorEntry& w = take(wn, { 0, channels, 3, 3 }, 0,
+                                    cv::format(" (input channels %d = outputs of %s)", channels,
+                                               prevName.c_str()));
+        const int cout = int(w.shape[0]);
+        const TensorEntry& b = take(cv::format("stage%d.conv%d.bias", s, l), { cout }, -1,
+                                    " (one per output channel of '" + wn + "')");
+        EdgeCnn::Layer layer;
+        layer.cin = channels;
+        layer.cout = cout;
+        layer.weight = load(w, cout, channels * 9);
+        layer.bias = load(b, 1, cout);
+        return layer;
+    }
+
+    /** The tensor `name`, of `shape` (dimension `wildcardDim`, if any, any positive size). */
+    const TensorEntry& take(const std::string& name, const std::vector<int64_t>& shape,
+                            int wildcardDim, const std::string& why)
+    {
+        taken_.insert(name);
+        std::string expectedStr = "[";
+        for (size_t i = 0; i < shape.size(); ++i)
+            expectedStr += (i ? ", " : "") + (int(i) == wildcardDim ? std::string("out") : std::to_string(shape[i]));
+        expectedStr += "]";
+        auto it = tensors_.find(name);
+        if (it == tensors_.end()) failTensor(src_, name, "missing: expected shape " + expectedStr + why);
+        const TensorEntry& e = it->second;
+        bool ok = e.shape.size() == shape.size();
+        for (size_t i = 0; ok && i < shape.size(); ++i)
+            ok = int(i) == wildcardDim ? e.shape[i] > 0 : e.shape[i] == shape[i];
+        if (!ok)
+            failTensor(src_, name, "shape " + shapeStr(e.shape) + " does not chain: expected " +
+                                       expectedStr + why);
+        return e;
+    }
+
+    /** The tensor's values as a rows x cols float Mat; every value must be finite (the one
+    place that keeps NaN and Inf out of the network). */
+    Mat load(const TensorEntry& e, int rows, int cols) const
+    {
+        Mat m(rows, cols, CV_32F);
+        const uchar* p = area_ + e.begin;
+        if (e.dtype == "F32")
+            std::memcpy(m.data, p, size_t(e.numel) * 4);
+        else
+        {
+            Mat h(rows, cols, CV_16F);
+            std::memcpy(h.data, p, size_t(e.numel) * 2);
+            h.convertTo(m, CV_32F);
+        }
+        const float* v = m.ptr<float>();
+        for (int64_t i = 0; i < e.numel; ++i)
+            if (!std::isfinite(v[i]))
+                failTensor(src_, e.name, cv::format("element %lld is %s: expected finite values",
+                                                    (long long)i, std::isnan(v[i]) ? "NaN" : "Inf"));
+        return m;
+    }
+
+    const TensorTable& tensors_;
+    const uchar* area_;
+    const std::string& src_;
+    std::set<std::string> taken_;
+};
+
+}  // namespace
+
+void EdgeCnnLoader::readMetadata(const std::map<std::string, std::string>& meta, EdgeCnn& net)
+{
+    const MetadataReader r(meta, net.source_);
+    const std::string& format = r.required("format", "\"opencv_dt.edge_cnn\"");
+    if (format != "opencv_dt.edge_cnn")
+        fail(net.source_, "wrong format tag '" + format + "': expected metadata format = \"opencv_dt.edge_cnn\"");
+    const std::string& version = r.required("format_version", "\"1\"");
+    if (version != "1")
+        fail(net.source_, "unsupported format_version '" + version + "': this library reads version \"1\"");
+    r.required("architecture", "a string naming the architecture");
+    r.mean(net.mean_);
+    net.rgb_ = r.rgb();
+    net.inputScale_ = r.positiveNumber("input_scale");
+    net.sigma_ = r.positiveNumber("sigma");
+    if (meta.count("prior"))
+    {
+        const std::string& t = meta.at("prior");
+        if (t != "classical")
+            fail(net.source_, "metadata 'prior' = '" + t + "': expected \"classical\" (or no 'prior' key)");
+        net.prior_ = true;
+        const float sigmaSpatial = r.priorSigma("prior_sigma_spatial");
+        stages::edgeWeightCoefficients(sigmaSpatial, r.priorSigma("prior_sigma_color"), net.priorA_,
+                                       net.priorB_);
+    }
+    r.matcherParameters(net.trainedAlpha_, net.trainedCensusWindow_);
+    net.metadata_ = meta;
+}
+
+void EdgeCnnLoader::readStructure(const TensorTable& tensors, const uchar* area, EdgeCnn& net)
+{
+    StructureReader r(tensors, area, net.source_);
+    const int S = r.countStages();
+    int channels = 3;
+    std::string prevName = "the 3 input channels";
+    for (int s = 1; s <= S; ++s) net.stages_.push_back(r.stage(s, channels, prevName));
+    net.fuse_ = r.fuse(S);
+    r.checkNoneLeft(S);
+    for (const auto& kv : tensors) net.parameterCount_ += kv.second.numel;
+}
+
+std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t size,
+                                                    const std::string& src)
+{
+    const Framing f = readFraming(data, size, src);
+    const std::map<std::string, std::string> meta = metadataStrings(f.header, src);
+    std::shared_ptr<EdgeCnn> net = std::make_shared<EdgeCnn>();
+    net->source_ = src;
+    readMetadata(meta, *net);
+    readStructure(readTensorTable(f, src), f.area, *net);
     checkActivationBound(*net);
     auto host = std::make_shared<EdgeCnn::HostWeights>();
     collectWeights(net->stages_, net->fuse_, *host);

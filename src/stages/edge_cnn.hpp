@@ -20,6 +20,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -102,6 +103,10 @@ public:
     std::string source() const;        //!< path or sourceName
     std::string info() const;          //!< one line: architecture, stages/widths, parameters, source
     const std::map<std::string, std::string>& metadata() const;  //!< all of __metadata__
+    /** The matcher parameters the model was trained with (metadata alpha, census_window),
+    empty where the file does not give them. */
+    std::optional<double> trainedAlpha() const { return trainedAlpha_; }
+    std::optional<int> trainedCensusWindow() const { return trainedCensusWindow_; }
     float sigma() const;
     /** Whether the network refines the classical weights (metadata prior = "classical"): its
     fuse layer gives exponents s = sigma * sigmoid(z) and W = W_classical^s. */
@@ -158,6 +163,8 @@ private:
     bool rgb_ = true;
     bool prior_ = false;              //!< metadata prior = "classical": W = W_classical^s
     float priorA_ = 0, priorB_ = 0;   //!< the classical weights' coefficients (priorWeights)
+    std::optional<double> trainedAlpha_;
+    std::optional<int> trainedCensusWindow_;
     int64_t parameterCount_ = 0;
     std::shared_ptr<const HostWeights> hostWeights_;  //!< the layers' Mats, grouped for forward()
 
