@@ -16,6 +16,7 @@
 #include <mutex>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 
 namespace cv { namespace dt {
@@ -41,10 +42,20 @@ const int kMaxAbsDisparity = 2047;
 // Each image dimension: the fill's distances are 16-bit (cl/lr_check.cl), and below it every row
 // of the volume (width x numDisparities cells, padded) fits an int-indexed Mat/UMat row.
 const int kMaxImageSide = 65535;
+// The fused kernels pad numDisparities by less than 64 (ocl/tuning.hpp).
+static_assert(int64_t(kMaxImageSide) * (2 * kMaxAbsDisparity + 64) <= INT_MAX,
+              "a cost-volume row of the widest image must fit an int-indexed Mat row");
 // A CV_32F map's byte offsets (y * step + 4 * x) are ints in the kernels.
 const int kMaxImagePixels = INT_MAX / 4;
 // The speckle filter's threshold, 16 * speckleRange, is an int.
 const int kMaxSpeckleRange = std::numeric_limits<int>::max() / 16;
+
+// The checked setters' one rule: a value out of range throws, with the value and the range
+// (`message`), before anything changes.
+void rejectIf(bool outOfRange, const std::string& message)
+{
+    if (outOfRange) CV_Error(Error::StsOutOfRange, message);
+}
 
 // Bytes of the allocations behind `mats`, each counted once (views share their parent's).
 size_t umatBytes(const std::vector<const UMat*>& mats)
@@ -123,14 +134,16 @@ public:
     void getConfidenceMap(OutputArray confidence) const CV_OVERRIDE
     {
         Lock lock(mutex_);
-        if (!confidenceEnabled_)
+        // The last compute() alone decides (the header's contract), not the current setting.
+        if (!last_.valid)
             CV_Error(Error::StsError,
-                     "StereoDTMatcher::getConfidenceMap: the confidence map is off; call "
-                     "setConfidenceEnabled(true) before compute()");
-        if (!last_.valid || !last_.confidence)
+                     "StereoDTMatcher::getConfidenceMap: no confidence map yet: no compute() has "
+                     "completed; call setConfidenceEnabled(true) before compute()");
+        if (!last_.confidence)
             CV_Error(Error::StsError,
-                     "StereoDTMatcher::getConfidenceMap: no confidence map yet; call compute() "
-                     "with setConfidenceEnabled(true) first");
+                     "StereoDTMatcher::getConfidenceMap: no confidence map yet: the confidence map "
+                     "is off for the last compute(); call setConfidenceEnabled(true) before "
+                     "compute()");
         if (last_.kind == ocl::Target::REFERENCE)
             refBuffers_.confidence.copyTo(confidence);
         else if (last_.kind == ocl::Target::OPENCV_CONTEXT)
@@ -181,50 +194,45 @@ public:
     void setMinDisparity(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
-        if (v < -kMaxAbsDisparity || v > kMaxAbsDisparity)
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: minDisparity = %d is out of range; expected "
-                                "[-%d, %d]", v, kMaxAbsDisparity, kMaxAbsDisparity));
+        rejectIf(v < -kMaxAbsDisparity || v > kMaxAbsDisparity,
+                 cv::format("StereoDTMatcher: minDisparity = %d is out of range; expected "
+                            "[-%d, %d]", v, kMaxAbsDisparity, kMaxAbsDisparity));
         minDisparity_ = v;
     }
     int getNumDisparities() const CV_OVERRIDE { Lock lock(mutex_); return numDisparities_; }
     void setNumDisparities(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
-        if (v < 1 || v > 2 * kMaxAbsDisparity)
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: numDisparities = %d is out of range; expected "
-                                "1..%d (any value, not only multiples of 16)", v,
-                                2 * kMaxAbsDisparity));
+        rejectIf(v < 1 || v > 2 * kMaxAbsDisparity,
+                 cv::format("StereoDTMatcher: numDisparities = %d is out of range; expected "
+                            "1..%d (any value, not only multiples of 16)", v,
+                            2 * kMaxAbsDisparity));
         numDisparities_ = v;
     }
     int getBlockSize() const CV_OVERRIDE { Lock lock(mutex_); return blockSize_; }
     void setBlockSize(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
-        if (v < 3 || v > 7 || v % 2 == 0)
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: blockSize (census window) = %d; expected an odd "
-                                "size 3, 5 or 7 (a 7x7 census has 48 bits)", v));
+        rejectIf(v < 3 || v > 7 || v % 2 == 0,
+                 cv::format("StereoDTMatcher: blockSize (census window) = %d; expected an odd "
+                            "size 3, 5 or 7 (a 7x7 census has 48 bits)", v));
         blockSize_ = v;
     }
     int getSpeckleWindowSize() const CV_OVERRIDE { Lock lock(mutex_); return speckleWindowSize_; }
     void setSpeckleWindowSize(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
-        if (v < 0)
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: speckleWindowSize = %d; expected >= 0 (0 = off)", v));
+        rejectIf(v < 0,
+                 cv::format("StereoDTMatcher: speckleWindowSize = %d; expected >= 0 (0 = off)", v));
         speckleWindowSize_ = v;
     }
     int getSpeckleRange() const CV_OVERRIDE { Lock lock(mutex_); return speckleRange_; }
     void setSpeckleRange(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
-        if (v < 0 || v > kMaxSpeckleRange)
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: speckleRange = %d; expected 0..%d (the filter "
-                                "compares 16 * speckleRange, an int)", v, kMaxSpeckleRange));
+        rejectIf(v < 0 || v > kMaxSpeckleRange,
+                 cv::format("StereoDTMatcher: speckleRange = %d; expected 0..%d (the filter "
+                            "compares 16 * speckleRange, an int)", v, kMaxSpeckleRange));
         speckleRange_ = v;
     }
     int getDisp12MaxDiff() const CV_OVERRIDE { Lock lock(mutex_); return disp12MaxDiff_; }
@@ -239,9 +247,8 @@ public:
     void setAlpha(double v) CV_OVERRIDE
     {
         Lock lock(mutex_);
-        if (!(v >= 0.0 && v <= 1.0))
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: alpha = %g; expected a value in [0, 1]", v));
+        rejectIf(!(v >= 0.0 && v <= 1.0),
+                 cv::format("StereoDTMatcher: alpha = %g; expected a value in [0, 1]", v));
         alpha_ = v;
     }
     double getSigmaSpatial() const CV_OVERRIDE { Lock lock(mutex_); return sigmaSpatial_; }
@@ -262,18 +269,16 @@ public:
     void setDTIterations(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
-        if (v < 1 || v > 16)
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: DT iterations = %d; expected 1..16", v));
+        rejectIf(v < 1 || v > 16,
+                 cv::format("StereoDTMatcher: DT iterations = %d; expected 1..16", v));
         dtIterations_ = v;
     }
     int getMedianSize() const CV_OVERRIDE { Lock lock(mutex_); return medianSize_; }
     void setMedianSize(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
-        if (v != 0 && v != 1 && v != 3 && v != 5)
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: median size = %d; expected 0 or 1 (off), 3 or 5", v));
+        rejectIf(v != 0 && v != 1 && v != 3 && v != 5,
+                 cv::format("StereoDTMatcher: median size = %d; expected 0 or 1 (off), 3 or 5", v));
         medianSize_ = v;
     }
     bool getSubpixel() const CV_OVERRIDE { Lock lock(mutex_); return subpixel_; }
@@ -282,10 +287,9 @@ public:
     void setExecutionMode(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
-        if (v != EXEC_AUTO && v != EXEC_REFERENCE && v != EXEC_OPENCL)
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: execution mode = %d; expected EXEC_AUTO (0), "
-                                "EXEC_REFERENCE (1) or EXEC_OPENCL (2)", v));
+        rejectIf(v != EXEC_AUTO && v != EXEC_REFERENCE && v != EXEC_OPENCL,
+                 cv::format("StereoDTMatcher: execution mode = %d; expected EXEC_AUTO (0), "
+                            "EXEC_REFERENCE (1) or EXEC_OPENCL (2)", v));
         executionMode_ = v;
     }
     String getDeviceInfo() const CV_OVERRIDE
@@ -428,21 +432,8 @@ private:
     void adopt(const std::shared_ptr<const EdgeCnn>& cnn, const String& path)
     {
         StereoDTMatcherImpl t(*this);
-        const std::map<std::string, std::string>& md = cnn->metadata();
-        auto number = [&](const char* key, double& v) {
-            auto it = md.find(key);
-            if (it == md.end()) return false;
-            char* end = nullptr;
-            v = std::strtod(it->second.c_str(), &end);
-            if (end == it->second.c_str() || *end != '\0')
-                CV_Error(Error::StsParseError,
-                         cv::format("StereoDTMatcher::setWeights: %s: metadata '%s' = '%s' is not a "
-                                    "number", cnn->source().c_str(), key, it->second.c_str()));
-            return true;
-        };
-        double v;
-        if (number("alpha", v)) t.setAlpha(v);
-        if (number("census_window", v)) t.setBlockSize(int(v));
+        if (const std::optional<double> alpha = cnn->trainedAlpha()) t.setAlpha(*alpha);
+        if (const std::optional<int> census = cnn->trainedCensusWindow()) t.setBlockSize(*census);
         t.cnn_ = cnn;
         t.weightsPath_ = path;
         copyParams(t);
@@ -473,10 +464,9 @@ private:
     // and normal (stages::kMinSigma, kMaxSigma).
     static void checkSigma(double v, const char* what)
     {
-        if (!(v >= stages::kMinSigma && v <= stages::kMaxSigma))
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher: %s = %g; expected a value in [%g, %g]", what, v,
-                                stages::kMinSigma, stages::kMaxSigma));
+        rejectIf(!(v >= stages::kMinSigma && v <= stages::kMaxSigma),
+                 cv::format("StereoDTMatcher: %s = %g; expected a value in [%g, %g]", what, v,
+                            stages::kMinSigma, stages::kMaxSigma));
     }
 
     Size validate(InputArray left, InputArray right) const
@@ -549,7 +539,6 @@ private:
     // The volume is the largest buffer: refuse sizes the device cannot hold, with numbers.
     static void checkVolumeFits(Size size, int numDisparities)
     {
-        checkVolumeRow(size, numDisparities);
         const cv::ocl::Device& dev = cv::ocl::Device::getDefault();
         const double bytes = double(volumeBytes(size, numDisparities));
         const double limit = double(dev.maxMemAllocSize());
