@@ -1,8 +1,13 @@
 #include "volume_limits.hpp"
 
-#include <climits>
-
+#if defined(_WIN32)
+#ifndef NOMINMAX
+#define NOMINMAX
+#endif
+#include <windows.h>
+#elif defined(__unix__) || defined(__APPLE__)
 #include <unistd.h>
+#endif
 
 namespace cv { namespace dt {
 
@@ -11,21 +16,8 @@ int64_t volumeBytes(Size size, int numDisparities)
     return int64_t(size.width) * size.height * numDisparities * int64_t(sizeof(float));
 }
 
-void checkVolumeRow(Size size, int numDisparities)
-{
-    const int kRowPad = 64;  // more than any tuning pads numDisparities by (ocl/tuning.hpp)
-    const int64_t cells = int64_t(size.width) * (int64_t(numDisparities) + kRowPad);
-    if (cells > INT_MAX)
-        CV_Error(Error::StsOutOfRange,
-                 cv::format("StereoDTMatcher::compute: a cost-volume row of %d pixels x %d "
-                            "disparities (+%d padding) = %lld cells exceeds the limit of %d; "
-                            "reduce numDisparities or the image width", size.width,
-                            numDisparities, kRowPad, (long long)cells, INT_MAX));
-}
-
 void checkHostVolume(Size size, int numDisparities, int64_t memoryBytes)
 {
-    checkVolumeRow(size, numDisparities);
     const int64_t bytes = volumeBytes(size, numDisparities);
     if (memoryBytes > 0 && bytes > memoryBytes)
         CV_Error(Error::StsNoMem,
@@ -38,7 +30,11 @@ void checkHostVolume(Size size, int numDisparities, int64_t memoryBytes)
 
 int64_t hostMemoryBytes()
 {
-#if defined(_SC_PHYS_PAGES) && defined(_SC_PAGE_SIZE)
+#if defined(_WIN32)
+    MEMORYSTATUSEX status;
+    status.dwLength = sizeof(status);
+    if (GlobalMemoryStatusEx(&status)) return int64_t(status.ullTotalPhys);
+#elif defined(_SC_PHYS_PAGES) && defined(_SC_PAGE_SIZE)
     const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
     if (pages > 0 && pageSize > 0) return int64_t(pages) * pageSize;
 #endif

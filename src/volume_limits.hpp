@@ -12,12 +12,8 @@ namespace cv { namespace dt {
 /** Bytes of a float volume of size.area() x numDisparities cells. */
 int64_t volumeBytes(Size size, int numDisparities);
 
-/** One row of the volume is one Mat/UMat row of width x numDisparities cells (plus the fused
-kernels' padding): throws a cv::Exception giving the count and the limit when it is no int. */
-void checkVolumeRow(Size size, int numDisparities);
-
-/** The reference path's volume in host memory: checkVolumeRow, then throws when the volume is
-larger than `memoryBytes` (0: unknown, no check). */
+/** The reference path's volume in host memory: throws when the volume is larger than
+`memoryBytes` (0: unknown, no check). */
 void checkHostVolume(Size size, int numDisparities, int64_t memoryBytes);
 
 /** The machine's physical memory in bytes, or 0 where the system does not say. */

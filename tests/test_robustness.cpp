@@ -67,10 +67,8 @@ TEST(RobustSizes, ImagesOfMoreThanIntMaxOverFourPixelsAreRefusedOnBothPaths)
 
 TEST(RobustSizes, VolumeLimitsAreCountedIn64Bits)
 {
-    // Rows of more than INT_MAX cells, and volumes larger than the memory, with the numbers.
-    expectError([] { checkVolumeRow(Size(1049089, 1), 4094); },
-                { "1049089 pixels x 4094 disparities", cv::format("limit of %d", INT_MAX) });
-    EXPECT_NO_THROW(checkVolumeRow(Size(65535, 65535), 4094));
+    // Volumes larger than the memory, with the numbers (a row of the largest volume fits an
+    // int: matcher.cpp asserts it at compile time).
     const int64_t bytes = int64_t(65535) * 65535 * 4094 * 4;
     EXPECT_EQ(volumeBytes(Size(65535, 65535), 4094), bytes);
     expectError([] { checkHostVolume(Size(65535, 65535), 4094, int64_t(64) << 30); },
