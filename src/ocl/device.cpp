@@ -54,6 +54,14 @@ bool opencvHasDevice()
     catch (const cv::Exception&) { return false; }
 }
 
+// EXEC_OPENCL never falls back to the reference path: the reason it would is the error.
+void refuseReference(int mode, const char* why)
+{
+    if (mode == StereoDTMatcher::EXEC_OPENCL)
+        CV_Error(Error::OpenCLInitError,
+                 std::string("StereoDTMatcher: execution mode EXEC_OPENCL, but ") + why);
+}
+
 std::string describe(const char* where, const cv::ocl::Device& d)
 {
     return cv::format("OpenCL (%s): %s [%s, %s]", where, d.name().c_str(), d.vendorName().c_str(),
@@ -78,10 +86,8 @@ Target selectTarget(int mode)
     }
     if (opencvHasDevice())
     {
-        if (mode == StereoDTMatcher::EXEC_OPENCL)
-            CV_Error(Error::OpenCLInitError,
-                     "StereoDTMatcher: execution mode EXEC_OPENCL, but OpenCL is disabled in "
-                     "OpenCV (cv::ocl::setUseOpenCL(false)); enable it or use EXEC_AUTO");
+        refuseReference(mode, "OpenCL is disabled in OpenCV (cv::ocl::setUseOpenCL(false)); "
+                              "enable it or use EXEC_AUTO");
         t.info = "C++ reference (OpenCL disabled by cv::ocl::setUseOpenCL(false))";
         return t;
     }
@@ -93,10 +99,8 @@ Target selectTarget(int mode)
         t.info = describe("own context", own.getDevice());
         return t;
     }
-    if (mode == StereoDTMatcher::EXEC_OPENCL)
-        CV_Error(Error::OpenCLInitError,
-                 "StereoDTMatcher: execution mode EXEC_OPENCL, but no OpenCL device was found "
-                 "(install a GPU driver's OpenCL ICD or PoCL, e.g. Debian's pocl-opencl-icd)");
+    refuseReference(mode, "no OpenCL device was found (install a GPU driver's OpenCL ICD or "
+                          "PoCL, e.g. Debian's pocl-opencl-icd)");
     t.info = "C++ reference (no OpenCL device found)";
     return t;
 }

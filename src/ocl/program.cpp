@@ -7,6 +7,7 @@
 #include <mutex>
 #include <set>
 #include <tuple>
+#include <unordered_set>
 
 namespace cv { namespace dt { namespace ocl {
 
@@ -32,11 +33,17 @@ std::mutex builtMutex;
 std::set<std::tuple<const void*, std::string, std::string>> builtPrograms;  // context, file, options
 
 // Counts the first request of (context, file, options); a context freed and replaced at the
-// same address may count too few, never too many.
+// same address may count too few, never too many. getKernel runs per launch: each thread first
+// looks the key's hash up in its own set, without the lock or a copy of the strings.
 void countProgram(const char* file, const std::string& options)
 {
+    const void* context = cv::ocl::Context::getDefault().ptr();
+    const size_t key = std::hash<const void*>()(context) ^
+                       (std::hash<std::string>()(file) * 31u + std::hash<std::string>()(options));
+    thread_local std::unordered_set<size_t> seen;
+    if (!seen.insert(key).second) return;
     std::lock_guard<std::mutex> lock(builtMutex);
-    builtPrograms.emplace(cv::ocl::Context::getDefault().ptr(), file, options);
+    builtPrograms.emplace(context, file, options);
 }
 
 }  // namespace
