@@ -8,11 +8,11 @@ namespace cv { namespace dt { namespace stages {
 
 namespace {
 
-void checkConfidenceInputs(Size ratio, int ratioType, Size disp, int dispType, const Size* labels,
-                           int labelsType)
+template <class M>
+void checkConfidenceInputs(const M& peakRatio, const M* labels, const M& disp)
 {
-    CV_Assert(ratioType == CV_32F && dispType == CV_32F && ratio == disp);
-    CV_Assert(!labels || (labelsType == CV_8UC1 && *labels == disp));
+    CV_Assert(peakRatio.type() == CV_32F && disp.type() == CV_32F && peakRatio.size() == disp.size());
+    CV_Assert(!labels || (labels->type() == CV_8UC1 && labels->size() == disp.size()));
 }
 
 }  // namespace
@@ -20,11 +20,9 @@ void checkConfidenceInputs(Size ratio, int ratioType, Size disp, int dispType, c
 void confidence(const Mat& peakRatio, const Mat* labels, const Mat& disp,
                 const DisparityRange& range, Mat& conf)
 {
-    const Size ls = labels ? labels->size() : Size();
-    checkConfidenceInputs(peakRatio.size(), peakRatio.type(), disp.size(), disp.type(),
-                          labels ? &ls : nullptr, labels ? labels->type() : 0);
+    checkConfidenceInputs(peakRatio, labels, disp);
     conf.create(disp.size(), CV_32F);
-    const float lo = float(range.minDisparity) - 0.5f;
+    const float lo = range.lowestValid();
     for (int y = 0; y < disp.rows; ++y)
         for (int x = 0; x < disp.cols; ++x)
         {
@@ -37,20 +35,18 @@ void confidence(const Mat& peakRatio, const Mat* labels, const Mat& disp,
 void confidence(const UMat& peakRatio, const UMat* labels, const UMat& disp,
                 const DisparityRange& range, UMat& conf)
 {
-    const Size ls = labels ? labels->size() : Size();
-    checkConfidenceInputs(peakRatio.size(), peakRatio.type(), disp.size(), disp.type(),
-                          labels ? &ls : nullptr, labels ? labels->type() : 0);
+    checkConfidenceInputs(peakRatio, labels, disp);
     conf.create(disp.size(), CV_32F);
     cv::ocl::Kernel k = ocl::getKernel("confidence", "confidence",
                                        ocl::define("LR_CHECK", labels ? 1 : 0));
     using cv::ocl::KernelArg;
-    if (labels)
-        k.args(KernelArg::PtrReadOnly(peakRatio), KernelArg::PtrReadOnly(disp),
-               KernelArg::PtrWriteOnly(conf), disp.rows, disp.cols, range.minDisparity,
-               KernelArg::PtrReadOnly(*labels));
-    else
-        k.args(KernelArg::PtrReadOnly(peakRatio), KernelArg::PtrReadOnly(disp),
-               KernelArg::PtrWriteOnly(conf), disp.rows, disp.cols, range.minDisparity);
+    int i = k.set(0, KernelArg::PtrReadOnly(peakRatio));
+    i = k.set(i, KernelArg::PtrReadOnly(disp));
+    i = k.set(i, KernelArg::PtrWriteOnly(conf));
+    i = k.set(i, disp.rows);
+    i = k.set(i, disp.cols);
+    i = k.set(i, range.minDisparity);
+    if (labels) k.set(i, KernelArg::PtrReadOnly(*labels));  // the LR_CHECK kernel's last argument
     const size_t g[2] = { size_t(disp.cols), size_t(disp.rows) };
     ocl::launch(k, "confidence", 2, g);
 }

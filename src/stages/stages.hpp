@@ -18,6 +18,8 @@ struct DisparityRange
     int minDisparity = 0;
     int numDisparities = 1;
     float invalid() const { return float(minDisparity - 1); }
+    /** The least value that is a disparity: anything below (or NaN) means "no disparity". */
+    float lowestValid() const { return float(minDisparity) - 0.5f; }
 };
 
 /** The stages' intermediate maps, kept by a caller across frames (the pipeline's Buffers), so
