@@ -180,8 +180,7 @@ __kernel void cnn_input(__global const uchar* img, int img_step, int img_offset,
 // The 3x3 convolutions are contracted: each weight term is one fused multiply-add (on AVX-512
 // with the weight broadcast from memory: vfmadd231ps) instead of a multiply and an add. They
 // differ from the separately rounded C++ reference by float rounding only
-// (tests/test_edge_cnn.cpp: 1e-5 relative). 13 -> 9-10 ms per frame for the shipped model at
-// 1242x375 on PoCL (both views).
+// (tests/test_edge_cnn.cpp: 1e-5 relative); the fused form is faster (docs/cnn.md).
 #pragma OPENCL FP_CONTRACT ON
 
 // 3x3 convolution (zero padding 1) + bias + ReLU. Work-group TW x TH pixels; each work-item
@@ -380,8 +379,8 @@ __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offs
 
 // exp(x) from plain arithmetic (Cephes' expf: x = n ln2 + r, |r| <= ln2/2, a degree-6
 // polynomial in r, times 2^n built from its bits), within 2 ulp of exp for x in [-87, 88] and
-// clamped outside: PoCL's exp() is a scalar library call per lane (22 of the fuse layer's 23 ms
-// at 621x188).
+// clamped outside: PoCL's exp() is a scalar library call per lane, which dominated the fuse
+// layer (docs/cnn.md).
 #define DEFINE_EXP_ARITH(NAME, T, IT, CVT_INT, CVT_FLOAT, AS_FLOAT, TRUE_)                    \
     inline T NAME(T x)                                                                        \
     {                                                                                         \
@@ -458,7 +457,6 @@ __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offse
         {
             float1x1 e = 1.0f / (1.0f + exp_arith(-z));
             z = exp_arith(-sigma * e);
-            z = select(z, (float1x1)(0.0f), isnan(z));  // weights gone NaN: no link (W = 0)
         }
         else if (act == 2)  // a prior model's exponent: sigma * sigmoid(z)
             z = sigma * (1.0f / (1.0f + exp_arith(-z)));
@@ -488,8 +486,7 @@ __kernel void cnn_prior_weights(__global const uchar* img, int img_step, int img
     __global const uchar* q = m == 0 ? p - cn : p - img_step;
     int sum = 0;
     for (int c = 0; c < cn; ++c) sum += abs((int)p[c] - (int)q[c]);
-    const float v = exp_arith1(-w[x] * (a + b * (float)sum));
-    w[x] = isnan(v) ? 0.0f : v;  // exponents gone NaN: no link (W = 0), as cnn_conv1x1
+    w[x] = exp_arith1(-w[x] * (a + b * (float)sum));
 }
 
 // Bilinear resize of every plane (dimension 2: image, channel) from in_rows x in_cols.

@@ -44,10 +44,9 @@ Conv3x3Plan makePlan(bool vec, int px, int ko, int tw, int th, int ki)
     return p;
 }
 
-// CPU (measured on PoCL, 2 cores, AVX-512; docs/results.md): local memory and barriers are pure
-// overhead there, so the vector kernel, 16 pixels x 8 channels per work-item (about 12x faster
-// than the tiled kernel on the paper network). Other devices (GPUs): the tiled kernel, whose
-// local-memory tile serves the 9 taps of TW x TH work-items (not yet measured on a GPU).
+// A CPU gains nothing from local memory and pays for the barriers, so it runs the vector kernel
+// (16 pixels x 8 channels per work-item); other devices the tiled kernel, whose tile serves the
+// 9 taps of TW x TH work-items (docs/cnn.md has the measurements).
 Conv3x3Plan conv3x3Plan(const cv::ocl::Device& dev, int kernel)
 {
     const bool vec = kernel == CONV3X3_VECTOR ||
@@ -128,16 +127,26 @@ int createBatchOutput(UMat& out, int rowsPerImage, int cols, int batch, int imag
     return step;
 }
 
+/** Checks inputLayer's arguments and creates its output: 3 planes at half resolution (their
+size returned). */
+template <class M>
+Size createInputOutput(const M& img, const int srcChannel[3], M& out)
+{
+    CV_Assert(img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3) && !img.empty());
+    for (int c = 0; c < 3; ++c) CV_Assert(srcChannel[c] >= 0 && srcChannel[c] < img.channels());
+    const Size half((img.cols + 1) / 2, (img.rows + 1) / 2);
+    out.create(3 * half.height, half.width, CV_32F);
+    return half;
+}
+
 }  // namespace
 
 // ---- input -------------------------------------------------------------------------------------
 void inputLayer(const Mat& img, const int srcChannel[3], const float mean[3], float scale, Mat& out)
 {
-    CV_Assert(img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3) && !img.empty());
     const int cn = img.channels();
-    const int ow = (img.cols + 1) / 2, oh = (img.rows + 1) / 2;
-    for (int c = 0; c < 3; ++c) CV_Assert(srcChannel[c] >= 0 && srcChannel[c] < cn);
-    out.create(3 * oh, ow, CV_32F);
+    const Size half = createInputOutput(img, srcChannel, out);
+    const int ow = half.width, oh = half.height;
     const std::vector<Coord> cx = coords(img.cols, ow), cy = coords(img.rows, oh);
     for (int y = 0; y < oh; ++y)
     {
@@ -163,11 +172,9 @@ void inputLayer(const Mat& img, const int srcChannel[3], const float mean[3], fl
 
 void inputLayer(const UMat& img, const int srcChannel[3], const float mean[3], float scale, UMat& out)
 {
-    CV_Assert(img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3) && !img.empty());
     const int cn = img.channels();
-    const int ow = (img.cols + 1) / 2, oh = (img.rows + 1) / 2;
-    for (int c = 0; c < 3; ++c) CV_Assert(srcChannel[c] >= 0 && srcChannel[c] < cn);
-    out.create(3 * oh, ow, CV_32F);
+    const Size half = createInputOutput(img, srcChannel, out);
+    const int ow = half.width, oh = half.height;
     const int px = ocl::pixelVec(cv::ocl::Device::getDefault());  // pixels per work-item
     cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_input", ocl::define("PXR", px));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(img), img.rows, img.cols, cn,
@@ -321,7 +328,6 @@ void conv1x1(const Mat& in_, int cin, const Mat& weight, const Mat& bias, int ac
                     {
                         const float e = 1.0f / (1.0f + std::exp(-z));
                         z = std::exp(-sigma * e);
-                        if (std::isnan(z)) z = 0.0f;  // weights gone NaN: no link (W = 0)
                     }
                     else if (act == ACT_SIGMOID_SCALE)
                         z = sigma * (1.0f / (1.0f + std::exp(-z)));
@@ -380,8 +386,6 @@ void priorWeights(const Mat& img, float a, float b, Mat& wHor, Mat& wVert)
             float& wv = wVert.at<float>(y, x);
             wh = h < 0 ? 0.0f : std::exp(-wh * (a + b * float(h)));
             wv = v < 0 ? 0.0f : std::exp(-wv * (a + b * float(v)));
-            if (std::isnan(wh)) wh = 0.0f;  // exponents gone NaN: no link, as conv1x1
-            if (std::isnan(wv)) wv = 0.0f;
         }
 }
 
