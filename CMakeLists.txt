@@ -38,6 +38,7 @@ find_package(nlohmann_json 3 REQUIRED)
 
 include(GNUInstallDirs)
 include(cmake/EmbedKernels.cmake)
+include(cmake/Doxygen.cmake)  # the `doxygen` target: API docs of include/opencv_dt
 
 # ---- kernels: embedded into the library, checked by clang when present ----
 file(GLOB OPENCV_DT_CL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cl/*.cl)

@@ -8,6 +8,8 @@ bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build -j "$(nproc)"
 ctest --test-dir build --output-on-failure -j 2
+# The API documentation of the public header: any doxygen warning fails it.
+cmake --build build --target doxygen
 
 # The Python package: `pip wheel .` builds only the library and the module (pyproject.toml);
 # installing that wheel is what `pip install .` does. Its tests compare it with the C++ sample.

@@ -47,8 +47,8 @@ OPENCV_OPENCL_DEVICE=:CPU: is set), the matcher selects a device itself, a GPU f
 device, without changing OpenCV's state. When the caller disabled OpenCL
 (cv::ocl::setUseOpenCL(false)) while OpenCV has a device, or when there is no OpenCL device, the
 C++ reference path computes the same result (the device stores the aggregated costs in half
-precision by default, so about 1 % of the disparities differ by rounding). setExecutionMode() overrides this choice;
-getDeviceInfo() says what ran.
+precision by default, so a few disparities differ by rounding). setExecutionMode() overrides
+this choice; getDeviceInfo() says what ran.
 
 Limits (compute() throws a cv::Exception giving the value and the limit, before allocating):
 - image size: each dimension at most 65,535 pixels (the fill's distances are 16-bit), and at
@@ -57,14 +57,14 @@ Limits (compute() throws a cv::Exception giving the value and the limit, before 
 - disparity range: numDisparities in 1..4094 and smaller than the width, minDisparity in
   [-2047, 2047], the range [minDisparity, minDisparity + numDisparities - 1] within
   (-width, width) and within [-2047, 2047] (the CV_16S output holds disparity * 16);
-- cost volume: width x height x numDisparities cells of 4 bytes, counted in 64 bits; one row
-  of it (width x numDisparities cells, plus at most 64 of padding) at most INT_MAX cells;
+- cost volume: width x height x numDisparities cells of 4 bytes, counted in 64 bits (within
+  the limits above one row of it, width x numDisparities cells plus padding, fits an int);
 - memory: the volume dominates (a few full-size maps come on top). On OpenCL it must fit the
   device's largest allocation (CL_DEVICE_MAX_MEM_ALLOC_SIZE) and 90 % of its global memory; on
   the C++ reference path the machine's physical memory. getDeviceMemoryUsage() says what is held.
 
 Output range: every value is a disparity of the range or the invalid value above, whatever the
-weights do (learned edge weights gone NaN act as W = 0, no smoothing across that edge).
+weights do (setWeights() refuses weights that could drive the network beyond float range).
 
 Thread safety: one matcher may be shared by several threads. compute() and every other method
 take the matcher's mutex, so calls on one instance run one at a time and each compute() sees
@@ -87,7 +87,7 @@ step with its own temporary buffers) wait too.
 class CV_EXPORTS_W StereoDTMatcher : public StereoMatcher
 {
 public:
-    /** Where compute() runs. */
+    /** @brief Where compute() runs. */
     enum ExecutionMode
     {
         EXEC_AUTO = 0,       //!< OpenCL as described above, else the C++ reference path
@@ -97,91 +97,150 @@ public:
 
     /** @brief Creates the matcher, with the classical edge weights. Every argument has a default.
     A learned model is one call away: setWeights(builtinWeights()) for the model embedded in the
-    library (trained by tools/train; models/README.md has its accuracy: better than the classical
-    weights on KITTI, not on the Middlebury scenes), or setWeights(file).
+    library, or setWeights(file).
     @param numDisparities size of the disparity search range (>= 1)
     @param minDisparity smallest disparity searched (may be negative)
     @param blockSize census window size (odd, 3..7)
+    @return the new matcher
     */
     CV_WRAP static Ptr<StereoDTMatcher> create(int numDisparities = 128, int minDisparity = 0,
                                                int blockSize = 7);
 
-    /** @brief Creates the matcher with the edge weights of `weightsFile`: a weights file
-    (safetensors, see docs/weights-format.md), builtinWeights(), or an empty string for the
-    classical weights; the census window and alpha are the file's. */
+    /** @brief Creates the matcher with the edge weights of `weightsFile` (as setWeights()); the
+    census window and alpha are the file's.
+    @param numDisparities size of the disparity search range (>= 1)
+    @param weightsFile a weights file (safetensors, the format of opencv_dt's trainer),
+    builtinWeights(), or an empty string for the classical weights
+    @return the new matcher
+    */
     CV_WRAP static Ptr<StereoDTMatcher> create(int numDisparities, const String& weightsFile);
 
-    /** @brief The name of the built-in model ("builtin:<file name>"), accepted by setWeights()
-    and create(), recorded by write(). Where the built-in model cannot run (images smaller than its
-    network needs), compute() uses the classical weights instead of throwing. */
+    /** @brief The name of the built-in model, accepted by setWeights() and create(), recorded by
+    write(). Where the built-in model cannot run (images smaller than its network needs),
+    compute() uses the classical weights instead of throwing.
+    @return "builtin:<file name>"
+    */
     CV_WRAP static String builtinWeights();
 
     /** @brief Learned edge weights: the HED-style CNN of the weights file predicts W_hor and
     W_vert instead of the classical formula. The file's matcher parameters (alpha, census window)
     become this matcher's values. An empty path selects the classical weights (the default),
     builtinWeights() the built-in model. Throws cv::Exception naming the file (and tensor) when
-    it is missing, a directory or malformed (docs/weights-format.md: strict JSON header, finite
-    values, and no values that would overflow float in the network); a failed call leaves the
-    matcher exactly as it was.
-    @param weightsFile a safetensors file, builtinWeights(), or "" for the classical weights */
+    it is missing, a directory or malformed (a strict JSON header, finite values, and no values
+    that would overflow float in the network); a failed call leaves the matcher exactly as it was.
+    @param weightsFile a safetensors file, builtinWeights(), or "" for the classical weights
+    */
     CV_WRAP virtual void setWeights(const String& weightsFile) = 0;
-    /** @overload Weights from memory, e.g. a file shipped inside an application. */
+    /** @brief Learned edge weights from memory (e.g. a file shipped inside an application), as
+    setWeights(const String&).
+    @param weightsFileBytes the bytes of a weights file
+    */
     virtual void setWeights(const std::vector<uchar>& weightsFileBytes) = 0;
-    /** "classical" or the model's architecture, size, parameter count and source. */
+    /** @brief What computes the edge weights.
+    @return "classical (sigmaSpatial s, sigmaColor c)" or the model's architecture, size,
+    parameter count and source
+    */
     CV_WRAP virtual String getWeightsInfo() const = 0;
 
-    /** Weight of the SAD term in `alpha*SAD + (1-alpha)*census`, in [0, 1]. Default 0.43. */
+    /** @brief Weight of the SAD term in `alpha*SAD + (1-alpha)*census`.
+    @return alpha, in [0, 1]; default 0.43
+    */
     CV_WRAP virtual double getAlpha() const = 0;
+    /** @brief Sets the weight of the SAD term in `alpha*SAD + (1-alpha)*census`.
+    @param alpha in [0, 1]
+    */
     CV_WRAP virtual void setAlpha(double alpha) = 0;
 
-    /** Classical edge weights W = exp(-sqrt(2)/sigmaSpatial * (1 + sigmaSpatial/sigmaColor *
-    sum_c |dI_c|)), with dI_c the difference of neighbouring pixels in 0..255 units.
-    sigmaSpatial (pixels) and sigmaColor (intensity units) in [1e-6, 1e6], where the weights'
-    float coefficients sqrt(2)/sigma stay finite. Defaults 60 and 60, chosen by measurement on
-    the bundled Middlebury and KITTI pairs (docs/results.md). */
+    /** @brief sigmaSpatial of the classical edge weights W = exp(-sqrt(2)/sigmaSpatial *
+    (1 + sigmaSpatial/sigmaColor * sum_c |dI_c|)), with dI_c the difference of neighbouring
+    pixels in 0..255 units.
+    @return sigmaSpatial in pixels; default 60
+    */
     CV_WRAP virtual double getSigmaSpatial() const = 0;
+    /** @brief Sets sigmaSpatial of the classical edge weights (getSigmaSpatial()).
+    @param sigmaSpatial pixels, in [1e-6, 1e6], where the weights' float coefficients
+    sqrt(2)/sigma stay finite
+    */
     CV_WRAP virtual void setSigmaSpatial(double sigmaSpatial) = 0;
+    /** @brief sigmaColor of the classical edge weights (getSigmaSpatial()).
+    @return sigmaColor in intensity units; default 60
+    */
     CV_WRAP virtual double getSigmaColor() const = 0;
+    /** @brief Sets sigmaColor of the classical edge weights (getSigmaSpatial()).
+    @param sigmaColor intensity units, in [1e-6, 1e6]
+    */
     CV_WRAP virtual void setSigmaColor(double sigmaColor) = 0;
 
-    /** How many times the four domain-transform passes are applied (1..16). Default 1. */
+    /** @brief How many times the four domain-transform passes are applied.
+    @return 1..16; default 1
+    */
     CV_WRAP virtual int getDTIterations() const = 0;
+    /** @brief Sets how many times the four domain-transform passes are applied.
+    @param iterations 1..16
+    */
     CV_WRAP virtual void setDTIterations(int iterations) = 0;
 
-    /** Median filter applied last (over valid disparities): 0 or 1 = off, 3 or 5. Default 5. */
+    /** @brief The median filter applied last (over valid disparities).
+    @return 0 or 1 (off), 3 or 5; default 5
+    */
     CV_WRAP virtual int getMedianSize() const = 0;
+    /** @brief Sets the median filter applied last (over valid disparities).
+    @param size 0 or 1 (off), 3 or 5
+    */
     CV_WRAP virtual void setMedianSize(int size) = 0;
 
-    /** Parabolic subpixel refinement of the winner-takes-all disparity. Default on. */
+    /** @brief Whether the winner-takes-all disparity gets parabolic subpixel refinement.
+    @return the setting; default true
+    */
     CV_WRAP virtual bool getSubpixel() const = 0;
+    /** @brief Turns the parabolic subpixel refinement of the winner-takes-all disparity on or off.
+    @param subpixel whether to refine
+    */
     CV_WRAP virtual void setSubpixel(bool subpixel) = 0;
 
-    /** One of ExecutionMode. Default EXEC_AUTO. */
+    /** @brief Where compute() runs.
+    @return one of ExecutionMode; default EXEC_AUTO
+    */
     CV_WRAP virtual int getExecutionMode() const = 0;
+    /** @brief Chooses where compute() runs.
+    @param mode one of ExecutionMode
+    */
     CV_WRAP virtual void setExecutionMode(int mode) = 0;
 
-    /** What the last compute() ran on, e.g. "OpenCL (OpenCV context): <device>",
-    "OpenCL (own context): <device>" or "C++ reference (<reason>)". Before the first compute()
-    it says what compute() would use. */
+    /** @brief What the last compute() ran on; before the first compute(), what it would use.
+    @return e.g. "OpenCL (OpenCV context): <device>", "OpenCL (own context): <device>" or
+    "C++ reference (<reason>)"
+    */
     CV_WRAP virtual String getDeviceInfo() const = 0;
 
-    /** When on, compute() waits for each stage to finish and records its time (ms), which
-    costs some speed; getStageTimes() returns them for the last compute(), as
-    "left view: cost volume" etc. Off by default. */
+    /** @brief Turns profiling on or off (off by default). When on, compute() waits for each
+    stage to finish and records its time, which costs some speed (getStageTimes()).
+    @param profiling whether to record the stages' times
+    */
     CV_WRAP virtual void setProfiling(bool profiling) = 0;
+    /** @brief Whether compute() records the stages' times.
+    @return the value of setProfiling(), false by default
+    */
     CV_WRAP virtual bool getProfiling() const = 0;
+    /** @brief With profiling on: the wall time of each stage of the last compute().
+    @return (stage, milliseconds) in the order they ran, as "left view: cost volume" etc.
+    */
     virtual std::vector<std::pair<String, double> > getStageTimes() const = 0;
-    /** With profiling on and OpenCL in use: the device time (ms) of each stage of the last
-    compute(), the sum of its kernels' OpenCL profiling events (end - start), with the names
-    and order of getStageTimes(). The kernels then run one at a time, so profiling costs more
-    speed on the device. Copies and OpenCV's own kernels (flips, conversions) are not counted.
-    Empty after a compute() on the C++ reference path or without profiling. */
+    /** @brief With profiling on and OpenCL in use: the device time of each stage of the last
+    compute(), the sum of its kernels' OpenCL profiling events (end - start). The kernels then
+    run one at a time, so profiling costs more speed on the device. Copies and OpenCV's own
+    kernels (flips, conversions) are not counted.
+    @return (stage, milliseconds) with the names and order of getStageTimes(); empty after a
+    compute() on the C++ reference path or without profiling
+    */
     virtual std::vector<std::pair<String, double> > getStageDeviceTimes() const = 0;
 
-    /** Bytes of device memory the matcher holds now: the buffers kept for the last size (cost
+    /** @brief Device memory the matcher holds now: the buffers kept for the last size (cost
     volume, weights, disparities, images, ...) and, with learned weights, the CNN's weights on
-    that device. 0 before the first compute() on OpenCL; the C++ reference path holds host
-    memory only and adds nothing. Grows with width x height x numDisparities (the volume). */
+    that device. Grows with width x height x numDisparities (the volume).
+    @return bytes; 0 before the first compute() on OpenCL (the C++ reference path holds host
+    memory only and adds nothing)
+    */
     CV_WRAP virtual size_t getDeviceMemoryUsage() const = 0;
 
     /** @brief Turns the confidence map on or off (off by default: it costs a second pass over
@@ -204,12 +263,12 @@ public:
     such disparity exists or C2(p) = 0. conf(p) is then set to 0 where the output has no
     disparity and, with the left-right check on (disp12MaxDiff >= 0), where the pixel failed it
     (its disparity was filled in from neighbours, not matched). Values lie in [0, 1]; higher
-    means more reliable (docs/pipeline.md has the measured sparsification on the bundled pairs).
+    means more reliable.
     The C++ reference path computes the same formula; on the device the costs are stored in half
     precision by default, so both maps agree only where the costs round alike.
     @param confidence output, CV_32F of the input size (a UMat stays on the device)
-    @throws cv::Exception if the confidence is off (setConfidenceEnabled) or compute() has not
-    run with it on
+    @throws cv::Exception if the last compute() did not compute it: none has completed yet, or it
+    ran with the confidence off (setConfidenceEnabled); the current setting does not matter
     */
     CV_WRAP virtual void getConfidenceMap(OutputArray confidence) const = 0;
 
