@@ -457,6 +457,7 @@ __kernel void cnn_conv1x1(__global const uchar* src, int src_step, int src_offse
         {
             float1x1 e = 1.0f / (1.0f + exp_arith(-z));
             z = exp_arith(-sigma * e);
+            z = select(z, (float1x1)(0.0f), isnan(z));  // weights gone NaN: no link (W = 0)
         }
         else if (act == 2)  // a prior model's exponent: sigma * sigmoid(z)
             z = sigma * (1.0f / (1.0f + exp_arith(-z)));
@@ -486,7 +487,8 @@ __kernel void cnn_prior_weights(__global const uchar* img, int img_step, int img
     __global const uchar* q = m == 0 ? p - cn : p - img_step;
     int sum = 0;
     for (int c = 0; c < cn; ++c) sum += abs((int)p[c] - (int)q[c]);
-    w[x] = exp_arith1(-w[x] * (a + b * (float)sum));
+    const float v = exp_arith1(-w[x] * (a + b * (float)sum));
+    w[x] = isnan(v) ? 0.0f : v;  // exponents gone NaN: no link (W = 0), as cnn_conv1x1
 }
 
 // Bilinear resize of every plane (dimension 2: image, channel) from in_rows x in_cols.

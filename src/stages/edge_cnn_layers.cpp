@@ -328,6 +328,7 @@ void conv1x1(const Mat& in_, int cin, const Mat& weight, const Mat& bias, int ac
                     {
                         const float e = 1.0f / (1.0f + std::exp(-z));
                         z = std::exp(-sigma * e);
+                        if (std::isnan(z)) z = 0.0f;  // weights gone NaN: no link (W = 0)
                     }
                     else if (act == ACT_SIGMOID_SCALE)
                         z = sigma * (1.0f / (1.0f + std::exp(-z)));
@@ -386,6 +387,8 @@ void priorWeights(const Mat& img, float a, float b, Mat& wHor, Mat& wVert)
             float& wv = wVert.at<float>(y, x);
             wh = h < 0 ? 0.0f : std::exp(-wh * (a + b * float(h)));
             wv = v < 0 ? 0.0f : std::exp(-wv * (a + b * float(v)));
+            if (std::isnan(wh)) wh = 0.0f;  // exponents gone NaN: no link, as conv1x1
+            if (std::isnan(wv)) wv = 0.0f;
         }
 }
 
