@@ -536,7 +536,8 @@ __kernel void cnn_resize(__global const uchar* src, int src_step, int src_offset
 // no bias) at output size out_rows x out_cols (docs/weights-format.md). Output pixel y is
 // reached by input rows iy1 = (y + f/2) / f (kernel row ky1 = y + f/2 - f*iy1 in [0, f)) and
 // iy1 - 1 (kernel row ky1 + f); the same for columns. weight: [channels][cout][2f][2f].
-// Dimension 2: image, output channel.
+// Dimension 2: image, output channel. Only files with side{s}.up.weight reach it, and the
+// trainer (tools/train) writes none.
 __kernel void cnn_up_convt(__global const uchar* src, int src_step, int src_offset, int in_rows,
                            int in_cols, __global uchar* dst, int dst_step, int dst_offset,
                            int out_rows, int out_cols, __global const float* weight, int channels,
