@@ -180,8 +180,7 @@ __kernel void cnn_input(__global const uchar* img, int img_step, int img_offset,
 // The 3x3 convolutions are contracted: each weight term is one fused multiply-add (on AVX-512
 // with the weight broadcast from memory: vfmadd231ps) instead of a multiply and an add. They
 // differ from the separately rounded C++ reference by float rounding only
-// (tests/test_edge_cnn.cpp: 1e-5 relative). 13 -> 9-10 ms per frame for the shipped model at
-// 1242x375 on PoCL (both views).
+// (tests/test_edge_cnn.cpp: 1e-5 relative); the fused form is faster (docs/cnn.md).
 #pragma OPENCL FP_CONTRACT ON
 
 // 3x3 convolution (zero padding 1) + bias + ReLU. Work-group TW x TH pixels; each work-item
@@ -380,8 +379,8 @@ __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offs
 
 // exp(x) from plain arithmetic (Cephes' expf: x = n ln2 + r, |r| <= ln2/2, a degree-6
 // polynomial in r, times 2^n built from its bits), within 2 ulp of exp for x in [-87, 88] and
-// clamped outside: PoCL's exp() is a scalar library call per lane (22 of the fuse layer's 23 ms
-// at 621x188).
+// clamped outside: PoCL's exp() is a scalar library call per lane, which dominated the fuse
+// layer (docs/cnn.md).
 #define DEFINE_EXP_ARITH(NAME, T, IT, CVT_INT, CVT_FLOAT, AS_FLOAT, TRUE_)                    \
     inline T NAME(T x)                                                                        \
     {                                                                                         \
@@ -537,7 +536,8 @@ __kernel void cnn_resize(__global const uchar* src, int src_step, int src_offset
 // no bias) at output size out_rows x out_cols (docs/weights-format.md). Output pixel y is
 // reached by input rows iy1 = (y + f/2) / f (kernel row ky1 = y + f/2 - f*iy1 in [0, f)) and
 // iy1 - 1 (kernel row ky1 + f); the same for columns. weight: [channels][cout][2f][2f].
-// Dimension 2: image, output channel.
+// Dimension 2: image, output channel. Only files with side{s}.up.weight reach it, and the
+// trainer (tools/train) writes none.
 __kernel void cnn_up_convt(__global const uchar* src, int src_step, int src_offset, int in_rows,
                            int in_cols, __global uchar* dst, int dst_step, int dst_offset,
                            int out_rows, int out_cols, __global const float* weight, int channels,
