@@ -97,6 +97,69 @@ __kernel void lr_check(__global const float* disp_left, __global const float* di
     label[y * cols + x] = l;
 }
 
+// Occlusions widened to the object's edge. Window aggregation fattens a foreground object into
+// the background it occludes in both views alike, so part of the occlusion passes the check with
+// the foreground's disparity and the labelled occlusion lies beside it. One work-item per row:
+// a run of pixels not labelled correct whose right neighbour is nearer than its left one by
+// gap > 1 (the foreground on the right: an occlusion of the left view) takes the correct pixels
+// after it up to the first colour edge within ceil(gap) pixels (the largest channel difference of
+// two neighbours >= OCC_EDGE_MIN), when each of them is nearer in colour to the background
+// (the run's left neighbour) than to the edge's first pixel; a run that holds an occlusion or
+// was widened becomes all occlusion, so that the fill gives it the background.
+// `image`: the left view (cn = 1 or 3 channels, row step img_step, offset img_offset).
+#define OCC_EDGE_MIN 16
+
+inline int colour_diff(__global const uchar* p, __global const uchar* q, int cn)
+{
+    int m = 0;
+    for (int c = 0; c < cn; ++c) m = max(m, (int)abs_diff(p[c], q[c]));
+    return m;
+}
+
+// The end of the widening of run [a, b) (b: its first correct pixel), or b when none.
+inline int occlusion_end(__global const float* d, __global const uchar* lab,
+                         __global const uchar* im, int cn, int a, int b, int cols)
+{
+    if (a == 0 || b >= cols) return b;
+    float gap = d[b] - d[a - 1];
+    if (!(gap > 1.0f)) return b;
+    int steps = (int)gap;  // ceil(gap): gap < 2^22
+    if ((float)steps < gap) ++steps;
+    int hi = min(cols - 1, b + steps), e = b;
+    for (int k = b + 1; k <= hi && lab[k] == LABEL_CORRECT && e == b; ++k)
+        if (colour_diff(im + k * cn, im + (k - 1) * cn, cn) >= OCC_EDGE_MIN) e = k;
+    for (int k = b; k < e; ++k)
+        if (colour_diff(im + k * cn, im + (a - 1) * cn, cn) >= colour_diff(im + k * cn, im + e * cn, cn))
+            return b;
+    return e;
+}
+
+__kernel void refine_occlusions(__global const float* disp, __global const uchar* image,
+                                int img_step, int img_offset, int cn,
+                                __global const uchar* label, __global uchar* out, int rows,
+                                int cols)
+{
+    int y = get_global_id(0);
+    if (y >= rows) return;
+    __global const float* d = disp + y * cols;
+    __global const uchar* lab = label + y * cols;
+    __global const uchar* im = image + img_offset + y * img_step;
+    __global uchar* o = out + y * cols;
+    for (int x = 0; x < cols; ++x) o[x] = lab[x];
+    int x = 0;
+    while (x < cols)
+    {
+        if (lab[x] == LABEL_CORRECT) { ++x; continue; }
+        int a = x;
+        bool occluded = false;
+        for (; x < cols && lab[x] != LABEL_CORRECT; ++x) occluded |= lab[x] == LABEL_OCCLUSION;
+        int e = occlusion_end(d, lab, im, cn, a, x, cols);
+        if (occluded || e > x)
+            for (int k = a; k < e || k < x; ++k) o[k] = LABEL_OCCLUSION;
+        x = e > x ? e : x;
+    }
+}
+
 // Interpolation (MC-CNN): an occluded pixel takes the nearest correct pixel to its left (the
 // background), or to its right when there is none on the left; a mismatched pixel takes the
 // median (lower median) of the nearest correct pixels along 16 directions, or the occlusion rule

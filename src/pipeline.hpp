@@ -65,7 +65,7 @@ struct Buffers
                  &flipA,    &flipB,    &dispView, &dispLeft,  &dispRight, &labels, &filled,
                  &median, &peakRatio, &confidence, &scratch.edgeTable, &scratch.diffHor,
                  &scratch.diffVert, &scratch.lrHits, &scratch.fillLabels, &scratch.fillSteps,
-                 &scratch.fillLineSteps, &scratch.fillDist };
+                 &scratch.fillLineSteps, &scratch.fillDist, &scratch.occlusionLabels };
     }
 };
 
@@ -179,7 +179,8 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
                       pair ? ViewWeights::COMPUTED : ViewWeights::COMPUTE);
         cv::flip(buf.dispView, buf.dispRight, 1);
         stages::lrCheck(buf.dispLeft, buf.dispRight, p.range, p.maxDiff, buf.labels, &buf.scratch);
-        stages::fillInvalid(buf.dispLeft, buf.labels, buf.filled, &buf.scratch);
+        stages::refineOcclusions(buf.dispLeft, left, buf.labels, buf.scratch.occlusionLabels);
+        stages::fillInvalid(buf.dispLeft, buf.scratch.occlusionLabels, buf.filled, &buf.scratch);
         result = &buf.filled;
         markStage(p, "left-right check + fill", false);
     }

@@ -1,7 +1,10 @@
 // Stage 5 (left-right check, fill, median, output): OpenCL against the C++ reference, and rules.
+#include "scenes.hpp"
 #include "stage_cases.hpp"
 #include "stages/stages.hpp"
 #include "test_common.hpp"
+
+#include <opencv2/imgproc.hpp>
 
 using namespace cv;
 using namespace cv::dt;
@@ -157,4 +160,123 @@ TEST(LrCheckReference, LabelsAndFillRules)
     }
     std::sort(found.begin(), found.end());
     EXPECT_EQ(out2.at<float>(2, 2), found[7]);
+}
+
+namespace {
+
+// A disparity map, labels and an image with the structure refineOcclusions looks for: steps of
+// the disparity every few columns, runs of every label, colour edges every 6 columns (the image
+// of the case, its columns repeated in blocks, possibly a ROI).
+struct OcclusionCase
+{
+    Mat disp, labels, image, storage;
+};
+
+OcclusionCase occlusionCase(const StageCase& c, uint64_t seed)
+{
+    OcclusionCase o;
+    RNG rng(seed);
+    stages::DisparityRange range{ c.minDisparity, c.numDisparities };
+    o.disp = randomDisparity(c.size, range, seed);
+    o.labels.create(c.size, CV_8UC1);
+    for (int y = 0; y < c.size.height; ++y)
+        for (int x = 0; x < c.size.width;)
+        {
+            const int run = rng.uniform(1, 9), l = rng.uniform(0, 5);  // correct 3 times in 5
+            for (int k = x; k < std::min(x + run, c.size.width); ++k)
+                o.labels.at<uchar>(y, k) = uchar(l < 3 ? stages::LABEL_CORRECT : l - 2);
+            x += run;
+        }
+    Mat noise = dttest::caseImage(c, seed + 1, o.storage);
+    for (int y = 0; y < c.size.height; ++y)
+        for (int x = c.size.width - 1; x >= 0; --x)
+            for (int ch = 0; ch < c.channels; ++ch)
+                noise.ptr<uchar>(y)[x * c.channels + ch] = noise.ptr<uchar>(y)[(x / 6) * c.channels + ch];
+    o.image = noise;
+    return o;
+}
+
+int widened(const Mat& before, const Mat& after)
+{
+    return countNonZero((before == stages::LABEL_CORRECT) & (after == stages::LABEL_OCCLUSION));
+}
+
+}  // namespace
+
+TEST_P(LrCheckStage, RefineOcclusionsMatchesReferenceExactly)
+{
+    const StageCase c = GetParam();
+    const OcclusionCase o = occlusionCase(c, 77 + uint64_t(c.size.area()));
+    Mat out;
+    stages::refineOcclusions(o.disp, o.image, o.labels, out);
+    UMat uout;
+    stages::refineOcclusions(o.disp.getUMat(ACCESS_READ), o.image.getUMat(ACCESS_READ),
+                             o.labels.getUMat(ACCESS_READ), uout);
+    EXPECT_EQ(dttest::maxAbsDiff(out, uout.getMat(ACCESS_READ)), 0) << c;
+    // only ever more occlusions: a correct pixel stays or becomes an occlusion, a mismatch too
+    EXPECT_EQ(countNonZero((o.labels == stages::LABEL_OCCLUSION) & (out != stages::LABEL_OCCLUSION)), 0) << c;
+    EXPECT_EQ(countNonZero((out == stages::LABEL_MISMATCH) & (o.labels != stages::LABEL_MISMATCH)), 0) << c;
+    if (c.size.area() > 10000) EXPECT_GT(widened(o.labels, out), 0) << c;
+}
+
+TEST_F(LrCheckOcl, RefineOcclusionsMatchesReferenceOnTeddy)
+{
+    // Teddy's GT fattened like a window aggregation does (a 1x9 max filter), its right view by
+    // forward warping (the nearest disparity wins), checked: occlusions beside foreground edges
+    // that the real left image tells apart.
+    const dttest::Scene s = dttest::loadScene("middlebury2003", "teddy");
+    stages::DisparityRange range{ 0, s.ndisp };
+    Mat dl;
+    dilate(s.gt, dl, getStructuringElement(MORPH_RECT, Size(9, 1)));
+    Mat dr(dl.size(), CV_32F, Scalar(range.invalid()));
+    for (int y = 0; y < dl.rows; ++y)
+        for (int x = 0; x < dl.cols; ++x)
+        {
+            const float d = dl.at<float>(y, x);
+            const int xr = x - int(std::lround(d));
+            if (d > 0 && xr >= 0 && d > dr.at<float>(y, xr)) dr.at<float>(y, xr) = d;
+        }
+    Mat lab, out;
+    stages::lrCheck(dl, dr, range, 1.0f, lab);
+    stages::refineOcclusions(dl, s.left, lab, out);
+    UMat uout;
+    stages::refineOcclusions(dl.getUMat(ACCESS_READ), s.left.getUMat(ACCESS_READ),
+                             lab.getUMat(ACCESS_READ), uout);
+    EXPECT_EQ(dttest::maxAbsDiff(out, uout.getMat(ACCESS_READ)), 0);
+    EXPECT_GT(widened(lab, out), 500);
+}
+
+TEST(LrCheckReference, RefineOcclusionsRules)
+{
+    // One row: background d = 2 up to x = 4, an occlusion at 5..6, the foreground d = 9 from 7
+    // whose first pixels 7..9 still have the background's colour (fattened); the colour edge at 10.
+    Mat d(1, 16, CV_32F, Scalar(9.0f)), lab(1, 16, CV_8UC1, Scalar(stages::LABEL_CORRECT));
+    Mat img(1, 16, CV_8UC1, Scalar(200));
+    for (int x = 0; x < 5; ++x) d.at<float>(0, x) = 2.0f;
+    for (int x = 0; x < 10; ++x) img.at<uchar>(0, x) = 50;
+    lab.at<uchar>(0, 5) = stages::LABEL_OCCLUSION;
+    lab.at<uchar>(0, 6) = stages::LABEL_MISMATCH;
+    Mat out;
+    stages::refineOcclusions(d, img, lab, out);
+    for (int x = 0; x < 16; ++x)
+        EXPECT_EQ(int(out.at<uchar>(0, x)), x >= 5 && x < 10 ? int(stages::LABEL_OCCLUSION)
+                                                             : int(stages::LABEL_CORRECT)) << x;
+    // An edge beyond the disparity step (7 + ceil(9 - 2) = 14 < 15): nothing widened, the run
+    // (it holds an occlusion) all occlusion.
+    img.setTo(Scalar(50));
+    img.at<uchar>(0, 15) = 200;
+    stages::refineOcclusions(d, img, lab, out);
+    EXPECT_EQ(widened(lab, out), 0);
+    EXPECT_EQ(int(out.at<uchar>(0, 6)), int(stages::LABEL_OCCLUSION));
+    // A foreground on the left (a step down): no occlusion of the left view, nothing widened;
+    // a run of mismatches alone stays as it is.
+    Mat flipped, lab2(1, 16, CV_8UC1, Scalar(stages::LABEL_CORRECT));
+    flip(d, flipped, 1);  // 9 up to x = 8, 2 from 11
+    lab2.at<uchar>(0, 9) = stages::LABEL_MISMATCH;
+    lab2.at<uchar>(0, 10) = stages::LABEL_MISMATCH;
+    for (int x = 0; x < 16; ++x) img.at<uchar>(0, x) = x < 12 ? 50 : 200;
+    stages::refineOcclusions(flipped, img, lab2, out);
+    EXPECT_EQ(dttest::maxAbsDiff(out, lab2), 0);
+    // An image of another size is refused with a message.
+    EXPECT_THROW(stages::refineOcclusions(d, Mat(1, 15, CV_8UC1), lab, out), cv::Exception);
 }

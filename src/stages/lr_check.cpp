@@ -111,6 +111,90 @@ void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& 
     ocl::launch(k, "lr_check", 2, globalSize2D(dispLeft.size(), g));
 }
 
+namespace {
+
+// refine_occlusions of cl/lr_check.cl, the same comparisons.
+constexpr int kOcclusionEdgeMin = 16;
+
+int colourDiff(const uchar* p, const uchar* q, int cn)
+{
+    int m = 0;
+    for (int c = 0; c < cn; ++c) m = std::max(m, std::abs(int(p[c]) - int(q[c])));
+    return m;
+}
+
+// The end of the widening of run [a, b) (b: its first correct pixel), or b when none.
+int occlusionEnd(const float* d, const uchar* lab, const uchar* im, int cn, int a, int b, int cols)
+{
+    if (a == 0 || b >= cols) return b;
+    const float gap = d[b] - d[a - 1];
+    if (!(gap > 1.0f)) return b;
+    const int hi = std::min(cols - 1, b + int(std::ceil(gap)));
+    int e = b;
+    for (int k = b + 1; k <= hi && lab[k] == LABEL_CORRECT && e == b; ++k)
+        if (colourDiff(im + k * cn, im + (k - 1) * cn, cn) >= kOcclusionEdgeMin) e = k;
+    for (int k = b; k < e; ++k)
+        if (colourDiff(im + k * cn, im + (a - 1) * cn, cn) >= colourDiff(im + k * cn, im + e * cn, cn))
+            return b;
+    return e;
+}
+
+void checkRefineInputs(int dispType, Size dispSize, int imageType, Size imageSize, int labelsType,
+                       Size labelsSize)
+{
+    CV_Assert(dispType == CV_32F && labelsType == CV_8UC1 && labelsSize == dispSize);
+    if (imageSize != dispSize || (imageType != CV_8UC1 && imageType != CV_8UC3))
+        CV_Error(Error::StsBadArg,
+                 cv::format("opencv_dt: refineOcclusions of a %dx%d disparity with a %dx%d image "
+                            "of type %d; expected an 8UC1 or 8UC3 image of the disparity's size",
+                            dispSize.width, dispSize.height, imageSize.width, imageSize.height,
+                            imageType));
+}
+
+}  // namespace
+
+void refineOcclusions(const Mat& disp, const Mat& image, const Mat& labels, Mat& out)
+{
+    checkRefineInputs(disp.type(), disp.size(), image.type(), image.size(), labels.type(),
+                      labels.size());
+    CV_Assert(out.data != labels.data);
+    const int cols = disp.cols, cn = image.channels();
+    out.create(labels.size(), CV_8UC1);
+    parallel_for_(Range(0, disp.rows), [&](const Range& r) {
+        for (int y = r.start; y < r.end; ++y)
+        {
+            const float* d = disp.ptr<float>(y);
+            const uchar* lab = labels.ptr<uchar>(y);
+            const uchar* im = image.ptr<uchar>(y);
+            uchar* o = out.ptr<uchar>(y);
+            std::copy(lab, lab + cols, o);
+            for (int x = 0; x < cols;)
+            {
+                if (lab[x] == LABEL_CORRECT) { ++x; continue; }
+                const int a = x;
+                bool occluded = false;
+                for (; x < cols && lab[x] != LABEL_CORRECT; ++x) occluded |= lab[x] == LABEL_OCCLUSION;
+                const int e = occlusionEnd(d, lab, im, cn, a, x, cols);
+                if (occluded || e > x) std::fill(o + a, o + std::max(e, x), uchar(LABEL_OCCLUSION));
+                x = std::max(e, x);
+            }
+        }
+    });
+}
+
+void refineOcclusions(const UMat& disp, const UMat& image, const UMat& labels, UMat& out)
+{
+    checkRefineInputs(disp.type(), disp.size(), image.type(), image.size(), labels.type(),
+                      labels.size());
+    out.create(labels.size(), CV_8UC1);
+    cv::ocl::Kernel k = ocl::getKernel("lr_check", "refine_occlusions");
+    k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::ReadOnlyNoSize(image),
+           image.channels(), cv::ocl::KernelArg::PtrReadOnly(labels),
+           cv::ocl::KernelArg::PtrWriteOnly(out), disp.rows, disp.cols);
+    const size_t g[1] = { size_t(disp.rows) };
+    ocl::launch(k, "refine_occlusions", 1, g);
+}
+
 void fillInvalid(const Mat& disp, const Mat& labels, Mat& out, StageScratch<Mat>*)
 {
     CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());

@@ -31,6 +31,7 @@ struct StageScratch
     M lrHits;                    //!< lrCheck on UMats: lr_hits
     M fillLabels, fillSteps, fillLineSteps, fillDist;  //!< fillInvalid on UMats: the bordered
                                                        //!< labels, fill_steps, the scans' steps
+    M occlusionLabels;           //!< the pipeline's labels after refineOcclusions, for the fill
 };
 
 // ---- stage 1: grayscale, census, cost volume (cl/cost_volume.cl) --------------------------
@@ -104,6 +105,15 @@ void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& ra
              float maxDiff, Mat& labels, StageScratch<Mat>* scratch = nullptr);
 void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& range,
                 float maxDiff, UMat& labels, StageScratch<UMat>* scratch = nullptr);
+
+/** Widens the occlusions the check found to the object's edge (see cl/lr_check.cl,
+refine_occlusions): on a row, where a run of pixels not labelled correct has a nearer (larger)
+disparity on its right than on its left, the correct pixels after it up to the first colour edge
+of `image` (8UC1 or 8UC3, the left view) within the disparity step become occlusions when their
+colour is nearer the background's; a run that holds an occlusion or was widened becomes all
+occlusion, so that the fill gives it the background. `disp`: the left disparity lrCheck saw. */
+void refineOcclusions(const Mat& disp, const Mat& image, const Mat& labels, Mat& out);
+void refineOcclusions(const UMat& disp, const UMat& image, const UMat& labels, UMat& out);
 
 /** MC-CNN interpolation of the pixels not labelled correct (see cl/lr_check.cl); a pixel for
 which no correct pixel is found keeps its own value. */
