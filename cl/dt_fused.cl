@@ -90,28 +90,6 @@
 #define CONFIDENCE 0
 #endif
 
-// The cells of a column's row yy (at v + yy * stride groups) into the cache, PREFETCH_ROWS rows
-// before the top-bottom pass reads them: a column walk jumps a whole image row between two
-// reads, which the hardware prefetchers do not follow (CPUs). Clang's __builtin_prefetch
-// (a hint, no fault), since OpenCL's prefetch() is a no-op in PoCL. The cells are prefetched
-// into L2 only (locality 2, prefetcht1 on x86): 16 rows of a column are 64 lines in flight, more
-// than L1's fill buffers hold (13-13.5 instead of 15 ms per view at 1242x375/128).
-#if PREFETCH_ROWS > 0 && defined(__clang__)
-#define PREFETCH_ROW(v, yy, rows, stride)                                                     \
-    if ((yy) < (rows))                                                                        \
-    {                                                                                         \
-        __global const char* pf = (__global const char*)((v) + (size_t)(yy) * (stride) * VEC); \
-        for (int o = 0; o < NUM_DISP_PAD * (int)sizeof(store_t); o += 64)                     \
-            __builtin_prefetch(pf + o, 0, 2);                                                 \
-    }
-// The column's weight of row yy: one cache line a row as well.
-#define PREFETCH_WEIGHT(w, yy, rows, cols, x)                                                 \
-    if ((yy) < (rows)) __builtin_prefetch((w) + (size_t)(yy) * (cols) + (x));
-#else
-#define PREFETCH_ROW(v, yy, rows, stride)
-#define PREFETCH_WEIGHT(w, yy, rows, cols, x)
-#endif
-
 #define NGROUPS ((NUM_DISP + VEC - 1) / VEC)
 #define NUM_DISP_PAD (NGROUPS * VEC)
 #define NCHUNK ((NGROUPS + LWS_K - 1) / LWS_K)
@@ -201,37 +179,50 @@ HALF_CONVERT_FNS(__local)
 #define HMIN CAT(HMIN, VEC)
 #endif
 
-// The runner-up of the WTA (peak_ratio): the lane-wise minimum, into `lane_min`, of one group's
-// cells `cells` (group g) over the disparities of [k0, k1] at least two from the winner `best`;
-// HMIN_OF: the minimum over the lanes.
-#define RUNNER_UP_GROUP(cells, g, lane_min, k0, k1, best)                                     \
-    {                                                                                         \
-        intV k = (g) * VEC + LANE_K;                                                          \
-        floatV cost = PICK(cells, (floatV)INFINITY,                                           \
-                           OUTSIDE(k, k0, k1) | INSIDE(k, (best) - 1, (best) + 1));           \
-        lane_min = PICK(lane_min, cost, LESS(cost, lane_min));                                \
-    }
-#if VEC == 1
-#define HMIN_OF(v) (v)
-#else
-#define HMIN_OF(v) HMIN(v)
-#endif
-
 #if HALF_STORAGE
 typedef half store_t;
 #else
 typedef float store_t;
 #endif
 
-#if VEC == 2
-#define REV_IDX 1, 0
-#elif VEC == 4
-#define REV_IDX 3, 2, 1, 0
-#elif VEC == 8
-#define REV_IDX 7, 6, 5, 4, 3, 2, 1, 0
-#elif VEC == 16
-#define REV_IDX 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0
-#endif
+#define DT_CELLS floatV
+#include "dt_recursion.h"
+
+// The groups of work-item `lid` in a work-group of LWS_K: lid, lid + LWS_K, ... (< NGROUPS).
+#define FOR_GROUPS(c, g)                                                                      \
+    _Pragma("unroll")                                                                         \
+    for (int c = 0, g = lid; c < NCHUNK; ++c, g += LWS_K)                                     \
+        if (g < NGROUPS)
+
+// One step of the recursion for group cells `cur` from *prev (the neighbour's results) with
+// weight w, kept in *prev and stored as group i of v.
+inline __attribute__((always_inline)) void step_and_store(floatV cur, float w, floatV* prev,
+                                                          size_t i, __global store_t* v)
+{
+    *prev = dt_step(cur, w, *prev);
+    STOREV(*prev, i, v);
+}
+
+// One step of the recursion, in place, for this work-item's groups of the stored cells that
+// start at group `at` of v (a row's cell x, or a column's row y).
+inline __attribute__((always_inline)) void step_stored(floatV* prev, __global store_t* v,
+                                                       size_t at, float w, int lid)
+{
+    FOR_GROUPS(c, g) step_and_store(LOADV(at + g, v), w, &prev[c], at + g, v);
+}
+
+// The same with the results in `out` (a row of dt_vertical_wta's column in local memory): the
+// volume is only read.
+inline __attribute__((always_inline)) void step_into(floatV* prev, __global const store_t* v,
+                                                     size_t at, float w, int lid,
+                                                     __local floatV* out)
+{
+    FOR_GROUPS(c, g)
+    {
+        prev[c] = dt_step(LOADV(at + g, v), w, prev[c]);
+        out[g] = prev[c];
+    }
+}
 
 // One cell of pack_view: packed cell xp of row y.
 inline void pack_cell(__global const uchar* src, int src_step, int src_offset,
@@ -380,14 +371,20 @@ inline uintV popcount2(uintV a, uintV b)
 #define LOAD_UWORDS(p) CAT(convert_uint, VEC)(CAT(vload, VEC)(0, p))
 #endif
 
+#if VEC > 1
 // Lanes whose match leaves the image (x - d outside [0, cols - 1]) take edge_lo / edge_hi.
-#define EDGE_FIX(cost, x, d_lo, cols, edge_lo, edge_hi)                                       \
-    if ((x) - ((d_lo) + VEC - 1) < 0 || (x) - (d_lo) > (cols) - 1)                            \
-    {                                                                                         \
-        intV xm = (x) - ((d_lo) + LANE_K);                                                    \
-        cost = select(cost, edge_lo, xm < 0);                                                 \
-        cost = select(cost, edge_hi, xm > (cols) - 1);                                        \
+inline __attribute__((always_inline)) floatV edge_fix(floatV cost, int x, int d_lo, int cols,
+                                                      floatV edge_lo, floatV edge_hi)
+{
+    if (x - (d_lo + VEC - 1) < 0 || x - d_lo > cols - 1)
+    {
+        intV xm = x - (d_lo + LANE_K);
+        cost = select(cost, edge_lo, xm < 0);
+        cost = select(cost, edge_hi, xm > cols - 1);
     }
+    return cost;
+}
+#endif
 
 // The VEC costs of the group of disparities that starts at k_base, at column x. Every lane
 // matches left x; in the mirrored right row the lanes' matches are VEC consecutive cells:
@@ -421,8 +418,7 @@ inline __attribute__((always_inline)) floatV group_cost(view_row l, view_row r, 
     floatV fsad = CAT(convert_float, VEC)(sad);
     floatV fham = CAT(convert_float, VEC)(CAT(as_int, VEC)(ham));
     floatV cost = MATCH_COST(fsad, fham, alpha);
-    EDGE_FIX(cost, x, d_lo, cols, edge_lo, edge_hi)
-    return cost;
+    return edge_fix(cost, x, d_lo, cols, edge_lo, edge_hi);
 #else
     return lane_cost(l, r, x, k_base, cols, min_disp, alpha);
 #endif
@@ -505,26 +501,74 @@ inline floatV edge_cost(view_row l, view_row r, int x, int k_base, int cols, int
     return LOAD_PRIV(c);
 }
 
-// The groups of work-item `lid` in a work-group of LWS_K: lid, lid + LWS_K, ... (< NGROUPS).
-#define FOR_GROUPS(c, g)                                                                      \
-    _Pragma("unroll")                                                                         \
-    for (int c = 0, g = lid; c < NCHUNK; ++c, g += LWS_K)                                     \
-        if (g < NGROUPS)
+#if WIDE_PAIRS
+// Column x of the left-right pass with the costs of two groups at a time (LWS_K 1: group g is
+// chunk g); an odd last group computes a second one past the range (the host pads the right
+// row for it) and drops it. `fix` (a constant at each call): some group's matches may leave
+// the image at x, edge_fix applies.
+inline __attribute__((always_inline)) void wide_step(view_row l, view_row r, int x, float wx,
+                                                     int cols, int min_disp, float alpha,
+                                                     const floatV* edge_lo, const floatV* edge_hi,
+                                                     bool fix, floatV* prev, __global store_t* v)
+{
+    left_cell a = left_at(l, x);
+    _Pragma("unroll")
+    for (int g = 0; g < NGROUPS; g += 2)
+    {
+        floatV c0, c1;
+        group_cost_pair(r, x, g * VEC, cols, min_disp, alpha, a, &c0, &c1);
+        if (fix) c0 = edge_fix(c0, x, min_disp + g * VEC, cols, edge_lo[g], edge_hi[g]);
+        step_and_store(c0, wx, &prev[g], (size_t)x * NGROUPS + g, v);
+        if (g + 1 < NGROUPS)
+        {
+            if (fix)
+                c1 = edge_fix(c1, x, min_disp + (g + 1) * VEC, cols, edge_lo[g + 1], edge_hi[g + 1]);
+            step_and_store(c1, wx, &prev[g + 1], (size_t)x * NGROUPS + g + 1, v);
+        }
+    }
+}
+#endif
+
+// The left-right pass of cost_dt_horizontal from x = 1, the costs computed on the fly.
+inline __attribute__((always_inline)) void cost_left_right(view_row l, view_row r,
+                                                           __global const float* w,
+                                                           __global store_t* v, int cols,
+                                                           int min_disp, float alpha, int lid,
+                                                           const floatV* edge_lo,
+                                                           const floatV* edge_hi, floatV* prev)
+{
+#if WIDE_PAIRS
+    // The columns [xa, xb) have every match of every group inside and run without edge_fix
+    // (about a fifth of the loop's instructions, most of them scalar): edge_fix is a no-op for
+    // every group iff x - (min_disp + NUM_DISP_PAD - 1) >= 0 and x - min_disp <= cols - 1.
+    const int xa = clamp(min_disp + NUM_DISP_PAD - 1, 1, cols);
+    const int xb = clamp(cols + min_disp, xa, cols);
+    for (int x = 1; x < xa; ++x)
+        wide_step(l, r, x, w[x], cols, min_disp, alpha, edge_lo, edge_hi, 1, prev, v);
+    for (int x = xa; x < xb; ++x)
+        wide_step(l, r, x, w[x], cols, min_disp, alpha, edge_lo, edge_hi, 0, prev, v);
+    for (int x = xb; x < cols; ++x)
+        wide_step(l, r, x, w[x], cols, min_disp, alpha, edge_lo, edge_hi, 1, prev, v);
+#else
+    for (int x = 1; x < cols; ++x)  // a group at a time
+    {
+        float wx = w[x];
+        left_cell a = left_at(l, x);
+        FOR_GROUPS(c, g)
+        {
+            floatV cur = group_cost(l, r, x, g * VEC, cols, min_disp, alpha, edge_lo[c],
+                                    edge_hi[c], a);
+            step_and_store(cur, wx, &prev[c], (size_t)x * NGROUPS + g, v);
+        }
+    }
+#endif
+}
 
 // Right-left pass over a stored row of this work-item's groups, `prev` = the cells at cols-1.
 inline void pass_right_left(__global store_t* v, __global const float* w, int cols, int lid,
                             floatV* prev)
 {
-    for (int x = cols - 2; x >= 0; --x)
-    {
-        float wx = w[x + 1];
-        FOR_GROUPS(c, g)
-        {
-            floatV cur = LOADV(x * NGROUPS + g, v);
-            prev[c] = cur + wx * (prev[c] - cur);
-            STOREV(prev[c], x * NGROUPS + g, v);
-        }
-    }
+    for (int x = cols - 2; x >= 0; --x) step_stored(prev, v, (size_t)x * NGROUPS, w[x + 1], lid);
 }
 
 // One work-group of LWS_K work-items per row; at every x they cover the row's NUM_DISP_PAD
@@ -541,74 +585,16 @@ void cost_dt_horizontal(__global const ushort* restrict packed_left,
     view_row r = packed_row(packed_right, rows, y, pad, pstride);
     __global const float* w = w_hor + y * cols;
     __global store_t* v = volume + (size_t)y * cols * NUM_DISP_PAD;
-    floatV prev[NCHUNK];
-#if VEC > 1
-    floatV edge_lo[NCHUNK], edge_hi[NCHUNK];
-#endif
+    // the groups' costs at the border columns (group_cost's edge_lo, edge_hi; VEC 1: unused)
+    floatV prev[NCHUNK], edge_lo[NCHUNK], edge_hi[NCHUNK];
     FOR_GROUPS(c, g)
     {
-#if VEC > 1
         edge_lo[c] = edge_cost(l, r, 0, g * VEC, cols, min_disp, alpha);
         edge_hi[c] = edge_cost(l, r, cols - 1, g * VEC, cols, min_disp, alpha);
         prev[c] = edge_lo[c];  // x = 0
-#else
-        prev[c] = lane_cost(l, r, 0, g, cols, min_disp, alpha);
-#endif
         STOREV(prev[c], g, v);
     }
-#if WIDE_PAIRS
-    // LWS_K 1: group g is chunk g. Pairs of groups; an odd last group computes a second one
-    // past the range (the host pads the right row for it) and drops it. FIX: some group's
-    // matches may leave the image at x; the columns in between, [xa, xb), have every match of
-    // every group inside and run without the test (about a fifth of the loop's instructions,
-    // most of them scalar).
-#define WIDE_STEP(x, FIX)                                                                     \
-    {                                                                                         \
-        float wx = w[x];                                                                      \
-        left_cell a = left_at(l, x);                                                          \
-        _Pragma("unroll")                                                                     \
-        for (int g = 0; g < NGROUPS; g += 2)                                                  \
-        {                                                                                     \
-            floatV c0, c1;                                                                    \
-            group_cost_pair(r, x, g * VEC, cols, min_disp, alpha, a, &c0, &c1);               \
-            if (FIX) EDGE_FIX(c0, x, min_disp + g * VEC, cols, edge_lo[g], edge_hi[g])         \
-            prev[g] = c0 + wx * (prev[g] - c0);                                               \
-            STOREV(prev[g], x * NGROUPS + g, v);                                              \
-            if (g + 1 < NGROUPS)                                                              \
-            {                                                                                 \
-                if (FIX) EDGE_FIX(c1, x, min_disp + (g + 1) * VEC, cols, edge_lo[g + 1],       \
-                                  edge_hi[g + 1])                                             \
-                prev[g + 1] = c1 + wx * (prev[g + 1] - c1);                                   \
-                STOREV(prev[g + 1], x * NGROUPS + g + 1, v);                                  \
-            }                                                                                 \
-        }                                                                                     \
-    }
-    // EDGE_FIX is a no-op for every group iff x - (min_disp + NUM_DISP_PAD - 1) >= 0 and
-    // x - min_disp <= cols - 1.
-    const int xa = clamp(min_disp + NUM_DISP_PAD - 1, 1, cols);
-    const int xb = clamp(cols + min_disp, xa, cols);
-    for (int x = 1; x < xa; ++x) WIDE_STEP(x, 1)
-    for (int x = xa; x < xb; ++x) WIDE_STEP(x, 0)
-    for (int x = xb; x < cols; ++x) WIDE_STEP(x, 1)
-#undef WIDE_STEP
-#else
-    for (int x = 1; x < cols; ++x)
-    {
-        float wx = w[x];
-        left_cell a = left_at(l, x);
-        FOR_GROUPS(c, g)
-        {
-#if VEC > 1
-            floatV cur = group_cost(l, r, x, g * VEC, cols, min_disp, alpha, edge_lo[c],
-                                    edge_hi[c], a);
-#else
-            floatV cur = group_cost(l, r, x, g, cols, min_disp, alpha, 0.0f, 0.0f, a);
-#endif
-            prev[c] = cur + wx * (prev[c] - cur);
-            STOREV(prev[c], x * NGROUPS + g, v);
-        }
-    }
-#endif
+    cost_left_right(l, r, w, v, cols, min_disp, alpha, lid, edge_lo, edge_hi, prev);
     pass_right_left(v, w, cols, lid, prev);
 }
 
@@ -621,44 +607,66 @@ void dt_horizontal_stored(__global store_t* volume, __global const float* w_hor,
     __global const float* w = w_hor + y * cols;
     floatV prev[NCHUNK];
     FOR_GROUPS(c, g) prev[c] = LOADV(g, v);
-    for (int x = 1; x < cols; ++x)
-    {
-        float wx = w[x];
-        FOR_GROUPS(c, g)
-        {
-            floatV cur = LOADV(x * NGROUPS + g, v);
-            prev[c] = cur + wx * (prev[c] - cur);
-            STOREV(prev[c], x * NGROUPS + g, v);
-        }
-    }
+    for (int x = 1; x < cols; ++x) step_stored(prev, v, (size_t)x * NGROUPS, w[x], lid);
     pass_right_left(v, w, cols, lid, prev);
 }
 
-// Top-bottom pass of the column at `v` (the volume at column x), each row's cells stored by
-// STORE(cells, group index, out) at out + y * out_stride (in groups): back into the volume, or
-// into local memory (COLUMN_LOCAL). Leaves the cells of the last row in `prev`. A macro: `out`
-// may be global or local.
-#define TOP_BOTTOM_PASS(out, out_stride, STORE)                                               \
-    do                                                                                        \
-    {                                                                                         \
-        FOR_GROUPS(c, g)                                                                      \
-        {                                                                                     \
-            prev[c] = LOADV(g, v);                                                            \
-            STORE(prev[c], g, out);                                                           \
-        }                                                                                     \
-        for (int y = 1; y < rows; ++y)                                                        \
-        {                                                                                     \
-            float wy = w_vert[y * cols + x];                                                  \
-            PREFETCH_ROW(v, y + PREFETCH_ROWS, rows, stride);                                 \
-            PREFETCH_WEIGHT(w_vert, y + PREFETCH_ROWS, rows, cols, x);                         \
-            FOR_GROUPS(c, g)                                                                  \
-            {                                                                                 \
-                floatV cur = LOADV(y * stride + g, v);                                        \
-                prev[c] = cur + wy * (prev[c] - cur);                                         \
-                STORE(prev[c], y * (out_stride) + g, out);                                    \
-            }                                                                                 \
-        }                                                                                     \
-    } while (0)
+// Prefetches the cells of a column's row y + PREFETCH_ROWS (at v + row * stride groups) and
+// that row's weight into the cache before the top-bottom pass reads them: a column walk jumps
+// a whole image row between two reads, which the hardware prefetchers do not follow (CPUs).
+// Clang's __builtin_prefetch (a hint, no fault), since OpenCL's prefetch() is a no-op in PoCL.
+// The cells go into L2 only (locality 2, prefetcht1 on x86): a few rows of a column in flight
+// are more lines than L1's fill buffers hold.
+inline __attribute__((always_inline)) void prefetch_row(__global const store_t* v,
+                                                        __global const float* w_vert, int rows,
+                                                        int cols, int x, int y, size_t stride)
+{
+#if PREFETCH_ROWS > 0 && defined(__clang__)
+    int yy = y + PREFETCH_ROWS;
+    if (yy < rows)
+    {
+        __global const char* pf = (__global const char*)(v + (size_t)yy * stride * VEC);
+        for (int o = 0; o < NUM_DISP_PAD * (int)sizeof(store_t); o += 64)
+            __builtin_prefetch(pf + o, 0, 2);
+        __builtin_prefetch(w_vert + (size_t)yy * cols + x);  // one cache line a row as well
+    }
+#endif
+}
+
+// Row y of the top-bottom pass of column x (its cells at v, rows `stride` groups apart) for
+// this work-item's groups: the results in prev and back in the volume (tb_row_stored) or in
+// row y of `column` (tb_row_local: dt_vertical_wta's column in local memory, rows x NGROUPS
+// vectors; the volume only read). Row 0 keeps its cells.
+inline __attribute__((always_inline)) void tb_row_stored(floatV* prev, __global store_t* v,
+                                                         __global const float* w_vert, int rows,
+                                                         int cols, int x, int y, int lid)
+{
+    if (y == 0)
+    {
+        FOR_GROUPS(c, g) prev[c] = LOADV(g, v);
+        return;
+    }
+    const size_t stride = (size_t)cols * NGROUPS;
+    float wy = w_vert[y * cols + x];
+    prefetch_row(v, w_vert, rows, cols, x, y, stride);
+    step_stored(prev, v, y * stride, wy, lid);
+}
+
+inline __attribute__((always_inline)) void tb_row_local(floatV* prev, __global const store_t* v,
+                                                        __global const float* w_vert, int rows,
+                                                        int cols, int x, int y, int lid,
+                                                        __local floatV* column)
+{
+    if (y == 0)
+    {
+        FOR_GROUPS(c, g) column[g] = prev[c] = LOADV(g, v);
+        return;
+    }
+    const size_t stride = (size_t)cols * NGROUPS;
+    float wy = w_vert[y * cols + x];
+    prefetch_row(v, w_vert, rows, cols, x, y, stride);
+    step_into(prev, v, y * stride, wy, lid, column + y * NGROUPS);
+}
 
 // Both vertical passes of one column on the stored volume (dtIterations > 1).
 __kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
@@ -669,17 +677,191 @@ void dt_vertical_stored(__global store_t* volume, __global const float* w_vert,
     size_t stride = (size_t)cols * NGROUPS;
     __global store_t* v = volume + (size_t)x * NUM_DISP_PAD;
     floatV prev[NCHUNK];
-    TOP_BOTTOM_PASS(v, stride, STOREV);
+    for (int y = 0; y < rows; ++y) tb_row_stored(prev, v, w_vert, rows, cols, x, y, lid);
     for (int y = rows - 2; y >= 0; --y)
+        step_stored(prev, v, y * stride, w_vert[(y + 1) * cols + x], lid);
+}
+
+// ---- the bottom-top pass fused with the winner-takes-all over d ----------------------------
+
+// One group g's cells into a work-item's lane-wise first minimum (wta_cost, wta_k; k increases
+// with the groups); `masked`: some lanes' matches leave the image (or are padding) and must
+// not compete.
+inline __attribute__((always_inline)) void wta_lanes(floatV cells, int g, bool masked, int k0,
+                                                     int k1, floatV* wta_cost, intV* wta_k)
+{
+    intV k = g * VEC + LANE_K;
+    floatV cost = masked ? PICK(cells, (floatV)INFINITY, OUTSIDE(k, k0, k1)) : cells;
+    intV better = LESS(cost, *wta_cost);
+    *wta_cost = PICK(*wta_cost, cost, better);
+    *wta_k = PICK(*wta_k, k, better);
+}
+
+// The first minimum over the lanes of a lane-wise WTA: the smallest cost, then the smallest k
+// among the lanes that have it (ties go to the smallest k, as in wta.cl). Returns k, its cost
+// in *best_cost.
+inline __attribute__((always_inline)) int lane_winner(floatV wta_cost, intV wta_k,
+                                                      float* best_cost)
+{
+#if VEC == 1
+    *best_cost = wta_cost;
+    return wta_k;
+#else
+    *best_cost = HMIN(wta_cost);
+    return HMIN(PICK((intV)NUM_DISP, wta_k, wta_cost == *best_cost));
+#endif
+}
+
+// The runner-up of the WTA (peak_ratio) over this work-item's groups `cells` of a row: the
+// smallest cost among the disparities of [k0, k1] at least two from the winner `best`.
+inline __attribute__((always_inline)) float runner_up(const floatV* cells, int lid, int k0,
+                                                      int k1, int best)
+{
+    floatV lane_min = INFINITY;
+    FOR_GROUPS(c, g)
     {
-        float wy = w_vert[(y + 1) * cols + x];
-        FOR_GROUPS(c, g)
-        {
-            floatV cur = LOADV(y * stride + g, v);
-            prev[c] = cur + wy * (prev[c] - cur);
-            STOREV(prev[c], y * stride + g, v);
-        }
+        intV k = g * VEC + LANE_K;
+        floatV cost = PICK(cells[c], (floatV)INFINITY,
+                           OUTSIDE(k, k0, k1) | INSIDE(k, best - 1, best + 1));
+        lane_min = PICK(lane_min, cost, LESS(cost, lane_min));
     }
+#if VEC == 1
+    return lane_min;
+#else
+    return HMIN(lane_min);
+#endif
+}
+
+// What the WTA of a row keeps: the row's cells (the parabola's neighbours) and, with several
+// work-items per column, the work-group's reductions. LWS_K 1: private memory, the cells as
+// vectors (one aligned store per group: PoCL splits vstoreN to a float array into pieces);
+// else local memory, declared by the kernel (the host counts its size, ocl::columnInLocal).
+#if LWS_K == 1
+typedef struct
+{
+    floatV row[NGROUPS];
+} wta_scratch;
+#define WTA_SPACE
+#else
+typedef struct
+{
+    float row[NUM_DISP_PAD];
+    float red_cost[LWS_K];
+    int red_k[LWS_K];
+} wta_scratch;
+#define WTA_SPACE __local
+#endif
+
+inline __attribute__((always_inline)) void store_row(WTA_SPACE wta_scratch* s, floatV cells,
+                                                     int g)
+{
+#if LWS_K == 1
+    s->row[g] = cells;
+#else
+    STORE_ROWC(cells, g, s->row);
+#endif
+}
+
+#if LWS_K > 1
+// The work-group's winner from each work-item's (cost, k) by halving in local memory: the
+// smallest cost, then the smallest k. Returns k to every work-item, its cost in *best_cost.
+inline int group_winner(int lid, float cost, int k, __local wta_scratch* s, float* best_cost)
+{
+    s->red_cost[lid] = cost;
+    s->red_k[lid] = k;
+    barrier(CLK_LOCAL_MEM_FENCE);
+    for (int h = LWS_K / 2; h > 0; h >>= 1)
+    {
+        if (lid < h)
+        {
+            float oc = s->red_cost[lid + h];
+            int ok = s->red_k[lid + h];
+            if (oc < s->red_cost[lid] || (oc == s->red_cost[lid] && ok < s->red_k[lid]))
+            {
+                s->red_cost[lid] = oc;
+                s->red_k[lid] = ok;
+            }
+        }
+        barrier(CLK_LOCAL_MEM_FENCE);
+    }
+    *best_cost = s->red_cost[0];
+    return s->red_k[0];
+}
+
+// The work-group's minimum of each work-item's v, to every work-item.
+inline float group_min(int lid, float v, __local wta_scratch* s)
+{
+    barrier(CLK_LOCAL_MEM_FENCE);  // red_cost[0] has been read by every work-item
+    s->red_cost[lid] = v;
+    barrier(CLK_LOCAL_MEM_FENCE);
+    for (int h = LWS_K / 2; h > 0; h >>= 1)
+    {
+        if (lid < h && s->red_cost[lid + h] < s->red_cost[lid])
+            s->red_cost[lid] = s->red_cost[lid + h];
+        barrier(CLK_LOCAL_MEM_FENCE);
+    }
+    return s->red_cost[0];
+}
+#endif
+
+// A row of a column's top-bottom pass, which the bottom-top pass steps from: in the column in
+// local memory (COLUMN_LOCAL, vectors) or in the volume (stored cells).
+#if COLUMN_LOCAL
+typedef __local const floatV* tb_row_t;
+inline floatV tb_cells(tb_row_t tb, int g) { return tb[g]; }
+#else
+typedef __global const store_t* tb_row_t;
+inline floatV tb_cells(tb_row_t tb, int g) { return LOADV(g, tb); }
+#endif
+
+// The bottom-top step of row y's groups of this work-item (`step`: not on row rows - 1, which
+// keeps its top-bottom cells, as the simple pass) from row y + 1's cells in prev, kept for the
+// parabola and into the lane-wise WTA. `step` and `masked` are constants at every call.
+inline __attribute__((always_inline)) void bt_wta_groups(floatV* prev, tb_row_t tb, float wy,
+                                                         bool step, bool masked, int lid, int k0,
+                                                         int k1, WTA_SPACE wta_scratch* s,
+                                                         floatV* wta_cost, intV* wta_k)
+{
+    FOR_GROUPS(c, g)
+    {
+        if (step) prev[c] = dt_step(tb_cells(tb, g), wy, prev[c]);
+        store_row(s, prev[c], g);
+        wta_lanes(prev[c], g, masked, k0, k1, wta_cost, wta_k);
+    }
+}
+
+// Row y of a column: the bottom-top step (`step`: y < rows - 1) from row y + 1's cells in
+// `prev` with row y's top-bottom cells `tb`, fused with the WTA over d of the disparities
+// [k0, k1] whose match is inside the image (`interior`: all of them, no padding). Returns row
+// y's disparity to every work-item, its peak ratio in *ratio (CONFIDENCE; else 0).
+inline __attribute__((always_inline)) float bt_wta_row(floatV* prev, tb_row_t tb, float wy,
+                                                       bool step, bool interior, int lid, int k0,
+                                                       int k1, int min_disp,
+                                                       WTA_SPACE wta_scratch* s, float* ratio)
+{
+    floatV wta_cost = INFINITY;
+    intV wta_k = NUM_DISP;
+    // uniform over the column: loops without the mask or the step where they are not needed
+    if (interior && step) bt_wta_groups(prev, tb, wy, 1, 0, lid, k0, k1, s, &wta_cost, &wta_k);
+    else if (interior) bt_wta_groups(prev, tb, wy, 0, 0, lid, k0, k1, s, &wta_cost, &wta_k);
+    else if (step) bt_wta_groups(prev, tb, wy, 1, 1, lid, k0, k1, s, &wta_cost, &wta_k);
+    else bt_wta_groups(prev, tb, wy, 0, 1, lid, k0, k1, s, &wta_cost, &wta_k);
+    float best_cost;
+    int best = lane_winner(wta_cost, wta_k, &best_cost);
+#if LWS_K > 1
+    best = group_winner(lid, best_cost, best, s, &best_cost);
+#endif
+    *ratio = 0.0f;
+#if CONFIDENCE
+    float second = runner_up(prev, lid, k0, k1, best);
+#if LWS_K > 1
+    second = group_min(lid, second, s);
+#endif
+    *ratio = peak_ratio(best_cost, second);
+#endif
+    WTA_SPACE const float* cells = (WTA_SPACE const float*)s->row;
+    return wta_disparity(min_disp, best, k0, k1, cells[max(best - 1, k0)], best_cost,
+                         cells[min(best + 1, k1)], SUBPIXEL);
 }
 
 __kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
@@ -707,7 +889,6 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
         }
         return;
     }
-    size_t stride = (size_t)cols * NGROUPS;
     __global store_t* v = volume + (size_t)x * NUM_DISP_PAD;
     // Every lane of every group is a disparity whose match is inside the image (most columns).
     const bool interior = NUM_DISP_PAD == NUM_DISP && k0 == 0 && k1 == NUM_DISP - 1;
@@ -716,122 +897,34 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
     // Top-bottom into local memory, as floats (no conversions: the pass is bound by its
     // instruction count once the volume's reads are prefetched): each work-item reads back only
     // its own groups, so no barrier; the volume is only read.
-#define STORE_COLUMN(cells, i, p) ((p)[i] = (cells))
-    TOP_BOTTOM_PASS(column, NGROUPS, STORE_COLUMN);
-#define TB_CELLS(y, g) (column[(y) * NGROUPS + (g)])
+    for (int y = 0; y < rows; ++y) tb_row_local(prev, v, w_vert, rows, cols, x, y, lid, column);
+    tb_row_t tb = column;
+    const size_t tb_stride = NGROUPS;  // vectors
 #else
-    TOP_BOTTOM_PASS(v, stride, STOREV);
-#define TB_CELLS(y, g) LOADV((y) * stride + (g), v)
+    for (int y = 0; y < rows; ++y) tb_row_stored(prev, v, w_vert, rows, cols, x, y, lid);
+    tb_row_t tb = v;
+    const size_t tb_stride = (size_t)cols * NUM_DISP_PAD;  // cells
 #endif
 #if LWS_K == 1
-    // This work-item holds the whole row of the column, as vectors: one aligned store per group
-    // (PoCL splits vstoreN to a float array into pieces).
-    floatV rowcv[NGROUPS];
-    const float* rowc = (const float*)rowcv;
-#define STORE_ROWCV(v, g) (rowcv[g] = (v))
+    wta_scratch s;
 #else
-    __local float rowc[NUM_DISP_PAD];
-    __local float red_cost[LWS_K];
-    __local int red_k[LWS_K];
-#define STORE_ROWCV(v, g) STORE_ROWC(v, g, rowc)
+    __local wta_scratch s;
 #endif
     for (int y = rows - 1; y >= 0; --y)  // bottom-top, fused with the WTA of row y
     {
-        float wy = y < rows - 1 ? w_vert[(y + 1) * cols + x] : 0.0f;
-        // Lane-wise first minimum over this work-item's groups (k increases with c), then over
-        // the lanes, then over the work-group: ties go to the smallest k, as in wta.cl.
-        floatV lane_cost = INFINITY;
-        intV lane_k = NUM_DISP;
-        // One group's cells of row y: the bottom-top step and the lane-wise WTA; MASKED: some
-        // lanes' matches leave the image (or are padding) and must not compete.
-#define BT_WTA_GROUP(MASKED)                                                                  \
-        {                                                                                     \
-            if (y < rows - 1)  /* row rows-1 keeps its top-bottom value, as the simple pass */ \
-            {                                                                                 \
-                floatV cur = TB_CELLS(y, g);                                                  \
-                prev[c] = cur + wy * (prev[c] - cur);                                         \
-            }                                                                                 \
-            STORE_ROWCV(prev[c], g);  /* for the parabola's neighbours */                     \
-            intV k = g * VEC + LANE_K;                                                        \
-            floatV cost = MASKED ? PICK(prev[c], (floatV)INFINITY, OUTSIDE(k, k0, k1)) : prev[c]; \
-            intV better = LESS(cost, lane_cost);                                              \
-            lane_cost = PICK(lane_cost, cost, better);                                        \
-            lane_k = PICK(lane_k, k, better);                                                 \
-        }
-        if (interior)  // uniform over the column: a loop without the mask
-        {
-            FOR_GROUPS(c, g) BT_WTA_GROUP(0)
-        }
-        else
-        {
-            FOR_GROUPS(c, g) BT_WTA_GROUP(1)
-        }
-#undef BT_WTA_GROUP
-        float best_cost = INFINITY;
-        int best = NUM_DISP;
-#if VEC == 1
-        best_cost = lane_cost;
-        best = lane_k;
-#else
-        // the smallest cost over the lanes, then the smallest k among the lanes that have it
-        best_cost = HMIN(lane_cost);
-        best = HMIN(PICK((intV)NUM_DISP, lane_k, lane_cost == best_cost));
-#endif
-#if LWS_K > 1
-        red_cost[lid] = best_cost;
-        red_k[lid] = best;
-        barrier(CLK_LOCAL_MEM_FENCE);
-        for (int s = LWS_K / 2; s > 0; s >>= 1)
-        {
-            if (lid < s)
-            {
-                float oc = red_cost[lid + s];
-                int ok = red_k[lid + s];
-                if (oc < red_cost[lid] || (oc == red_cost[lid] && ok < red_k[lid]))
-                {
-                    red_cost[lid] = oc;
-                    red_k[lid] = ok;
-                }
-            }
-            barrier(CLK_LOCAL_MEM_FENCE);
-        }
-        best = red_k[0];
-        best_cost = red_cost[0];
-#endif
-#if CONFIDENCE
-        // The runner-up: this work-item's groups (their cells of row y are in prev), then the
-        // work-group's minimum.
-        floatV lane_second = INFINITY;
-        FOR_GROUPS(c, g) RUNNER_UP_GROUP(prev[c], g, lane_second, k0, k1, best)
-        float second = HMIN_OF(lane_second);
-#if LWS_K > 1
-        barrier(CLK_LOCAL_MEM_FENCE);  // red_cost[0] has been read by every work-item
-        red_cost[lid] = second;
-        barrier(CLK_LOCAL_MEM_FENCE);
-        for (int s = LWS_K / 2; s > 0; s >>= 1)
-        {
-            if (lid < s && red_cost[lid + s] < red_cost[lid]) red_cost[lid] = red_cost[lid + s];
-            barrier(CLK_LOCAL_MEM_FENCE);
-        }
-        second = red_cost[0];
-#endif
-#endif
+        const bool step = y < rows - 1;
+        float wy = step ? w_vert[(y + 1) * cols + x] : 0.0f, ratio;
+        float d = bt_wta_row(prev, tb + y * tb_stride, wy, step, interior, lid, k0, k1, min_disp,
+                             &s, &ratio);
         if (lid == 0)
         {
-#if CONFIDENCE
-            peak_ratio_out[y * cols + x] = peak_ratio(best_cost, second);
-#endif
-            float d = (float)(min_disp + best);
-#if SUBPIXEL
-            if (best > k0 && best < k1)
-            {
-                d += parabola_offset(rowc[best - 1], best_cost, rowc[best + 1]);
-            }
-#endif
             disp[y * cols + x] = d;
+#if CONFIDENCE
+            peak_ratio_out[y * cols + x] = ratio;
+#endif
         }
 #if LWS_K > 1
-        barrier(CLK_LOCAL_MEM_FENCE);  // rowc and red_* are rewritten for the next row
+        barrier(CLK_LOCAL_MEM_FENCE);  // s is rewritten for the next row
 #endif
     }
 }
@@ -843,89 +936,6 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
 // columns. The top-bottom pass waits on the volume's reads (one column walk, at the copy rate),
 // the bottom-top pass and WTA on arithmetic; interleaved, each fills the other's stalls. The
 // same operations on the same cells as dt_vertical_wta, so the same disparities.
-
-// The bottom-top step of one row y of a column (STEP: not on row rows - 1, which keeps its
-// top-bottom cells) and its WTA over d; `prev`: row y + 1's cells (row rows - 1: its own top-
-// bottom cells), `tb`: row y's top-bottom cells. Returns the disparity of row y.
-inline __attribute__((always_inline)) float bt_wta_row(floatV* prev, __local const floatV* tb,
-                                                       float wy, bool step, bool interior,
-                                                       int k0, int k1, int min_disp,
-                                                       float* ratio)
-{
-    floatV rowcv[NGROUPS];  // the row's cells, for the parabola's neighbours
-    const float* rowc = (const float*)rowcv;
-    floatV lane_cost = INFINITY;
-    intV lane_k = NUM_DISP;
-#define BT_WTA_CELLS(MASKED, STEP)                                                            \
-    _Pragma("unroll")                                                                         \
-    for (int g = 0; g < NGROUPS; ++g)                                                         \
-    {                                                                                         \
-        if (STEP)                                                                             \
-        {                                                                                     \
-            floatV cur = tb[g];                                                               \
-            prev[g] = cur + wy * (prev[g] - cur);                                             \
-        }                                                                                     \
-        rowcv[g] = prev[g];                                                                   \
-        intV k = g * VEC + LANE_K;                                                            \
-        floatV cost = MASKED ? PICK(prev[g], (floatV)INFINITY, OUTSIDE(k, k0, k1)) : prev[g]; \
-        intV better = LESS(cost, lane_cost);                                                  \
-        lane_cost = PICK(lane_cost, cost, better);                                            \
-        lane_k = PICK(lane_k, k, better);                                                     \
-    }
-    if (interior && step) { BT_WTA_CELLS(0, 1) }
-    else if (interior) { BT_WTA_CELLS(0, 0) }
-    else if (step) { BT_WTA_CELLS(1, 1) }
-    else { BT_WTA_CELLS(1, 0) }
-#undef BT_WTA_CELLS
-#if VEC == 1
-    float best_cost = lane_cost;
-    int best = lane_k;
-#else
-    // the smallest cost over the lanes, then the smallest k among the lanes that have it
-    float best_cost = HMIN(lane_cost);
-    int best = HMIN(PICK((intV)NUM_DISP, lane_k, lane_cost == best_cost));
-#endif
-    float d = (float)(min_disp + best);
-#if SUBPIXEL
-    if (best > k0 && best < k1) d += parabola_offset(rowc[best - 1], best_cost, rowc[best + 1]);
-#endif
-#if CONFIDENCE
-    floatV lane_second = INFINITY;
-    _Pragma("unroll")
-    for (int g = 0; g < NGROUPS; ++g) RUNNER_UP_GROUP(prev[g], g, lane_second, k0, k1, best)
-    *ratio = peak_ratio(best_cost, HMIN_OF(lane_second));
-#else
-    *ratio = 0.0f;
-#endif
-    return d;
-}
-
-// Row y of the top-bottom pass of column xn into `out` (rows x NGROUPS vectors), the running
-// cells in `tb`.
-inline __attribute__((always_inline)) void tb_row(floatV* tb, __global const store_t* volume,
-                                                  __global const float* w_vert, int rows,
-                                                  int cols, int xn, int y, __local floatV* out)
-{
-    size_t stride = (size_t)cols * NGROUPS;
-    __global const store_t* v = volume + (size_t)xn * NUM_DISP_PAD;
-    if (y == 0)
-    {
-        _Pragma("unroll")
-        for (int g = 0; g < NGROUPS; ++g) out[g] = tb[g] = LOADV(g, v);
-        return;
-    }
-    float wy = w_vert[y * cols + xn];
-    PREFETCH_ROW(v, y + PREFETCH_ROWS, rows, stride);
-    PREFETCH_WEIGHT(w_vert, y + PREFETCH_ROWS, rows, cols, xn);
-    _Pragma("unroll")
-    for (int g = 0; g < NGROUPS; ++g)
-    {
-        floatV cur = LOADV(y * stride + g, v);
-        tb[g] = cur + wy * (tb[g] - cur);
-        out[y * NGROUPS + g] = tb[g];
-    }
-}
-
 // One work-item per `cols_per_item` columns (FusedTuning::columnsPerItem); `columns`: two local
 // columns of rows x NGROUPS vectors.
 __kernel __attribute__((reqd_work_group_size(1, 1, 1)))
@@ -941,7 +951,9 @@ void dt_vertical_wta_pipelined(__global const store_t* volume, __global const fl
     if (x0 >= cols) return;
     const size_t column = (size_t)rows * NGROUPS;
     floatV tb[NGROUPS], bt[NGROUPS];
-    for (int y = 0; y < rows; ++y) tb_row(tb, volume, w_vert, rows, cols, x0, y, columns);
+    wta_scratch s;
+    for (int y = 0; y < rows; ++y)
+        tb_row_local(tb, volume + (size_t)x0 * NUM_DISP_PAD, w_vert, rows, cols, x0, y, 0, columns);
     for (int x = x0; x < x_end; ++x)
     {
         __local const floatV* col = columns + ((x - x0) & 1) * column;
@@ -954,7 +966,9 @@ void dt_vertical_wta_pipelined(__global const store_t* volume, __global const fl
         for (int g = 0; g < NGROUPS; ++g) bt[g] = col[(rows - 1) * NGROUPS + g];
         for (int i = 0; i < rows; ++i)
         {
-            if (has_next) tb_row(tb, volume, w_vert, rows, cols, x + 1, i, next);
+            if (has_next)
+                tb_row_local(tb, volume + (size_t)(x + 1) * NUM_DISP_PAD, w_vert, rows, cols,
+                             x + 1, i, 0, next);
             int y = rows - 1 - i;
             float ratio = 0.0f;
             if (k0 > k1)  // nothing of this column is ever used
@@ -962,7 +976,7 @@ void dt_vertical_wta_pipelined(__global const store_t* volume, __global const fl
             else
                 disp[y * cols + x] =
                     bt_wta_row(bt, col + y * NGROUPS, i > 0 ? w_vert[(y + 1) * cols + x] : 0.0f,
-                               i > 0, interior, k0, k1, min_disp, &ratio);
+                               i > 0, interior, 0, k0, k1, min_disp, &s, &ratio);
 #if CONFIDENCE
             peak_ratio_out[y * cols + x] = ratio;
 #endif

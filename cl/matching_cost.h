@@ -36,6 +36,18 @@ inline float parabola_offset(float cm, float c0, float cp)
     return denom > 0.0f ? (cm - cp) / (2.0f * denom) : 0.0f;
 }
 
+// The disparity of a winner-takes-all over the disparity indices [k0, k1] won by `best` with
+// cost c0: min_disp + best, plus with `subpixel` the parabola's offset through the neighbours'
+// costs cm (best - 1) and cp (best + 1) where both are in [k0, k1] (a caller may pass any cost
+// for a neighbour outside).
+inline float wta_disparity(int min_disp, int best, int k0, int k1, float cm, float c0, float cp,
+                           bool subpixel)
+{
+    float d = (float)(min_disp + best);
+    if (subpixel && best > k0 && best < k1) d += parabola_offset(cm, c0, cp);
+    return d;
+}
+
 // The confidence of a winner-takes-all from the winner's aggregated cost c1 and the runner-up's
 // c2 (the smallest cost at least two disparities away from the winner: its neighbours belong to
 // the winner's own minimum): 1 - c1/c2, in [0, 1] since c1 <= c2; 0 when there is no runner-up

@@ -44,14 +44,8 @@ __kernel void wta(__global const float* volume, __global float* disp,
         float v = c[k];
         if (v < best_cost) { best_cost = v; best = k; }
     }
-    float d = (float)(min_disp + best);
-#if SUBPIXEL
-    if (best > k0 && best < k1)
-    {
-        d += parabola_offset(c[best - 1], best_cost, c[best + 1]);
-    }
-#endif
-    disp[y * cols + x] = d;
+    disp[y * cols + x] = wta_disparity(min_disp, best, k0, k1, c[max(best - 1, k0)], best_cost,
+                                       c[min(best + 1, k1)], SUBPIXEL);
 #if CONFIDENCE
     float runner_up = INFINITY;  // the smallest cost at least two disparities from the winner
     for (int k = k0; k <= k1; ++k)

@@ -9,6 +9,39 @@
 
 namespace cv { namespace dt { namespace stages {
 
+namespace {
+
+// The recursion of cl/dt_recursion.h: cell `cur` linked to its neighbour's result `prev` by w.
+inline float dtStep(float cur, float w, float prev) { return cur + w * (prev - cur); }
+
+// One step for the n cells of a pixel at v (its disparities), from the neighbour's at prev.
+inline void stepCells(float* v, const float* prev, float w, int n)
+{
+    for (int k = 0; k < n; ++k) v[k] = dtStep(v[k], w, prev[k]);
+}
+
+// Left-right, then right-left, along row y.
+void horizontalPasses(Mat& volume, const Mat& wHor, int y, int D)
+{
+    float* v = volume.ptr<float>(y);
+    const float* w = wHor.ptr<float>(y);
+    for (int x = 1; x < wHor.cols; ++x) stepCells(v + x * D, v + (x - 1) * D, w[x], D);
+    for (int x = wHor.cols - 2; x >= 0; --x) stepCells(v + x * D, v + (x + 1) * D, w[x + 1], D);
+}
+
+// Row y of a vertical pass over the columns `cols` from row `from` (y - 1: top-bottom, y + 1:
+// bottom-top), linked by the weights of row `wRow`.
+void verticalStep(Mat& volume, const Mat& wVert, const Range& cols, int y, int from, int wRow,
+                  int D)
+{
+    float* v = volume.ptr<float>(y);
+    const float* p = volume.ptr<float>(from);
+    const float* w = wVert.ptr<float>(wRow);
+    for (int x = cols.start; x < cols.end; ++x) stepCells(v + x * D, p + x * D, w[x], D);
+}
+
+}  // namespace
+
 void domainTransform(Mat& volume, const Mat& wHor, const Mat& wVert, int numDisparities,
                      int iterations)
 {
@@ -18,56 +51,12 @@ void domainTransform(Mat& volume, const Mat& wHor, const Mat& wVert, int numDisp
     for (int it = 0; it < iterations; ++it)
     {
         parallel_for_(Range(0, rows), [&](const Range& r) {
-            for (int y = r.start; y < r.end; ++y)
-            {
-                float* v = volume.ptr<float>(y);
-                const float* w = wHor.ptr<float>(y);
-                for (int x = 1; x < cols; ++x)          // left-right
-                    for (int k = 0; k < D; ++k)
-                    {
-                        float cur = v[x * D + k];
-                        v[x * D + k] = cur + w[x] * (v[(x - 1) * D + k] - cur);
-                    }
-                for (int x = cols - 2; x >= 0; --x)     // right-left
-                    for (int k = 0; k < D; ++k)
-                    {
-                        float cur = v[x * D + k];
-                        v[x * D + k] = cur + w[x + 1] * (v[(x + 1) * D + k] - cur);
-                    }
-            }
+            for (int y = r.start; y < r.end; ++y) horizontalPasses(volume, wHor, y, D);
         });
         // Vertical passes: each column chunk independently, rows in order.
         parallel_for_(Range(0, cols), [&](const Range& r) {
-            for (int y = 1; y < rows; ++y)              // top-bottom
-            {
-                float* v = volume.ptr<float>(y);
-                const float* p = volume.ptr<float>(y - 1);
-                const float* w = wVert.ptr<float>(y);
-                for (int x = r.start; x < r.end; ++x)
-                {
-                    const float wx = w[x];
-                    for (int i = x * D; i < (x + 1) * D; ++i)
-                    {
-                        float cur = v[i];
-                        v[i] = cur + wx * (p[i] - cur);
-                    }
-                }
-            }
-            for (int y = rows - 2; y >= 0; --y)         // bottom-top
-            {
-                float* v = volume.ptr<float>(y);
-                const float* p = volume.ptr<float>(y + 1);
-                const float* w = wVert.ptr<float>(y + 1);
-                for (int x = r.start; x < r.end; ++x)
-                {
-                    const float wx = w[x];
-                    for (int i = x * D; i < (x + 1) * D; ++i)
-                    {
-                        float cur = v[i];
-                        v[i] = cur + wx * (p[i] - cur);
-                    }
-                }
-            }
+            for (int y = 1; y < rows; ++y) verticalStep(volume, wVert, r, y, y - 1, y, D);
+            for (int y = rows - 2; y >= 0; --y) verticalStep(volume, wVert, r, y, y + 1, y + 1, D);
         });
     }
 }

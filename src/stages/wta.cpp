@@ -5,9 +5,29 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include <algorithm>
 #include <limits>
 
 namespace cv { namespace dt { namespace stages {
+
+namespace {
+
+// parabola_offset and wta_disparity of cl/matching_cost.h.
+float parabolaOffset(float cm, float c0, float cp)
+{
+    const float denom = cm + cp - 2.0f * c0;
+    return denom > 0.0f ? (cm - cp) / (2.0f * denom) : 0.0f;
+}
+
+float wtaDisparity(int minD, int best, int k0, int k1, float cm, float c0, float cp,
+                   bool subpixel)
+{
+    float d = float(minD + best);
+    if (subpixel && best > k0 && best < k1) d += parabolaOffset(cm, c0, cp);
+    return d;
+}
+
+}  // namespace
 
 float peakRatio(float c1, float c2)
 {
@@ -50,14 +70,8 @@ void wta(const Mat& volume, Size size, const DisparityRange& range, bool subpixe
                 float bestCost = c[k0];
                 for (int k = k0 + 1; k <= k1; ++k)
                     if (c[k] < bestCost) { bestCost = c[k]; best = k; }
-                float d = float(minD + best);
-                if (subpixel && best > k0 && best < k1)
-                {
-                    const float cm = c[best - 1], cp = c[best + 1];
-                    const float denom = cm + cp - 2.0f * bestCost;
-                    if (denom > 0.0f) d += (cm - cp) / (2.0f * denom);
-                }
-                out[x] = d;
+                out[x] = wtaDisparity(minD, best, k0, k1, c[std::max(best - 1, k0)], bestCost,
+                                      c[std::min(best + 1, k1)], subpixel);
                 if (ratio) ratio[x] = peakRatio(bestCost, runnerUpCost(c, k0, k1, best));
             }
         }
