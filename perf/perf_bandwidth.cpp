@@ -15,6 +15,7 @@
 
 #include "ocl/device.hpp"
 #include "ocl/tuning.hpp"
+#include "pipeline.hpp"
 #include "stages/fused.hpp"
 #include "stages/stages.hpp"
 
@@ -96,11 +97,18 @@ void BM_DTStage(benchmark::State& st, cv::Size sz, int ndisp, StageKind kind)
     cv::dt::ocl::FusedTuning tuning = cv::dt::ocl::fusedTuning(cv::ocl::Device::getDefault(), ndisp);
     tuning.halfStorage = kind == FUSED_HALF;
     const bool fused = kind != SIMPLE;
+    cv::dt::PipelineParams params{};
+    params.range = range;
+    params.censusWindow = 7;
+    params.alpha = 0.43f;
+    params.dtIterations = 1;
+    params.subpixel = true;
+    const stages::FusedPlan plan = stages::fusedPlan(tuning, sz, range);
     auto run = [&] {
         for (View& v : views)
             if (fused)
-                stages::costAggregateWta(v.left, v.right, v.censusLeft, v.censusRight, 7, range,
-                                         0.43f, v.wHor, v.wVert, 1, true, tuning, v.scratch, v.disp);
+                stages::costAggregateWta(v.left, v.right, v.censusLeft, v.censusRight, v.wHor,
+                                         v.wVert, params, plan, v.scratch, v.disp);
             else
             {
                 stages::costVolume(v.left, v.right, v.censusLeft, v.censusRight, 7, range, 0.43f,
@@ -112,8 +120,7 @@ void BM_DTStage(benchmark::State& st, cv::Size sz, int ndisp, StageKind kind)
     };
     run();  // warm-up: program builds, buffers
     for (auto _ : st) run();
-    const bool columnLocal =
-        cv::dt::ocl::columnInLocal(tuning, cv::ocl::Device::getDefault(), sz.height, ndisp);
+    const bool columnLocal = plan.columnLocal;
     const stages::Traffic t = fused ? stages::fusedTraffic(sz, 3, ndisp, 1, tuning, columnLocal)
                                     : stages::simpleTraffic(sz, 3, ndisp, 1);
     const double frameBytes = 2 * t.total();

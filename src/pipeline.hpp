@@ -136,17 +136,18 @@ void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& 
     if (p.fused)
     {
         if constexpr (std::is_same<M, UMat>::value)
+        {
+            const stages::FusedPlan plan = stages::fusedPlan(a.size(), p.range);
             if (reusePacked)
-            {
-                stages::costAggregateWtaMirrored(a.size(), a.channels(), p.censusWindow, p.range,
-                                                 p.alpha, wHor, wVert, p.dtIterations,
-                                                 p.subpixel, buf.fused, disp);
-                markStage(p, "cost volume + domain transform + winner-takes-all (fused)");
-                return;
-            }
-        stages::costAggregateWta(a, b, buf.censusA, buf.censusB, p.censusWindow, p.range,
-                                 p.alpha, wHor, wVert, p.dtIterations, p.subpixel, buf.fused,
-                                 disp, peakRatio);
+                stages::costAggregateWtaMirrored(a.channels(), wHor, wVert, p, plan, buf.fused,
+                                                 disp);
+            else
+                stages::costAggregateWta(a, b, buf.censusA, buf.censusB, wHor, wVert, p, plan,
+                                         buf.fused, disp, peakRatio);
+        }
+        else
+            stages::costAggregateWta(a, b, buf.censusA, buf.censusB, wHor, wVert, p, buf.fused,
+                                     disp, peakRatio);
         markStage(p, "cost volume + domain transform + winner-takes-all (fused)");
         return;
     }

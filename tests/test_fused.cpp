@@ -47,13 +47,25 @@ Inputs makeInputs(const StageCase& c, uint64_t seed)
     return in;
 }
 
+// The parameters costAggregateWta takes: window 7, alpha 0.43.
+PipelineParams aggregateParams(const stages::DisparityRange& range, int iterations, bool subpixel)
+{
+    PipelineParams p{};
+    p.range = range;
+    p.censusWindow = 7;
+    p.alpha = 0.43f;
+    p.dtIterations = iterations;
+    p.subpixel = subpixel;
+    return p;
+}
+
 Mat referenceDisparity(const Inputs& in, const stages::DisparityRange& range, int iterations,
                        bool subpixel)
 {
     stages::FusedScratch<Mat> scratch;
     Mat disp;
-    stages::costAggregateWta(in.left, in.right, in.censusLeft, in.censusRight, 7, range, 0.43f,
-                             in.wHor, in.wVert, iterations, subpixel, scratch, disp);
+    stages::costAggregateWta(in.left, in.right, in.censusLeft, in.censusRight, in.wHor, in.wVert,
+                             aggregateParams(range, iterations, subpixel), scratch, disp);
     return disp;
 }
 
@@ -64,8 +76,9 @@ Mat fusedDisparity(const Inputs& in, const stages::DisparityRange& range, int it
     UMat cl = in.censusLeft.getUMat(ACCESS_READ), cr = in.censusRight.getUMat(ACCESS_READ);
     UMat wh = in.wHor.getUMat(ACCESS_READ), wv = in.wVert.getUMat(ACCESS_READ), disp, ratio;
     stages::FusedScratch<UMat> scratch;
-    stages::costAggregateWta(l, r, cl, cr, 7, range, 0.43f, wh, wv, iterations, subpixel, tuning,
-                             scratch, disp, peakRatio ? &ratio : nullptr);
+    stages::costAggregateWta(l, r, cl, cr, wh, wv, aggregateParams(range, iterations, subpixel),
+                             stages::fusedPlan(tuning, in.left.size(), range), scratch, disp,
+                             peakRatio ? &ratio : nullptr);
     if (peakRatio) *peakRatio = ratio.getMat(ACCESS_READ).clone();
     return disp.getMat(ACCESS_READ).clone();
 }
@@ -155,8 +168,8 @@ TEST_P(FusedStage, PeakRatioIdenticalToReferenceInEveryShape)
     const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
     stages::FusedScratch<Mat> refScratch;
     Mat refDisp, refRatio;
-    stages::costAggregateWta(in.left, in.right, in.censusLeft, in.censusRight, 7, range, 0.43f,
-                             in.wHor, in.wVert, 1, true, refScratch, refDisp, &refRatio);
+    stages::costAggregateWta(in.left, in.right, in.censusLeft, in.censusRight, in.wHor, in.wVert,
+                             aggregateParams(range, 1, true), refScratch, refDisp, &refRatio);
     const std::vector<dt::ocl::FusedTuning> shapes = allTunings(c.numDisparities);
     for (size_t i = 0; i < shapes.size(); ++i)
     {
@@ -291,9 +304,11 @@ TEST_F(FusedOcl, MirroredPairFromTheSamePackedViewsInEveryShape)
     for (const dt::ocl::FusedTuning& t : allTunings(c.numDisparities))
     {
         stages::FusedScratch<UMat> scratch;
-        stages::costAggregateWta(l, r, cl, cr, 7, range, 0.43f, whl, wvl, 1, true, t, scratch, dl);
-        stages::costAggregateWtaMirrored(c.size, 3, 7, range, 0.43f, whr, wvr, 1, true, t, scratch,
-                                         dr);
+        const stages::FusedPlan plan = stages::fusedPlan(t, c.size, range);
+        stages::costAggregateWta(l, r, cl, cr, whl, wvl, aggregateParams(range, 1, true), plan,
+                                 scratch, dl);
+        stages::costAggregateWtaMirrored(3, whr, wvr, aggregateParams(range, 1, true), plan,
+                                         scratch, dr);
         EXPECT_EQ(dttest::maxAbsDiff(ref, dr.getMat(ACCESS_READ)), 0) << describe(t);
         EXPECT_EQ(dttest::maxAbsDiff(referenceDisparity(in, range, 1, true), dl.getMat(ACCESS_READ)), 0)
             << describe(t) << ": the left view";
@@ -302,7 +317,8 @@ TEST_F(FusedOcl, MirroredPairFromTheSamePackedViewsInEveryShape)
     stages::FusedScratch<UMat> fresh;
     try
     {
-        stages::costAggregateWtaMirrored(c.size, 3, 7, range, 0.43f, whr, wvr, 1, true, fresh, dr);
+        stages::costAggregateWtaMirrored(3, whr, wvr, aggregateParams(range, 1, true),
+                                         stages::fusedPlan(c.size, range), fresh, dr);
         ADD_FAILURE() << "no exception";
     }
     catch (const cv::Exception& e)

@@ -125,15 +125,19 @@ void checkTuning(const FusedTuning& t)
                             "in 1..256", t.lwsK));
 }
 
+int paddedDisparities(const FusedTuning& t, int numDisparities)
+{
+    return (numDisparities + t.vec - 1) / t.vec * t.vec;
+}
+
 size_t columnBytes(const FusedTuning& t, int rows, int numDisparities)
 {
-    const size_t padded = size_t((numDisparities + t.vec - 1) / t.vec * t.vec);
-    return size_t(rows) * padded * sizeof(float);
+    return size_t(rows) * size_t(paddedDisparities(t, numDisparities)) * sizeof(float);
 }
 
 bool columnInLocal(const FusedTuning& t, const cv::ocl::Device& dev, int rows, int numDisparities)
 {
-    const size_t padded = size_t((numDisparities + t.vec - 1) / t.vec * t.vec);
+    const size_t padded = size_t(paddedDisparities(t, numDisparities));
     // dt_vertical_wta's own local arrays (LWS_K > 1): a row of costs and the reduction
     const size_t own = t.lwsK > 1 ? padded * 4 + size_t(t.lwsK) * 8 : 0;
     return t.columnLocal && columnBytes(t, rows, numDisparities) + own <= dev.localMemSize();

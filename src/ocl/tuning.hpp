@@ -79,6 +79,10 @@ int pixelVec(const cv::ocl::Device& dev);
 /** Throws cv::Exception with a clear message unless `t` is a valid tuning. */
 void checkTuning(const FusedTuning& t);
 
+/** NUM_DISP_PAD of cl/dt_fused.cl: `numDisparities` rounded up to t.vec, the disparities of a
+stored cell row and of a local column's row. */
+int paddedDisparities(const FusedTuning& t, int numDisparities);
+
 /** Whether dt_vertical_wta keeps a column of `rows` cells of `numDisparities` in local memory
 with `t` on `dev`: t.columnLocal and the column (float cells, whatever the volume's) fits in
 the device's local memory. */

@@ -6,7 +6,13 @@
 #include "ocl/tuning.hpp"
 #include "stages/stages.hpp"
 
-namespace cv { namespace dt { namespace stages {
+#include <string>
+
+namespace cv { namespace dt {
+
+struct PipelineParams;  // pipeline.hpp
+
+namespace stages {
 
 /** What costAggregateWta keeps across frames: the stored volume (the Mat path: the reference
 volume) and, on the device, both views packed for the cost kernel: the channels and the census
@@ -18,42 +24,52 @@ struct FusedScratch
     M volume, packedLeft, packedRight;
 };
 
-/** The disparity of `left` against `right`: costVolume, then domainTransform with `iterations`,
-then wta, in one call. `scratch` is kept by the caller so that it is reused across frames.
-On Mats it runs those three reference stages; on UMats the fused kernels with the tuning of the
-current device (ocl::fusedTuning). With float storage the result is identical to the simple
-stages; with half storage the stored volume is rounded to half precision. `peakRatio`: also the
-WTA's confidence, as wta() gives it (CONFIDENCE of cl/dt_fused.cl; identical with float storage).
-*/
+/** How the fused kernels run one view of a given size and range on the current device: the
+tuning and everything derived from it, resolved once (fusedPlan) and passed to every launch. */
+struct FusedPlan
+{
+    ocl::FusedTuning tuning;
+    Size size;
+    DisparityRange range;
+    int paddedDisparities = 0;  //!< NUM_DISP_PAD: numDisparities rounded up to tuning.vec
+    bool columnLocal = false;   //!< dt_vertical_wta keeps its column in local memory
+                                //!< (ocl::columnInLocal)
+    bool pipelined = false;     //!< dt_vertical_wta_pipelined serves (ocl::pipelinedColumns)
+    size_t columnBytes = 0;     //!< bytes of one such column (ocl::columnBytes)
+    int packVec = 1;            //!< cells per work-item of pack_view (ocl::packVec)
+    int packPad = 0;            //!< zero cells left of column 0 in the packed rows
+    int packStride = 0;         //!< cells per packed row
+    std::string options;        //!< the tuning's -D options (ocl::tuningOptions)
+};
+
+/** The plan of `tuning` (checked: cv::Exception if invalid) for `size` and `range` on the
+current device; without `tuning`, the device's own (ocl::fusedTuning). */
+FusedPlan fusedPlan(const ocl::FusedTuning& tuning, Size size, const DisparityRange& range);
+FusedPlan fusedPlan(Size size, const DisparityRange& range);
+
+/** The disparity of `left` against `right`: costVolume, then domainTransform with
+p.dtIterations, then wta, in one call, with p's censusWindow, range, alpha and subpixel.
+`scratch` is kept by the caller so that it is reused across frames. On Mats it runs those three
+reference stages; on UMats the fused kernels as `plan` says (of left's size and p.range, else
+cv::Exception). With float storage the result is identical to the simple stages; with half
+storage the stored volume is rounded to half precision. `peakRatio`: also the WTA's
+confidence, as wta() gives it (CONFIDENCE of cl/dt_fused.cl; identical with float storage). */
 void costAggregateWta(const Mat& left, const Mat& right, const Mat& censusLeft,
-                      const Mat& censusRight, int window, const DisparityRange& range,
-                      float alpha, const Mat& wHor, const Mat& wVert, int iterations,
-                      bool subpixel, FusedScratch<Mat>& scratch, Mat& disp,
+                      const Mat& censusRight, const Mat& wHor, const Mat& wVert,
+                      const PipelineParams& p, FusedScratch<Mat>& scratch, Mat& disp,
                       Mat* peakRatio = nullptr);
 void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
-                      const UMat& censusRight, int window, const DisparityRange& range,
-                      float alpha, const UMat& wHor, const UMat& wVert, int iterations,
-                      bool subpixel, FusedScratch<UMat>& scratch, UMat& disp,
-                      UMat* peakRatio = nullptr);
-/** The same with an explicit tuning (tests run the GPU shapes on a CPU device and back). */
-void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
-                      const UMat& censusRight, int window, const DisparityRange& range,
-                      float alpha, const UMat& wHor, const UMat& wVert, int iterations,
-                      bool subpixel, const ocl::FusedTuning& tuning, FusedScratch<UMat>& scratch,
-                      UMat& disp, UMat* peakRatio = nullptr);
+                      const UMat& censusRight, const UMat& wHor, const UMat& wVert,
+                      const PipelineParams& p, const FusedPlan& plan,
+                      FusedScratch<UMat>& scratch, UMat& disp, UMat* peakRatio = nullptr);
 
 /** The right view's disparity after a costAggregateWta call on UMats (left, right): the same
 as costAggregateWta(flip(right), flip(left), their census, ...) (frameDisparity's mirrored pair)
 with the right view's weights `wHor`, `wVert` (of flip(right)), from the views that call packed:
 the mirrored right view is the reference and the left view the match, so nothing is flipped or
-packed again. `size`, `channels`, `window`, `range`, and the tuning must be that call's;
-cv::Exception otherwise. */
-void costAggregateWtaMirrored(Size size, int channels, int window, const DisparityRange& range,
-                              float alpha, const UMat& wHor, const UMat& wVert, int iterations,
-                              bool subpixel, FusedScratch<UMat>& scratch, UMat& disp);
-void costAggregateWtaMirrored(Size size, int channels, int window, const DisparityRange& range,
-                              float alpha, const UMat& wHor, const UMat& wVert, int iterations,
-                              bool subpixel, const ocl::FusedTuning& tuning,
+packed again. `channels`, p and `plan` must be that call's; cv::Exception otherwise. */
+void costAggregateWtaMirrored(int channels, const UMat& wHor, const UMat& wVert,
+                              const PipelineParams& p, const FusedPlan& plan,
                               FusedScratch<UMat>& scratch, UMat& disp);
 
 /** Bytes the kernels of one view read and write, for the benchmarks' bytes/s. Every read and
