@@ -38,37 +38,26 @@ bool hostHasBitalg();
 /** The tuning for `dev` and `numDisparities`:
 - GPUs: one disparity per work-item (vec 1), so consecutive work-items read consecutive floats
   (coalesced), up to 64 work-items per column (the WTA reduces in local memory), one pixel per
-  census / median work-item;
-- CPUs: a whole SIMD register of disparities per work-item (16 floats with AVX-512, else 8),
-  one work-item per column (lwsK 1: the WTA stays in private memory, no barriers), and as many
-  pixels per grayscale / census / edge-weight / median / pack_view work-item (PoCL vectorizes
-  explicit vectors only; with whole clang vectors the pack 1.25 -> 0.47 ms a view, the
-  grayscale 0.5 -> 0.15, the edge weights 0.74 -> 0.30), and the column
-  of dt_vertical_wta in local memory (on PoCL that is cached host memory: the top-bottom pass
-  is no longer written back to the volume; 26-30 -> 22-25 ms per view at 1242x375/128; as
-  float cells, without conversions: 10.4-10.8 -> 8.7-9.4 ms), and
-  the vertical passes prefetch the cells 16 rows ahead into L2 (a column walk jumps a whole
-  image row per step, which the hardware prefetchers do not follow: 22-23 -> 16-17 ms, and
-  15 -> 13 ms with the L2 hint; 8 to 32 rows are all as good). The cost kernel computes two
-  groups of 16 costs at once in 16-bit lanes (wideCost: 21-23 -> 19-20 ms per view).
-  GPUs keep the column in the volume (it is far larger than their local memory)
-  and no prefetch (their latency hiding is other work-items). On CPUs the half cells are
-  converted a whole vector at a time (halfConvert: PoCL splits vstore_half16 into two halves and
-  re-assembles them; the cost kernel is bound by its instruction count, 21.7 -> 19.4-20.4 ms per
-  view). Where the CPU has AVX512_BITALG, the wide cost counts the census bits with vpopcntw
-  (15.9 -> 13.0 ms per view at 1242x375/128).
-  Kernels launched without a work-group size get LOCAL_WIDTH-wide work-groups on CPUs: PoCL
-  vectorizes across the work-items of a group, and its own choice for odd sizes (1242 = 2 * 27 *
-  23 columns) gave groups that vectorized badly (the CNN's resize 5.4 -> 0.8 ms, the left-right
-  check 6 -> 4.2 ms). GPUs keep the driver's choice.
-Half storage is on everywhere: on the CPU device it made the DT stage 17-19 % faster
-(interleaved medians, docs/results.md) and changed the bundled scenes' error rates by at most
-0.011 points (the budget is 0.1); the disparities then differ from the reference's by rounding
-(about 1 % of them, mostly by 1/16 px). On GPUs, bound by the volume traffic it halves, it should
-pay more (not measured yet).
+  census / median work-item; the column stays in the volume (it is far larger than their local
+  memory) and nothing is prefetched (their latency hiding is other work-items).
+- CPUs: a whole SIMD register of disparities per work-item (16 floats with AVX-512, else 8) and
+  one work-item per column (lwsK 1: the WTA stays in private memory, no barriers), because PoCL
+  vectorizes explicit vectors only: as many pixels per grayscale / census / edge-weight /
+  median / pack_view work-item; dt_vertical_wta's column in local memory (PoCL's is cached host
+  memory, so the top-bottom pass is not written back), as float cells; the vertical passes
+  prefetch 16 rows ahead into L2 (a column walk jumps a whole image row per step, which the
+  hardware prefetchers do not follow); the cost kernel's 16-bit lanes (wideCost), whole-vector
+  half conversions (halfConvert: PoCL splits vstore_half16 in two) and vpopcntw where the CPU
+  has it, because the cost kernel is bound by its instruction count; LOCAL_WIDTH-wide
+  work-groups for the kernels launched without a size, because PoCL vectorizes across a group's
+  work-items and its own choice for odd sizes vectorizes badly.
+- Half storage everywhere: it halves the volume traffic that bounds the DT stage, and moves the
+  bundled scenes' error rates by far less than their budget (the disparities then differ from
+  the reference's by rounding).
+The measurements behind each choice are in docs/bandwidth.md ("Why the tuning is what it is").
 The environment variable OPENCV_DT_FUSED_TUNING ("vec=8,lwsk=1,half=1,pixvec=4,local=1,lws=16,
-prefetch=16,hconv=1,wide=1,vpopcnt=1", any subset) overrides
-the fields, for measuring alternatives; a malformed value throws cv::Exception. */
+prefetch=16,hconv=1,wide=1,vpopcnt=1", any subset) overrides the fields, for measuring
+alternatives; a malformed value throws cv::Exception. */
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
 
 /** fusedTuning(dev, any).pixelVec: pixels per work-item of the per-pixel kernels that have a
