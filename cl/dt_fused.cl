@@ -522,7 +522,8 @@ inline __attribute__((always_inline)) void wide_step(view_row l, view_row r, int
         if (g + 1 < NGROUPS)
         {
             if (fix)
-                c1 = edge_fix(c1, x, min_disp + (g + 1) * VEC, cols, edge_lo[g + 1], edge_hi[g + 1]);
+                c1 = edge_fix(c1, x, min_disp + (g + 1) * VEC, cols, edge_lo[g + 1],
+                              edge_hi[g + 1]);
             step_and_store(c1, wx, &prev[g + 1], (size_t)x * NGROUPS + g + 1, v);
         }
     }
