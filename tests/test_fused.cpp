@@ -383,6 +383,37 @@ TEST_F(FusedOcl, BadTuningAndIterationsThrow)
     }
 }
 
+// A plan resolved for another size or range would pad and index the volume wrongly: refused.
+TEST_F(FusedOcl, PlanOfAnotherSizeOrRangeThrows)
+{
+    const StageCase c{ { 37, 23 }, 0, 7, 3, false };
+    const Inputs in = makeInputs(c, 61);
+    UMat l = in.left.getUMat(ACCESS_READ), r = in.right.getUMat(ACCESS_READ);
+    UMat cl = in.censusLeft.getUMat(ACCESS_READ), cr = in.censusRight.getUMat(ACCESS_READ);
+    UMat wh = in.wHor.getUMat(ACCESS_READ), wv = in.wVert.getUMat(ACCESS_READ), disp;
+    stages::DisparityRange range, shifted;
+    range.numDisparities = 7;
+    shifted.numDisparities = 7;
+    shifted.minDisparity = 2;
+    const stages::FusedPlan plans[] = { stages::fusedPlan(Size(36, 23), range),
+                                        stages::fusedPlan(c.size, shifted) };
+    for (const stages::FusedPlan& plan : plans)
+    {
+        stages::FusedScratch<UMat> scratch;
+        try
+        {
+            stages::costAggregateWta(l, r, cl, cr, wh, wv, aggregateParams(range, 1, true), plan,
+                                     scratch, disp);
+            ADD_FAILURE() << "a plan for " << plan.size << " accepted";
+        }
+        catch (const cv::Exception& e)
+        {
+            EXPECT_NE(e.msg.find("the view is 37x23, disparities 0..6"), std::string::npos)
+                << e.msg;
+        }
+    }
+}
+
 TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
 {
     const cv::ocl::Device& dev = cv::ocl::Device::getDefault();
