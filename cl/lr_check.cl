@@ -164,6 +164,12 @@ __kernel void refine_occlusions(__global const float* disp, __global const uchar
 // background), or to its right when there is none on the left; a mismatched pixel takes the
 // median (lower median) of the nearest correct pixels along 16 directions, or the occlusion rule
 // when no direction finds one; a pixel whose row has no correct pixel at all keeps its own value.
+// A pixel with no correct pixel to its left on the row (the left edge, where the columns x < d
+// are unmatchable and nothing is confirmed) is extrapolated first (left_edge_value): those
+// columns hold the near surfaces, so it takes the nearest correct pixel to its right, or the
+// nearer of that and the farther of the nearest correct pixels down-right and up-right (the
+// foreground reaching the edge when both diagonals see it; one diagonal alone is often a slanted
+// ground plane).
 // Reads only pixels labelled correct (and the pixel itself), so every pixel is independent.
 __constant float dir_x[16] = { 1.0f, 0.9238795f, 0.7071068f, 0.3826834f, 0.0f, -0.3826834f,
                                -0.7071068f, -0.9238795f, -1.0f, -0.9238795f, -0.7071068f,
@@ -293,6 +299,26 @@ __kernel void fill_scan_lines(__global const uchar* label, int lstride, __global
     CS(3,11) CS(7,15) CS(7,11) CS(3,5) CS(7,9) CS(11,13) CS(1,2) CS(3,4) CS(5,6) CS(7,8) \
     CS(9,10) CS(11,12) CS(13,14)
 
+// The left-edge extrapolation above from fill_scan's steps along the lattice directions 0 (+x),
+// 2 (+x, +y) and 14 (+x, -y); false when none of them finds a correct pixel.
+inline bool left_edge_value(__global const float* disp, __global const ushort* dist, int idx,
+                            size_t plane, int cols, float* value)
+{
+    int k0 = dist[idx], k2 = dist[plane + idx], k14 = dist[7 * plane + idx];
+    float v2 = k2 > 0 ? disp[idx + k2 * (cols + 1)] : INFINITY;
+    float v14 = k14 > 0 ? disp[idx + k14 * (1 - cols)] : INFINITY;
+    float diag = v2 < v14 ? v2 : v14;
+    if (k0 > 0)
+    {
+        float v0 = disp[idx + k0];
+        *value = diag < INFINITY && diag > v0 ? diag : v0;
+        return true;
+    }
+    if (!(diag < INFINITY)) return false;
+    *value = diag;
+    return true;
+}
+
 // `label`: the labels with a one-pixel border of LABEL_OUTSIDE (row stride lstride), so that a
 // walk step is one offset read and one label read, without bounds checks. `dist`: fill_scan's
 // steps to the nearest correct pixel along the lattice directions, which need no walk.
@@ -308,8 +334,9 @@ __kernel void fill(__global const float* disp, __global const uchar* label, int 
     uchar l = label[lidx];
     if (l == LABEL_CORRECT) { out[idx] = disp[idx]; return; }
     float result = disp[idx];
-    bool found = false;
-    if (l == LABEL_MISMATCH)
+    bool found =
+        dist[4 * plane + idx] == 0 && left_edge_value(disp, dist, idx, plane, cols, &result);
+    if (l == LABEL_MISMATCH && !found)
     {
         float v[16];
         int n = 0;

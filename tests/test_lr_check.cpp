@@ -162,6 +162,30 @@ TEST(LrCheckReference, LabelsAndFillRules)
     EXPECT_EQ(out2.at<float>(2, 2), found[7]);
 }
 
+TEST(LrCheckReference, LeftEdgeFillRule)
+{
+    // (x=0, y=1) has nothing correct on its left: it takes its right neighbour (2), or the
+    // smaller of the down-right and up-right neighbours when that is nearer (larger).
+    Mat d = (Mat_<float>(3, 3) << 9, 6, 9, 0, 2, 9, 9, 5, 9), out;
+    Mat labels(3, 3, CV_8UC1, Scalar(stages::LABEL_CORRECT));
+    for (uchar l : { uchar(stages::LABEL_OCCLUSION), uchar(stages::LABEL_MISMATCH) })
+    {
+        labels.at<uchar>(1, 0) = l;
+        stages::fillInvalid(d, labels, out);
+        EXPECT_EQ(out.at<float>(1, 0), 5.0f) << int(l);  // both diagonals see the nearer surface
+    }
+    d.at<float>(0, 1) = 1.0f;  // only one diagonal is nearer (a slanted ground): the right one
+    stages::fillInvalid(d, labels, out);
+    EXPECT_EQ(out.at<float>(1, 0), 2.0f);
+    labels.at<uchar>(1, 1) = stages::LABEL_OCCLUSION;  // nothing on the row: the diagonals
+    labels.at<uchar>(1, 2) = stages::LABEL_OCCLUSION;
+    stages::fillInvalid(d, labels, out);
+    EXPECT_EQ(out.at<float>(1, 0), 1.0f);
+    labels.at<uchar>(1, 0) = stages::LABEL_CORRECT;  // a correct pixel on the left: MC-CNN's rule
+    stages::fillInvalid(d, labels, out);
+    EXPECT_EQ(out.at<float>(1, 1), 0.0f);
+}
+
 namespace {
 
 // A disparity map, labels and an image with the structure refineOcclusions looks for: steps of
@@ -244,6 +268,12 @@ TEST_F(LrCheckOcl, RefineOcclusionsMatchesReferenceOnTeddy)
                              lab.getUMat(ACCESS_READ), uout);
     EXPECT_EQ(dttest::maxAbsDiff(out, uout.getMat(ACCESS_READ)), 0);
     EXPECT_GT(widened(lab, out), 500);
+    // the fill of those labels, the left edge's columns x < d included
+    Mat filled;
+    UMat ufilled;
+    stages::fillInvalid(dl, out, filled);
+    stages::fillInvalid(dl.getUMat(ACCESS_READ), uout, ufilled);
+    EXPECT_EQ(dttest::maxAbsDiff(filled, ufilled.getMat(ACCESS_READ)), 0);
 }
 
 TEST(LrCheckReference, RefineOcclusionsRules)

@@ -56,7 +56,7 @@ TEST(Accuracy, Middlebury2001MeanBad1)
         sgbm += r.sgbm / 8;
     }
     std::printf("[          ] Middlebury 2001 mean bad-1: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n", dt, sgbm);
-    EXPECT_LE(dt, 2.3);  // measured 2.07
+    EXPECT_LE(dt, 2.3);  // measured 2.05
     EXPECT_LT(dt, sgbm);
 }
 
@@ -66,7 +66,7 @@ TEST(Accuracy, Middlebury2003TeddyConesMeanBad2)
     Result cones = evaluate(dttest::loadScene("middlebury2003", "cones"), 2.0f, false);
     const double dt = (teddy.dt + cones.dt) / 2, sgbm = (teddy.sgbm + cones.sgbm) / 2;
     std::printf("[          ] teddy/cones mean bad-2: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n", dt, sgbm);
-    EXPECT_LE(dt, 8.5);  // measured 8.11
+    EXPECT_LE(dt, 8.4);  // measured 8.00
     EXPECT_LT(dt, sgbm);
 }
 
@@ -93,6 +93,6 @@ TEST(Accuracy, BuiltinModelOnHeldOutPairs)
     const dttest::Scene k = dttest::loadScene("kitti2015", "000046_10");
     const double d1 = dttest::badPercent(dtDisparity(k, StereoDTMatcher::builtinWeights()), k.gt, 3.0f, true);
     std::printf("[          ] teddy/cones mean bad-2 %.2f%%, KITTI 000046 D1 %.2f%% (built-in model)\n", bad2, d1);
-    EXPECT_LE(bad2, 8.8);   // measured 8.44 (classical: 8.11)
+    EXPECT_LE(bad2, 8.8);   // measured 8.42 (classical: 8.00)
     EXPECT_LE(d1, 3.2);     // measured 3.01 (classical: 3.79)
 }

@@ -7,7 +7,9 @@
 
 #include <opencv2/core/utility.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace cv { namespace dt { namespace stages {
 
@@ -195,6 +197,35 @@ void refineOcclusions(const UMat& disp, const UMat& image, const UMat& labels, U
     ocl::launch(k, "refine_occlusions", 1, g);
 }
 
+namespace {
+
+// The value of the nearest pixel labelled correct from (x, y) along (dx, dy), +inf when none.
+float nearestCorrect(const Mat& disp, const Mat& labels, int x, int y, int dx, int dy)
+{
+    for (x += dx, y += dy; x >= 0 && y >= 0 && x < disp.cols && y < disp.rows; x += dx, y += dy)
+        if (labels.at<uchar>(y, x) == LABEL_CORRECT) return disp.at<float>(y, x);
+    return std::numeric_limits<float>::infinity();
+}
+
+// left_edge_value of cl/lr_check.cl: for a pixel with no correct pixel to its left on the row,
+// the nearest correct pixel to its right, or the nearer of it and the farther of the nearest
+// correct pixels down-right and up-right; false (value untouched) when none is found.
+bool leftEdgeValue(const Mat& disp, const Mat& labels, int x, int y, float& value)
+{
+    const uchar* lab = labels.ptr<uchar>(y);
+    if (std::find(lab, lab + x, uchar(LABEL_CORRECT)) != lab + x) return false;
+    const float right = nearestCorrect(disp, labels, x, y, 1, 0);
+    const float diag = std::min(nearestCorrect(disp, labels, x, y, 1, 1),
+                                nearestCorrect(disp, labels, x, y, 1, -1));
+    const float inf = std::numeric_limits<float>::infinity();
+    if (right < inf) value = diag < inf && diag > right ? diag : right;
+    else if (diag < inf) value = diag;
+    else return false;
+    return true;
+}
+
+}  // namespace
+
 void fillInvalid(const Mat& disp, const Mat& labels, Mat& out, StageScratch<Mat>*)
 {
     CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
@@ -208,8 +239,8 @@ void fillInvalid(const Mat& disp, const Mat& labels, Mat& out, StageScratch<Mat>
                 const uchar l = labels.at<uchar>(y, x);
                 if (l == LABEL_CORRECT) { out.at<float>(y, x) = disp.at<float>(y, x); continue; }
                 float result = disp.at<float>(y, x);  // kept when nothing correct is found
-                bool found = false;
-                if (l == LABEL_MISMATCH)
+                bool found = leftEdgeValue(disp, labels, x, y, result);
+                if (l == LABEL_MISMATCH && !found)
                 {
                     float v[16];
                     int n = 0;
