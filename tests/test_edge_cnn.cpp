@@ -190,113 +190,6 @@ TEST_P(EdgeCnnLayer, InputMatchesReference)
 
 INSTANTIATE_TEST_SUITE_P(AwkwardSizes, EdgeCnnLayer, ::testing::ValuesIn(layerCases()));
 
-// ---- learned upsampling: OpenCL vs C++ vs the definition as a scatter -------------------------
-namespace {
-
-// ConvTranspose2d as its definition reads: every input pixel (iy, ix) adds w[ci][co] * v over
-// the 2f x 2f block at (iy*f, ix*f) of the full output ((h+1)f x (w+1)f); the result is that
-// output from (f/2, f/2) on, zero where it ends (PyTorch's padding f/2 + output_padding).
-Mat naiveUpConv(const Mat& in, int cin, const Mat& w, int f, Size size)
-{
-    const int H = in.rows / cin, W = in.cols, k = 2 * f, cout = w.cols / (k * k), p = f / 2;
-    const int FH = (H + 1) * f, FW = (W + 1) * f;
-    std::vector<double> full(size_t(cout * FH * FW), 0.0);
-    for (int ci = 0; ci < cin; ++ci)
-        for (int co = 0; co < cout; ++co)
-            for (int iy = 0; iy < H; ++iy)
-                for (int ix = 0; ix < W; ++ix)
-                    for (int ky = 0; ky < k; ++ky)
-                        for (int kx = 0; kx < k; ++kx)
-                            full[size_t((co * FH + iy * f + ky) * FW + ix * f + kx)] +=
-                                double(w.at<float>(ci, (co * k + ky) * k + kx)) * in.at<float>(ci * H + iy, ix);
-    Mat out(cout * size.height, size.width, CV_32F, Scalar(0));
-    for (int co = 0; co < cout; ++co)
-        for (int y = 0; y < size.height; ++y)
-            for (int x = 0; x < size.width; ++x)
-                if (y + p < FH && x + p < FW)
-                    out.at<float>(co * size.height + y, x) = float(full[size_t((co * FH + y + p) * FW + x + p)]);
-    return out;
-}
-
-struct UpCase
-{
-    Size in;
-    int factor;
-    Size out;
-    int cin, cout;
-    bool view;  // input and output are views into larger maps
-};
-
-std::ostream& operator<<(std::ostream& os, const UpCase& c)
-{
-    return os << c.in.width << "x" << c.in.height << " x" << c.factor << " -> " << c.out.width << "x"
-              << c.out.height << " " << c.cin << "->" << c.cout << (c.view ? " view" : "");
-}
-
-}  // namespace
-
-class EdgeCnnUpConv : public dttest::OclStageTest, public ::testing::WithParamInterface<UpCase> {};
-
-TEST_P(EdgeCnnUpConv, MatchesReferenceAndDefinition)
-{
-    const UpCase c = GetParam();
-    const int k = 2 * c.factor;
-    Mat in = randomMap(c.cin, c.in, 51), inStorage;
-    if (c.view) in = asView(in, inStorage);
-    const Mat w = randomWeights(c.cin, c.cout * k * k, 52, 0.5);
-    // The output lands in a view (as the side maps do in the concatenation), between guards.
-    Mat outStorage(c.cout * c.out.height + 3, c.out.width + 4, CV_32F, Scalar(7.0f));
-    Mat ref = c.view ? outStorage(Rect(1, 2, c.out.width, c.cout * c.out.height)) : Mat();
-    cnn::upConvTranspose(in, c.cin, w, c.factor, c.out, ref);
-    ASSERT_EQ(ref.size(), Size(c.out.width, c.cout * c.out.height)) << c;
-    if (c.view)
-    {
-        EXPECT_EQ(ref.data, outStorage.ptr(2) + sizeof(float)) << c;  // written in place
-        EXPECT_EQ(outStorage.at<float>(0, 0), 7.0f) << c;
-        EXPECT_EQ(outStorage.at<float>(outStorage.rows - 1, outStorage.cols - 1), 7.0f) << c;
-    }
-    const Mat naive = naiveUpConv(in.clone(), c.cin, w, c.factor, c.out);
-    EXPECT_LE(relErr(naive, ref), 1e-5) << c;
-    EXPECT_GT(cv::countNonZero(ref), ref.total() / 2) << c;
-
-    UMat uStorage, uout;
-    outStorage.copyTo(uStorage);
-    if (c.view) uout = uStorage(Rect(1, 2, c.out.width, c.cout * c.out.height));
-    cnn::upConvTranspose(in.getUMat(ACCESS_READ), c.cin, w.getUMat(ACCESS_READ), c.factor, c.out, uout);
-    EXPECT_LE(relErr(ref, uout.getMat(ACCESS_READ)), 1e-6) << c;
-    if (c.view) EXPECT_EQ(cv::norm(outStorage, uStorage.getMat(ACCESS_READ), NORM_INF), 0.0) << c;
-}
-
-// Every factor of a 5-stage network, each at the smallest and the largest output it allows.
-INSTANTIATE_TEST_SUITE_P(
-    AwkwardSizes, EdgeCnnUpConv,
-    ::testing::Values(UpCase{ { 3, 2 }, 2, { 6, 4 }, 8, 8, false }, UpCase{ { 3, 2 }, 2, { 7, 5 }, 8, 8, true },
-                      UpCase{ { 1, 1 }, 4, { 7, 4 }, 3, 5, false }, UpCase{ { 5, 3 }, 8, { 47, 31 }, 8, 8, true },
-                      UpCase{ { 2, 1 }, 16, { 32, 31 }, 2, 3, false }, UpCase{ { 4, 6 }, 2, { 9, 12 }, 1, 1, true }));
-
-TEST(EdgeCnnReference, UpConvRejectsImpossibleSizes)
-{
-    const Mat in = randomMap(8, Size(3, 2), 53), w = randomWeights(8, 8 * 16, 54, 0.5);
-    Mat out;
-    auto message = [&](int factor, Size size, const Mat& weight) {
-        try
-        {
-            cnn::upConvTranspose(in, 8, weight, factor, size, out);
-        }
-        catch (const cv::Exception& e)
-        {
-            return e.err;
-        }
-        return std::string("no exception");
-    };
-    // 3x2 upsampled by 2 gives 6..7 x 4..5 (PyTorch's output_size range).
-    EXPECT_NE(message(2, Size(8, 4), w).find("cannot give 8x4; expected [6, 7] x [4, 5]"), std::string::npos);
-    EXPECT_NE(message(2, Size(6, 3), w).find("cannot give 6x3"), std::string::npos);
-    EXPECT_NE(message(3, Size(9, 6), w).find("factor 3; expected a power of two"), std::string::npos);
-    EXPECT_NE(message(4, Size(12, 8), randomWeights(8, 100, 55, 0.5)).find("multiple of 64"), std::string::npos);
-    EXPECT_NE(message(2, Size(6, 4), randomWeights(7, 16, 56, 0.5)).find("expected 8 rows"), std::string::npos);
-}
-
 // PyTorch F.interpolate(mode="bilinear", align_corners=False) values, computed by hand.
 TEST(EdgeCnnReference, ResizeIsPyTorchAlignCornersFalse)
 {
@@ -418,29 +311,7 @@ void naiveNetwork(const dttest::StTensors& t, int S, const double mean[3], doubl
                     for (size_t ic = 0; ic < x.size(); ++ic) a += tv(wt, { oc, int(ic), 0, 0 }) * x[ic][size_t(y)][size_t(i)];
                     side[size_t(oc)][size_t(y)][size_t(i)] = a;
                 }
-        const std::string up = cv::format("side%d.up.weight", s);
-        if (t.count(up))
-        {
-            // ConvTranspose2d(8, 8, 2f, stride f, padding f/2) at output size h2 x w2.
-            const auto& ut = t.at(up);
-            const int f = 1 << (s - 1);
-            Planes o = planes(8, h2, w2);
-            for (int oc = 0; oc < 8; ++oc)
-                for (int y = 0; y < h2; ++y)
-                    for (int i = 0; i < w2; ++i)
-                        for (int ic = 0; ic < 8; ++ic)
-                            for (int iy = 0; iy < h; ++iy)
-                                for (int ix = 0; ix < w; ++ix)
-                                {
-                                    const int ky = y + f / 2 - f * iy, kx = i + f / 2 - f * ix;
-                                    if (ky < 0 || ky >= 2 * f || kx < 0 || kx >= 2 * f) continue;
-                                    o[size_t(oc)][size_t(y)][size_t(i)] +=
-                                        tv(ut, { ic, oc, ky, kx }) * side[size_t(ic)][size_t(iy)][size_t(ix)];
-                                }
-            side = o;
-        }
-        else
-            side = naiveResize(side, h2, w2);
+        side = naiveResize(side, h2, w2);
         concat.insert(concat.end(), side.begin(), side.end());
     }
     const auto& fw = t.at("fuse.weight");
@@ -470,29 +341,20 @@ void naiveNetwork(const dttest::StTensors& t, int S, const double mean[3], doubl
 
 TEST(EdgeCnnReference, MatchesNaiveTranscription)
 {
-    // 11x9 -> half 6x5 -> pooled 3x2 -> 1x1: odd sizes everywhere. Bilinear side upsampling,
-    // then learned for side 2, then for sides 2 and 3.
-    dttest::StTensors t = dttest::randomEdgeCnn({ 2, 3, 4 }, { 1, 2, 1 }, 11);
-    RNG rng(13);
-    Mat img = dttest::randomImage(Size(11, 9), CV_8UC3, 12), prev;
-    for (int learned = 0; learned <= 2; ++learned)
-    {
-        if (learned >= 1) t["side2.up.weight"] = dttest::randomTensor(rng, { 8, 8, 4, 4 }, 0.4);
-        if (learned >= 2) t["side3.up.weight"] = dttest::randomTensor(rng, { 8, 8, 8, 8 }, 0.4);
-        const std::vector<uchar> bytes = dttest::safetensorsBytes(t, dttest::edgeCnnMetadata());
-        auto net = EdgeCnn::loadFromMemory(bytes, "naive.safetensors");
-        Mat wh, wv, nh, nv;
-        net->edgeWeights(img, wh, wv);
-        const double mean[3] = { 123.68, 116.78, 103.94 };
-        naiveNetwork(t, 3, mean, 0.017, 2.5, img, nh, nv);
-        EXPECT_LE(dttest::maxRelDiff(nh, wh), 1e-5) << learned;
-        EXPECT_LE(dttest::maxRelDiff(nv, wv), 1e-5) << learned;
-        double lo, hi;
-        cv::minMaxLoc(nh, &lo, &hi);
-        EXPECT_LT(lo, hi);  // the weights are not constant, so the comparison means something
-        if (learned) EXPECT_GT(cv::norm(wh, prev, NORM_INF), 1e-4) << learned;  // the up weights count
-        prev = wh;
-    }
+    // 11x9 -> half 6x5 -> pooled 3x2 -> 1x1: odd sizes everywhere.
+    const dttest::StTensors t = dttest::randomEdgeCnn({ 2, 3, 4 }, { 1, 2, 1 }, 11);
+    const Mat img = dttest::randomImage(Size(11, 9), CV_8UC3, 12);
+    const std::vector<uchar> bytes = dttest::safetensorsBytes(t, dttest::edgeCnnMetadata());
+    auto net = EdgeCnn::loadFromMemory(bytes, "naive.safetensors");
+    Mat wh, wv, nh, nv;
+    net->edgeWeights(img, wh, wv);
+    const double mean[3] = { 123.68, 116.78, 103.94 };
+    naiveNetwork(t, 3, mean, 0.017, 2.5, img, nh, nv);
+    EXPECT_LE(dttest::maxRelDiff(nh, wh), 1e-5);
+    EXPECT_LE(dttest::maxRelDiff(nv, wv), 1e-5);
+    double lo, hi;
+    cv::minMaxLoc(nh, &lo, &hi);
+    EXPECT_LT(lo, hi);  // the weights are not constant, so the comparison means something
 }
 
 // ---- the whole network -------------------------------------------------------------------------
@@ -553,32 +415,6 @@ TEST_F(EdgeCnnNetwork, OpenCLMatchesReferenceFromFile)
     // Too small for 3 stages (the third stage would be empty).
     Mat tiny(6, 6, CV_8UC3, Scalar::all(9)), a, b;
     EXPECT_THROW(net->edgeWeights(tiny, a, b), cv::Exception);
-}
-
-// Learned upsampling on every side (sizes where every stage has an odd map, and even ones):
-// the OpenCL network equals the C++ one.
-TEST_F(EdgeCnnNetwork, LearnedUpsamplingOpenCLMatchesReferenceFromFile)
-{
-    const std::string path = tempFile("edge_cnn_up.safetensors");
-    dttest::StTensors t = dttest::randomEdgeCnn({ 4, 6, 8, 8, 8 }, { 1, 1, 2, 1, 1 }, 61);
-    RNG rng(62);
-    for (int s = 2; s <= 5; ++s)
-        t[cv::format("side%d.up.weight", s)] = dttest::randomTensor(rng, { 8, 8, 2 << (s - 1), 2 << (s - 1) }, 0.3);
-    dttest::writeSafetensors(path, t, dttest::edgeCnnMetadata());
-    auto net = EdgeCnn::load(path);
-    std::remove(path.c_str());
-    ASSERT_TRUE(net);
-    EXPECT_NE(net->info().find("learned side upsampling (sides 2,3,4,5)"), std::string::npos) << net->info();
-    for (dttest::StageCase c : { dttest::StageCase{ { 61, 47 }, 0, 1, 3, false },
-                                 dttest::StageCase{ { 64, 32 }, 0, 1, 3, true },
-                                 dttest::StageCase{ { 33, 95 }, 0, 1, 1, false } })
-    {
-        Mat wh, wv;
-        ASSERT_NO_FATAL_FAILURE(expectPathsAgree(*net, c, 63, wh, wv));
-        double lo, hi;
-        cv::minMaxLoc(wv, &lo, &hi);
-        EXPECT_LT(lo, hi) << c;
-    }
 }
 
 // A prior model (metadata prior = "classical"): W = W_classical^s with s = sigma * sigmoid(z).

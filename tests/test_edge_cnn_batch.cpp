@@ -69,7 +69,7 @@ TEST_F(EdgeCnnBatchLayer, Conv3x3BatchEqualsSingleImages)
         }
 }
 
-// conv1x1, resize and the transposed convolution write image n at row n * outImageRows of a
+// conv1x1 and resize write image n at row n * outImageRows of a
 // view into a larger map, as the side outputs into their concatenation.
 TEST_F(EdgeCnnBatchLayer, StridedOutputLayersEqualSingleImages)
 {
@@ -95,34 +95,25 @@ TEST_F(EdgeCnnBatchLayer, StridedOutputLayersEqualSingleImages)
             }
             EXPECT_EQ(differing(big.rowRange(0, first), UMat(first, W, CV_32F, Scalar(7))), 0) << c;
         }
-        const Size out(2 * W + 1, 2 * H);  // also a valid transposed-convolution output
+        const Size out(2 * W + 1, 2 * H);
         const int outRows = c.cin * out.height, outStride = outRows + 2;
         UMat big(outStride + outRows, out.width, CV_32F, Scalar(7));
         cnn::resizeBilinear(in, c.cin, out, big, 2, outStride);
-        UMat up = dttest::randomWeights(c.cin, c.cout * 16, 7, 0.4).getUMat(ACCESS_READ), ubatched;
-        cnn::upConvTranspose(in, c.cin, up, 2, out, ubatched, 2);
-        ASSERT_EQ(ubatched.size(), Size(out.width, 2 * c.cout * out.height)) << c;
         for (int n = 0; n < 2; ++n)
         {
-            UMat single, usingle;
+            UMat single;
             cnn::resizeBilinear(image(in, n, c.cin * H), c.cin, out, single);
             EXPECT_EQ(differing(single, image(big, n, outRows, outStride)), 0) << c << " resize";
-            cnn::upConvTranspose(image(in, n, c.cin * H), c.cin, up, 2, out, usingle);
-            EXPECT_EQ(differing(usingle, image(ubatched, n, c.cout * out.height)), 0) << c << " up";
         }
     }
 }
 
 namespace {
 
-std::shared_ptr<const EdgeCnn> network(bool learnedUpsampling)
+std::shared_ptr<const EdgeCnn> network(bool fiveStages)
 {
-    dttest::StTensors t = learnedUpsampling ? dttest::randomEdgeCnn({ 4, 6, 8, 8, 8 }, { 1, 1, 2, 1, 1 }, 71)
-                                            : dttest::randomEdgeCnn({ 4, 6, 8 }, { 2, 2, 3 }, 72);
-    RNG rng(73);
-    if (learnedUpsampling)
-        for (int s = 2; s <= 5; ++s)
-            t[cv::format("side%d.up.weight", s)] = dttest::randomTensor(rng, { 8, 8, 2 << (s - 1), 2 << (s - 1) }, 0.3);
+    const dttest::StTensors t = fiveStages ? dttest::randomEdgeCnn({ 4, 6, 8, 8, 8 }, { 1, 1, 2, 1, 1 }, 71)
+                                           : dttest::randomEdgeCnn({ 4, 6, 8 }, { 2, 2, 3 }, 72);
     return EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()), "batch-test");
 }
 
@@ -132,12 +123,12 @@ class EdgeCnnPair : public dttest::OclStageTest, public ::testing::WithParamInte
 
 TEST_P(EdgeCnnPair, PairEqualsTwoSingleForwardsAndTheReference)
 {
-    const bool learned = GetParam();
-    const std::shared_ptr<const EdgeCnn> net = network(learned);
+    const bool fiveStages = GetParam();
+    const std::shared_ptr<const EdgeCnn> net = network(fiveStages);
     ASSERT_TRUE(net);
     std::vector<dttest::StageCase> cases = { { { 61, 47 }, 0, 1, 3, false }, { { 33, 95 }, 0, 1, 1, true },
                                              { { 31, 32 }, 0, 1, 3, true } };
-    if (!learned)  // 3 stages: down to 7 pixels
+    if (!fiveStages)  // 3 stages: down to 7 pixels
         cases.insert(cases.end(), { { { 37, 23 }, 0, 1, 3, false }, { { 7, 7 }, 0, 1, 3, true },
                                     { { 38, 21 }, 0, 1, 1, false } });
     for (const dttest::StageCase& c : cases)
@@ -170,8 +161,8 @@ TEST_P(EdgeCnnPair, PairEqualsTwoSingleForwardsAndTheReference)
     EXPECT_THROW(net->edgeWeightsPair(x, g, o1, o2, o3, o4), cv::Exception);
 }
 
-INSTANTIATE_TEST_SUITE_P(Upsampling, EdgeCnnPair, ::testing::Values(false, true),
-                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "Learned" : "Bilinear"; });
+INSTANTIATE_TEST_SUITE_P(Depth, EdgeCnnPair, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "FiveStages" : "ThreeStages"; });
 
 // The frame with the CNN and the left-right check: both views' weights in one batch give
 // exactly the disparities of each view computed with its own edgeWeights call.

@@ -167,37 +167,22 @@ TEST(SafetensorsFile, MissingOrUnexpectedTensors)
                 { "tensor 'extra.weight'", "unexpected tensor" });
 }
 
-TEST(SafetensorsFile, LearnedUpsamplingShapes)
+// HED's learned side upsampling (a ConvTranspose2d per side) is not supported: the trainer does
+// not produce it. A file holding one is refused, whichever side, saying what is supported.
+TEST(SafetensorsFile, LearnedUpsamplingIsRefused)
 {
     RNG rng(2);
-    auto withUp = [&](const std::string& name, std::vector<int64_t> shape) {
+    for (int s : { 1, 2, 5 })
+    {
         dttest::StTensors t = validTensors();  // 2 stages
-        t[name] = dttest::randomTensor(rng, shape, 0.1);
-        return dttest::safetensorsBytes(t, dttest::edgeCnnMetadata());
-    };
-    // Stage 2 is at 1/2 of the half resolution: f = 2, kernel 2f = 4; it loads and counts.
+        const std::string name = cv::format("side%d.up.weight", s);
+        t[name] = dttest::randomTensor(rng, { 8, 8, 2 << (s - 1), 2 << (s - 1) }, 0.1);
+        expectError(dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()),
+                    { "tensor '" + name + "'", "learned side upsampling (a ConvTranspose2d) is not supported",
+                      "upsampled bilinearly", "side{s}.weight/bias and fuse.weight/bias only" });
+    }
     auto plain = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(validTensors(), dttest::edgeCnnMetadata()), kName);
-    auto net = EdgeCnn::loadFromMemory(withUp("side2.up.weight", { 8, 8, 4, 4 }), kName);
-    ASSERT_TRUE(net);
-    EXPECT_EQ(net->parameterCount(), plain->parameterCount() + 8 * 8 * 4 * 4);
-    EXPECT_NE(net->info().find("learned side upsampling (sides 2)"), std::string::npos) << net->info();
     EXPECT_NE(plain->info().find("bilinear side upsampling"), std::string::npos) << plain->info();
-    // Kernel 4 is for stage 2 only, channels are 8 -> 8, the rank is 4.
-    expectError(withUp("side2.up.weight", { 8, 8, 8, 8 }),
-                { "tensor 'side2.up.weight'", "shape [8, 8, 8, 8] does not chain", "expected [8, 8, 4, 4]",
-                  "stride f = 2 for stage 2" });
-    expectError(withUp("side2.up.weight", { 8, 4, 4, 4 }), { "tensor 'side2.up.weight'", "expected [8, 8, 4, 4]" });
-    expectError(withUp("side2.up.weight", { 8, 8, 4 }), { "tensor 'side2.up.weight'", "expected [8, 8, 4, 4]" });
-    expectError(withUp("side2.up.weight", { 8, 8, 3, 3 }), { "tensor 'side2.up.weight'", "expected [8, 8, 4, 4]" });
-    // Stage 1 is not upsampled; a stage the network does not have is unexpected.
-    expectError(withUp("side1.up.weight", { 8, 8, 2, 2 }),
-                { "tensor 'side1.up.weight'", "not upsampled", "s = 2..5" });
-    expectError(withUp("side3.up.weight", { 8, 8, 8, 8 }), { "tensor 'side3.up.weight'", "unexpected tensor" });
-    // NaN in the up weights is caught like anywhere else.
-    dttest::StTensors t = validTensors();
-    t["side2.up.weight"] = dttest::randomTensor(rng, { 8, 8, 4, 4 }, 0.1);
-    t["side2.up.weight"].values[17] = std::numeric_limits<float>::quiet_NaN();
-    expectError(dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()), { "tensor 'side2.up.weight'", "element 17 is NaN" });
 }
 
 TEST(SafetensorsFile, ShapesMustChain)

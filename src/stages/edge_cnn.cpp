@@ -117,18 +117,13 @@ up(F_s side(x)) summed over s, F_s being the fuse's 8 columns of side s: each si
 fuse's 2 maps of its own share first and only those 2 are upsampled, instead of 8 (bilinear
 resampling also keeps constants, so the side's bias folds in too). The result is the same up to
 float rounding (the trainer computes it unfolded; the golden tests bound the difference).
-- bilinear sides: `sides` = (F_s W_s, F_s b_s), 2 maps, at the side's resolution;
-- sides with a learned transposed convolution: `sides` = (W_s, b_s), 8 maps, upsampled, then
-  `projs` = F_s (no bias) to 2 maps;
+- `sides`: (F_s W_s, F_s b_s), 2 maps, at the side's resolution;
 - `fuse`: the sum of the sides' 2-map shares ([I I ... I], 2 x 2S) plus the fuse's bias. */
 template <class M>
 struct NetWeights
 {
     std::vector<std::vector<std::pair<M, M>>> convs;  //!< per stage, per layer: weight, bias
     std::vector<std::pair<M, M>> sides;
-    std::vector<M> ups;    //!< per stage: learned upsampling, or empty (bilinear)
-    std::vector<M> projs;  //!< per stage: F_s for learned upsampling, or empty
-    M zeroBias;            //!< the projections' bias (2 zeros)
     std::pair<M, M> fuse;
 };
 
@@ -162,19 +157,8 @@ void collectWeights(const std::vector<EdgeCnn::Stage>& stages, const EdgeCnn::La
         nw.convs.emplace_back();
         for (const EdgeCnn::Layer& l : st.convs) nw.convs.back().push_back(take(l.weight, l.bias));
         const Mat Fs = fuse.weight.colRange(s * kSideMaps, (s + 1) * kSideMaps);  // 2 x 8
-        nw.ups.emplace_back();
-        nw.projs.emplace_back();
-        if (st.up.empty())
-            nw.sides.push_back(take(productF32(Fs, st.side.weight),
-                                    productF32(Fs, st.side.bias.t()).t()));
-        else
-        {
-            nw.sides.push_back(take(st.side.weight, st.side.bias));
-            assignWeight(st.up, nw.ups.back());
-            assignWeight(Fs.clone(), nw.projs.back());
-        }
+        nw.sides.push_back(take(productF32(Fs, st.side.weight), productF32(Fs, st.side.bias.t()).t()));
     }
-    assignWeight(Mat::zeros(1, 2, CV_32F), nw.zeroBias);
     Mat sum(2, 2 * S, CV_32F, Scalar(0));
     for (int s = 0; s < S; ++s)
     {
@@ -224,8 +208,7 @@ double linearBound(const Mat& weight, const Mat& bias, double in)
 /** Every value the network computes before the fuse's sigmoid is finite when each layer's bound
 (linearBound, from the input's range on) stays below kMaxActivation: a file whose numbers are
 each finite but would overflow float (e.g. input_scale 1e38, weights near FLT_MAX) is refused
-here instead of giving NaN weights. Pooling and bilinear resampling keep bounds; a learned
-upsampling multiplies them by at most the sum of its |weights|. */
+here instead of giving NaN weights. Pooling and bilinear resampling keep bounds. */
 void EdgeCnnLoader::checkActivationBound(const EdgeCnn& net)
 {
     auto check = [&](double bound, const std::string& layer) {
@@ -247,10 +230,7 @@ void EdgeCnnLoader::checkActivationBound(const EdgeCnn& net)
         for (size_t l = 0; l < st.convs.size(); ++l)
             x = check(linearBound(st.convs[l].weight, st.convs[l].bias, x),
                       cv::format("stage%d.conv%d", int(s) + 1, int(l) + 1));
-        double side = check(linearBound(st.side.weight, st.side.bias, x), cv::format("side%d", int(s) + 1));
-        if (!st.up.empty())
-            side = check(side * cv::norm(st.up, NORM_L1), cv::format("side%d.up", int(s) + 1));
-        sides.push_back(side);
+        sides.push_back(check(linearBound(st.side.weight, st.side.bias, x), cv::format("side%d", int(s) + 1)));
     }
     // The fuse: each column block s of its weight reads side s.
     const Mat& F = net.fuse_.weight;
@@ -494,10 +474,15 @@ public:
         if (S > kMaxStages)
             failTensor(src_, cv::format("stage%d.conv1.weight", S),
                        cv::format("%d stages: expected 1 to 5", S));
-        if (has("side1.up.weight"))
-            failTensor(src_, "side1.up.weight",
-                       "stage 1's side output is at the half resolution already and is not upsampled: "
-                       "expected side{s}.up.weight only for stages s = 2..5");
+        for (int s = 1; s <= kMaxStages; ++s)
+        {
+            const std::string un = cv::format("side%d.up.weight", s);
+            if (has(un))
+                failTensor(src_, un, "learned side upsampling (a ConvTranspose2d) is not supported: the "
+                                     "side outputs are upsampled bilinearly, and a file holds "
+                                     "stage{s}.conv{l}.weight/bias, side{s}.weight/bias and "
+                                     "fuse.weight/bias only");
+        }
         return S;
     }
 
@@ -523,15 +508,6 @@ public:
         stage.side.cout = kSideMaps;
         stage.side.weight = load(w, kSideMaps, channels);
         stage.side.bias = load(b, 1, kSideMaps);
-        const std::string un = cv::format("side%d.up.weight", s);
-        if (s > 1 && has(un))
-        {
-            const int f = 1 << (s - 1);  // the stage's map is 1/f of the half resolution
-            const TensorEntry& u = take(un, { kSideMaps, kSideMaps, 2 * f, 2 * f }, -1,
-                                        cv::format(" (ConvTranspose2d 8->8, kernel 2f = %d, stride "
-                                                   "f = %d for stage %d)", 2 * f, f, s));
-            stage.up = load(u, kSideMaps, kSideMaps * 4 * f * f);
-        }
         return stage;
     }
 
@@ -554,8 +530,7 @@ public:
         for (const auto& kv : tensors_)
             if (!taken_.count(kv.first))
                 failTensor(src_, kv.first, cv::format("unexpected tensor (a network of %d stages has stage{s}.conv{l}"
-                                                      ".weight/bias, side{s}.weight/bias, side{s}.up.weight (s >= 2), "
-                                                      "fuse.weight/bias only)", S));
+                                                      ".weight/bias, side{s}.weight/bias, fuse.weight/bias only)", S));
     }
 
 private:
@@ -723,15 +698,13 @@ int EdgeCnn::minImageSize() const { return (1 << numStages()) - 1; }
 
 std::string EdgeCnn::info() const
 {
-    std::string widths, layers, learned;
+    std::string widths, layers;
     for (size_t s = 0; s < stages_.size(); ++s)
     {
         widths += (s ? "/" : "") + std::to_string(stages_[s].convs.back().cout);
         layers += (s ? "/" : "") + std::to_string(stages_[s].convs.size());
-        if (!stages_[s].up.empty()) learned += (learned.empty() ? "" : ",") + std::to_string(s + 1);
     }
-    std::string up = learned.empty() ? "bilinear side upsampling"
-                                     : "learned side upsampling (sides " + learned + ")";
+    std::string up = "bilinear side upsampling";
     if (prior_) up += ", refining the classical weights";
     return cv::format("edge CNN '%s': %d stages, widths %s, layers %s, %lld parameters, %s, %s, "
                       "from '%s'", architecture().c_str(), numStages(), widths.c_str(),
@@ -797,16 +770,6 @@ void resize(const UMat& in, int channels, Size size, UMat& out, int n, int image
 {
     cnn::resizeBilinear(in, channels, size, out, n, imageRows);
 }
-void upConv(const Mat& in, int channels, const Mat& w, int f, Size size, Mat& out, int n, int)
-{
-    CV_Assert(n == 1);
-    cnn::upConvTranspose(in, channels, w, f, size, out);
-}
-void upConv(const UMat& in, int channels, const UMat& w, int f, Size size, UMat& out, int n,
-            int imageRows)
-{
-    cnn::upConvTranspose(in, channels, w, f, size, out, n, imageRows);
-}
 
 /** The forward pass, written once for both paths (the layers are overloaded on Mat/UMat), on
 a batch of N images of the same size and type (the host path: N = 1): input, stages with their
@@ -858,19 +821,11 @@ void forward(const std::vector<EdgeCnn::Stage>& stages, const NetWeights<M>& nw,
         M dst = concat.rowRange(s * sideRows, (s + 1) * sideRows + (N - 1) * S * sideRows);
         if (s == 0)  // already at half resolution: the resize would be the identity
             conv1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, dst, N, S * sideRows);
-        else if (nw.ups[size_t(s)].empty())
+        else
         {
             M sm;
             conv1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, sm, N, 0);
             resize(sm, 2, half, dst, N, S * sideRows);
-        }
-        else
-        {
-            M sm, up;
-            conv1(x, C, side.first, side.second, cnn::ACT_NONE, 0.0f, sm, N, 0);
-            upConv(sm, kSideMaps, nw.ups[size_t(s)], 1 << s, half, up, N, 0);
-            conv1(up, kSideMaps, nw.projs[size_t(s)], nw.zeroBias, cnn::ACT_NONE, 0.0f, dst, N,
-                  S * sideRows);
         }
         freshBuffer(t);
     }
@@ -943,9 +898,6 @@ size_t EdgeCnn::deviceMemoryUsage(void* context) const
         add(wb.first);
         add(wb.second);
     }
-    for (const UMat& u : d.ups) add(u);
-    for (const UMat& u : d.projs) add(u);
-    add(d.zeroBias);
     add(d.fuse.first);
     add(d.fuse.second);
     return bytes;

@@ -68,17 +68,6 @@ void resizeBilinear(const Mat& in, int channels, Size size, Mat& out);
 void resizeBilinear(const UMat& in, int channels, Size size, UMat& out, int batch = 1,
                     int outImageRows = 0);
 
-/** Learned side upsampling (docs/weights-format.md): PyTorch's ConvTranspose2d(C, cout,
-kernel 2f, stride f, padding f/2, no bias) evaluated at output_size = `size`, i.e.
-out[co](y, x) = sum over ci, iy, ix with ky = y + f/2 - f*iy and kx = x + f/2 - f*ix in
-[0, 2f) of w[ci][co][ky][kx] * in[ci](iy, ix). `weight`: CV_32F, C x (cout*2f*2f) (PyTorch's
-[in, out, 2f, 2f] flattened); `factor` f: a power of two >= 2; `size` must satisfy
-in*f <= size < (in+1)*f in each dimension (PyTorch's output_size range). `out` may be a
-preallocated view of rows = cout * size.height. */
-void upConvTranspose(const Mat& in, int channels, const Mat& weight, int factor, Size size, Mat& out);
-void upConvTranspose(const UMat& in, int channels, const UMat& weight, int factor, Size size, UMat& out,
-                     int batch = 1, int outImageRows = 0);
-
 /** A prior model's weights (docs/weights-format.md), in place: `wHor`, `wVert` (CV_32F, the
 size of `img`, 8UC1 or 8UC3) hold the exponents s and become
 W = exp(-s * (a + b * sum_c |I_c(p) - I_c(q)|)), the classical weights (stages::edgeWeights with
@@ -142,8 +131,7 @@ public:
     struct Stage
     {
         std::vector<Layer> convs;  //!< 3x3 + ReLU
-        Layer side;                //!< 1x1 to 8 maps
-        Mat up;                    //!< learned upsampling 8 x (8*2f*2f), or empty: bilinear
+        Layer side;                //!< 1x1 to 8 maps, upsampled bilinearly
     };
 
     EdgeCnn() = default;  // use load(); public only for std::make_shared

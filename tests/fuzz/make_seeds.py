@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the weights fuzzer's generated seeds into a folder: small valid files (one and two
-stages, a prior model, learned upsampling) and broken variants of them, one per rule of
-docs/weights-format.md's validation. The shipped models are seeds too (tests/fuzz/README.md).
+stages, a prior model) and broken variants of them, one per rule of docs/weights-format.md's
+validation (among them HED's learned upsampling, which the library refuses). The shipped models are seeds too (tests/fuzz/README.md).
 Standard library only. Usage: make_seeds.py OUT_DIR"""
 import json
 import math
@@ -52,14 +52,16 @@ def frame(text, data, pad=True):
 
 def main(out):
     os.makedirs(out, exist_ok=True)
-    one, two = tensors([2]), tensors([3, 2], learned_up=True)
+    one, two = tensors([2]), tensors([3, 2])
     prior = dict(META, prior="classical", prior_sigma_spatial="45", prior_sigma_color="70")
     seeds = {}
     h, d = parts(one, META)
     seeds["valid_one_stage"] = frame(json.dumps(h), d)
     seeds["valid_prior"] = frame(json.dumps(parts(one, prior)[0]), d)
     h2, d2 = parts(two, META)
-    seeds["valid_learned_up"] = frame(json.dumps(h2), d2)
+    seeds["valid_two_stages"] = frame(json.dumps(h2), d2)
+    h2, d2 = parts(tensors([3, 2], learned_up=True), META)
+    seeds["bad_learned_up"] = frame(json.dumps(h2), d2)
     text = json.dumps(h)
     seeds["bad_truncated"] = seeds["valid_one_stage"][:-5]
     seeds["bad_duplicate_key"] = frame(text.replace('"sigma": "2.5"', '"sigma": "2.5", "sigma": "9"'), d)
