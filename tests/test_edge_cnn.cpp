@@ -390,11 +390,9 @@ TEST_F(EdgeCnnNetwork, OpenCLMatchesReferenceFromFile)
     ASSERT_TRUE(net);
     int64_t params = 0;
     for (const auto& kv : t) params += int64_t(kv.second.values.size());
-    EXPECT_EQ(net->parameterCount(), params);
     EXPECT_EQ(net->architecture(), "test-hed");
     EXPECT_EQ(net->source(), path);
     EXPECT_EQ(net->metadata().at("alpha"), "0.3");
-    EXPECT_FLOAT_EQ(net->sigma(), 2.5f);
     EXPECT_NE(net->info().find("3 stages"), std::string::npos) << net->info();
     EXPECT_NE(net->info().find("4/6/8"), std::string::npos) << net->info();
     EXPECT_NE(net->info().find(path), std::string::npos) << net->info();
@@ -432,7 +430,6 @@ TEST_F(EdgeCnnNetwork, PriorModelRefinesTheClassicalWeights)
     std::fill(t["fuse.weight"].values.begin(), t["fuse.weight"].values.end(), 0.0f);
     std::fill(t["fuse.bias"].values.begin(), t["fuse.bias"].values.end(), 0.0f);
     auto flat = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, meta), "prior.safetensors");
-    ASSERT_TRUE(flat->hasPrior());
     EXPECT_NE(flat->info().find("refining the classical weights"), std::string::npos) << flat->info();
     for (dttest::StageCase c : { dttest::StageCase{ { 37, 23 }, 0, 1, 3, true },
                                  dttest::StageCase{ { 40, 31 }, 0, 1, 1, false } })
@@ -504,7 +501,6 @@ TEST(EdgeCnnFile, F16MatchesF32)
     t16["fuse.bias"].dtype = "F32";  // dtypes may be mixed
     auto n32 = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()), "f32");
     auto n16 = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t16, dttest::edgeCnnMetadata()), "f16");
-    EXPECT_EQ(n16->parameterCount(), n32->parameterCount());
     Mat img = dttest::randomImage(Size(29, 17), CV_8UC3, 32), h32, v32, h16, v16;
     n32->edgeWeights(img, h32, v32);
     n16->edgeWeights(img, h16, v16);

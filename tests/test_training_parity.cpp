@@ -83,7 +83,7 @@ TEST_P(TrainingParity, LibraryComputesWhatTheTrainerComputed)
     const Golden g(std::get<0>(GetParam()));
     ASSERT_EQ(g.left.type(), CV_8UC3);
     std::shared_ptr<const EdgeCnn> cnn = EdgeCnn::load(modelFile(g.set));
-    EXPECT_EQ(cnn->hasPrior(), g.set == "golden_prior");
+    EXPECT_EQ(cnn->info().find("refining the classical weights") != std::string::npos, g.set == "golden_prior");
     Mat wh, wv, raw, agg, disp;
     if (opencl) runStages<UMat>(g, *cnn, wh, wv, raw, agg, disp);
     else runStages<Mat>(g, *cnn, wh, wv, raw, agg, disp);

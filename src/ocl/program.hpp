@@ -58,7 +58,8 @@ void argsWithOptionalOutput(cv::ocl::Kernel& k, cv::UMat* out, const A&... a)
 
 /** Programs requested for the first time in a context, with their options, since the process
 started: what OpenCV's program cache (unbounded by default) had to build. getKernel() counts
-them; tests check that a matcher's second frame builds nothing. */
+them. A test hook, kept in the library because the counter is its private state: tests check
+that a matcher's second frame builds nothing. */
 int programsBuilt();
 
 /** `-D NAME=VALUE` for building. */

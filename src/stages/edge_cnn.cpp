@@ -690,10 +690,8 @@ std::shared_ptr<const EdgeCnn> EdgeCnn::loadFromMemory(const std::vector<uchar>&
 }
 
 std::string EdgeCnn::architecture() const { return metadata_.at("architecture"); }
-int64_t EdgeCnn::parameterCount() const { return parameterCount_; }
 std::string EdgeCnn::source() const { return source_; }
 const std::map<std::string, std::string>& EdgeCnn::metadata() const { return metadata_; }
-float EdgeCnn::sigma() const { return sigma_; }
 int EdgeCnn::minImageSize() const { return (1 << numStages()) - 1; }
 
 std::string EdgeCnn::info() const
@@ -777,7 +775,7 @@ side outputs, fuse + sigmoid + exp, upsampling to the image size (a prior model:
 sigmoid, upsampling, then the classical weights to that power). Maps are NCHW
 (edge_cnn.hpp); the sides' 2-map shares of the fuse (NetWeights) hold image n at rows
 n * 2S * H. */
-/** A prior model's classical weights (EdgeCnn::hasPrior), or none. */
+/** A prior model's classical weights (EdgeCnn::prior_), or none. */
 struct Prior
 {
     bool on = false;

@@ -88,7 +88,6 @@ public:
                                                          const std::string& sourceName);
 
     std::string architecture() const;  //!< metadata "architecture"
-    int64_t parameterCount() const;
     std::string source() const;        //!< path or sourceName
     std::string info() const;          //!< one line: architecture, stages/widths, parameters, source
     const std::map<std::string, std::string>& metadata() const;  //!< all of __metadata__
@@ -96,10 +95,6 @@ public:
     empty where the file does not give them. */
     std::optional<double> trainedAlpha() const { return trainedAlpha_; }
     std::optional<int> trainedCensusWindow() const { return trainedCensusWindow_; }
-    float sigma() const;
-    /** Whether the network refines the classical weights (metadata prior = "classical"): its
-    fuse layer gives exponents s = sigma * sigmoid(z) and W = W_classical^s. */
-    bool hasPrior() const { return prior_; }
     int numStages() const { return int(stages_.size()); }
     /** Smallest image width/height the network accepts (each stage's map must be at least 1x1). */
     int minImageSize() const;
@@ -149,11 +144,12 @@ private:
     float mean_[3] = { 0, 0, 0 };
     float inputScale_ = 1.0f, sigma_ = 1.0f;
     bool rgb_ = true;
-    bool prior_ = false;              //!< metadata prior = "classical": W = W_classical^s
+    bool prior_ = false;              //!< metadata prior = "classical": the fuse layer gives
+                                      //!< exponents s = sigma * sigmoid(z), W = W_classical^s
     float priorA_ = 0, priorB_ = 0;   //!< the classical weights' coefficients (priorWeights)
     std::optional<double> trainedAlpha_;
     std::optional<int> trainedCensusWindow_;
-    int64_t parameterCount_ = 0;
+    int64_t parameterCount_ = 0;      //!< reported by info()
     std::shared_ptr<const HostWeights> hostWeights_;  //!< the layers' Mats, grouped for forward()
 
     mutable std::mutex mutex_;

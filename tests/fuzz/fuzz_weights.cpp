@@ -21,8 +21,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
     {
         return 0;  // refused with a message: the expected outcome for almost every input
     }
-    // Small networks only: a valid file may hold thousands of channels, too slow to run per input.
-    if (net->parameterCount() > 200000) return 0;
+    // Small networks only: a valid file may hold thousands of channels, too slow to run per input
+    // (800 kB hold at most 400k parameters, F16 being the smallest dtype).
+    if (size > 800000) return 0;
     static const cv::Mat img = [] {
         cv::Mat m(32, 33, CV_8UC3);
         cv::RNG(7).fill(m, cv::RNG::UNIFORM, 0, 256);
