@@ -1,4 +1,5 @@
 // Stage 1: grayscale, census transform and the matching-cost volume.
+// The cost_volume kernel is a test reference only: compute() runs dt_fused.cl instead.
 //
 // Volume layout (shared by every stage): float, continuous, cell (y, x, k) at (y*w + x)*D + k,
 // k = d - MIN_DISP. Disparity is innermost so that neighbouring work-items (k, k+1) touch

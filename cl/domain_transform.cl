@@ -1,4 +1,5 @@
 // Stage 3: domain-transform aggregation of every disparity slice of the volume, in place.
+// Test reference only (PipelineParams::fused = false): compute() runs dt_fused.cl instead.
 // Passes, in this order (W = 0 keeps a cell as it is, constant input stays constant exactly):
 //   left-right  I(x) = I(x) + W_hor(x)   * (I(x-1) - I(x))
 //   right-left  I(x) = I(x) + W_hor(x+1) * (I(x+1) - I(x))

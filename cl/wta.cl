@@ -1,3 +1,4 @@
+// Test reference only (PipelineParams::fused = false): compute() runs dt_fused.cl instead.
 // Stage 4: winner-takes-all over the aggregated volume, with optional parabolic subpixel
 // refinement. Only disparities whose match x - d lies inside the right image compete; ties go
 // to the smallest disparity. Pixels with no such disparity get INVALID (min_disp - 1).
