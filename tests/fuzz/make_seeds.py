@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Writes the weights fuzzer's generated seeds into a folder: small valid files (one and two
 stages, a prior model) and broken variants of them, one per rule of docs/weights-format.md's
-validation (among them HED's learned upsampling, which the library refuses). The shipped models are seeds too (tests/fuzz/README.md).
-Standard library only. Usage: make_seeds.py OUT_DIR"""
+validation (among them HED's learned upsampling, which the library refuses). The shipped models
+are seeds too (tests/fuzz/README.md). Standard library only. Usage: make_seeds.py OUT_DIR"""
 import json
 import math
 import os
