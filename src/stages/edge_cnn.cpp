@@ -157,7 +157,8 @@ void collectWeights(const std::vector<EdgeCnn::Stage>& stages, const EdgeCnn::La
         nw.convs.emplace_back();
         for (const EdgeCnn::Layer& l : st.convs) nw.convs.back().push_back(take(l.weight, l.bias));
         const Mat Fs = fuse.weight.colRange(s * kSideMaps, (s + 1) * kSideMaps);  // 2 x 8
-        nw.sides.push_back(take(productF32(Fs, st.side.weight), productF32(Fs, st.side.bias.t()).t()));
+        nw.sides.push_back(
+            take(productF32(Fs, st.side.weight), productF32(Fs, st.side.bias.t()).t()));
     }
     Mat sum(2, 2 * S, CV_32F, Scalar(0));
     for (int s = 0; s < S; ++s)
@@ -230,7 +231,8 @@ void EdgeCnnLoader::checkActivationBound(const EdgeCnn& net)
         for (size_t l = 0; l < st.convs.size(); ++l)
             x = check(linearBound(st.convs[l].weight, st.convs[l].bias, x),
                       cv::format("stage%d.conv%d", int(s) + 1, int(l) + 1));
-        sides.push_back(check(linearBound(st.side.weight, st.side.bias, x), cv::format("side%d", int(s) + 1)));
+        sides.push_back(check(linearBound(st.side.weight, st.side.bias, x),
+                              cv::format("side%d", int(s) + 1)));
     }
     // The fuse: each column block s of its weight reads side s.
     const Mat& F = net.fuse_.weight;
@@ -478,10 +480,11 @@ public:
         {
             const std::string un = cv::format("side%d.up.weight", s);
             if (has(un))
-                failTensor(src_, un, "learned side upsampling (a ConvTranspose2d) is not supported: the "
-                                     "side outputs are upsampled bilinearly, and a file holds "
-                                     "stage{s}.conv{l}.weight/bias, side{s}.weight/bias and "
-                                     "fuse.weight/bias only");
+                failTensor(src_, un,
+                           "learned side upsampling (a ConvTranspose2d) is not supported: the side "
+                           "outputs are upsampled bilinearly, and a file holds "
+                           "stage{s}.conv{l}.weight/bias, side{s}.weight/bias and "
+                           "fuse.weight/bias only");
         }
         return S;
     }
