@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The layers of the HED-style edge CNN (src/stages/edge_cnn.hpp, docs/weights-format.md).
 //
 // Every kernel checks every global id against its range (OpenCV rounds global sizes up).

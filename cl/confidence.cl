@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The confidence map (StereoDTMatcher::getConfidenceMap): the left view's winner-takes-all
 // confidence (peak_ratio of matching_cost.h, from wta.cl or dt_fused.cl with CONFIDENCE) where
 // the final disparity is that view's own match, 0 where it is not: pixels the left-right check

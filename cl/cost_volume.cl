@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 1: grayscale, census transform and the matching-cost volume.
 // The cost_volume kernel is a test reference only: compute() runs dt_fused.cl instead.
 //

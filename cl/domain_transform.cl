@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 3: domain-transform aggregation of every disparity slice of the volume, in place.
 // Test reference only (PipelineParams::fused = false): compute() runs dt_fused.cl instead.
 // Passes, in this order (W = 0 keeps a cell as it is, constant input stays constant exactly):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Fused stages 1 + 3 + 4: the cost volume, the domain transform and the winner-takes-all in two
 // kernels, so that the volume is written once and read back twice instead of the ten volume
 // passes of the simple kernels (cost_volume.cl, domain_transform.cl, wta.cl; they stay the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The domain transform's recursion, shared by the kernel files that aggregate
 // (domain_transform.cl, dt_fused.cl) so that every pass of both steps its cells alike: a cell
 // `cur` linked to its neighbour's result `prev` by the edge weight w in [0, 1] becomes

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 2: classical edge weights of the domain transform, W_hor and W_vert in [0, 1].
 //
 // W_hor(x, y) is the weight of the link between (x-1, y) and (x, y); W_vert(x, y) the link

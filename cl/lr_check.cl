@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 5: left-right consistency check, MC-CNN style interpolation of the pixels that fail it,
 // the median post-filter and the conversion to the output type.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Definitions shared by the kernel files that compute matching costs or pick disparities
 // (cost_volume.cl, wta.cl, dt_fused.cl), so that the formulas live in one place. A .cl file
 // includes it as #include "matching_cost.h": the embedder (cmake/embed_kernels_script.cmake)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Whole-vector access to rows of pixels for clang-based compilers (PoCL): the kernels' 16-pixel
 // paths read and write through these types because PoCL splits vloadN / vstoreN of uchar and
 // ushort into single elements, while a plain load or store of an unaligned clang vector is one

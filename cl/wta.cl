@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Test reference only (PipelineParams::fused = false): compute() runs dt_fused.cl instead.
 // Stage 4: winner-takes-all over the aggregated volume, with optional parabolic subpixel
 // refinement. Only disparities whose match x - d lies inside the right image compete; ties go

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The `doxygen` target: the API documentation of the public headers (include/opencv_dt) in
 # <build>/docs/api/html. Any doxygen warning (an undocumented method, @param or @return) fails it.
 find_package(Doxygen QUIET)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Embeds the OpenCL sources into the library as C++ string literals, so an installed library
 # needs no kernel files at run time; the shared headers (HEADERS, cl/*.h) are pasted in place of
 # their #include lines. The generated file is rebuilt whenever a .cl or a header changes.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Embeds the default edge-CNN weights file (models/, docs/weights-format.md) into the library as
 # a byte array, so that StereoDTMatcher::create() runs the learned model with no file at run
 # time. The generated .cpp is rebuilt when the model file changes.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # cmake -DOUTPUT=out.cpp -DMODEL=file.safetensors -DNAME=name -P embed_model_script.cmake
 # Writes cv::dt::builtinModel(): the file's bytes and its name (src/builtin_model.hpp).
 file(READ ${MODEL} hex HEX)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # opencv_dt_perf: Google Benchmark timings of StereoDTMatcher::compute() next to OpenCV's
 # StereoSGBM (MODE_SGBM_3WAY) and StereoBM on the same input and disparity range.
 # OPENCV_DT_PERF_IMGCODECS=OFF: no opencv_imgcodecs (whose image libraries are ~150 MB): the input

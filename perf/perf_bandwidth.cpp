@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Bandwidth rows of opencv_dt_perf, on the device StereoDTMatcher uses (OpenCV's context, or
 // the library's own one when OpenCV has no device, as on PoCL):
 //   DeviceCopy      UMat::copyTo of a 256 MiB buffer (clEnqueueCopyBuffer): bytes read +

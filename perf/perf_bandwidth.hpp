@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The bandwidth rows of opencv_dt_perf (perf_bandwidth.cpp): device copy bandwidth and the
 // DT stage's bytes moved per frame with the achieved bytes/s.
 #ifndef OPENCV_DT_PERF_BANDWIDTH_HPP

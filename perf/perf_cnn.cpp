@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Edge-CNN benchmarks: where the learned weights' time goes, and what the per-device choice of
 // the 3x3 convolution kernel (conv3x3Plan, src/stages/edge_cnn_layers.cpp) is worth.
 #include "perf_cnn.hpp"

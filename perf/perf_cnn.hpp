@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The edge-CNN rows of opencv_dt_perf (perf_cnn.cpp): the 3x3 convolutions of the paper-sized
 // network with each OpenCL kernel and the C++ reference, and the whole network per view.
 #ifndef OPENCV_DT_PERF_CNN_HPP

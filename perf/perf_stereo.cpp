@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // opencv_dt_perf: whole StereoDTMatcher::compute() (cost volume of both views, DT aggregation,
 // WTA, left-right check, fill; the matcher's defaults) for Mat and UMat inputs, with classical
 // and learned edge weights, and OpenCV's StereoSGBM MODE_SGBM_3WAY and StereoBM on the same

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The Python module opencv_dt._opencv_dt (pybind11), built by `pip install .` through
 # scikit-build-core (pyproject.toml), which installs it with the pure-Python files of
 # python/opencv_dt into the package.

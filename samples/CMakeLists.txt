@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio viz)
 
 # The sample's calibration, 3D output and video input, apart from its command line so that the

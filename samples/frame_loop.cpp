@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "frame_loop.hpp"
 
 #include <opencv2/core/utility.hpp>

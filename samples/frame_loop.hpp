@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // frame_loop: runs the sample's matcher over every frame of a FrameSource and times it.
 #ifndef OPENCV_DT_SAMPLES_FRAME_LOOP_HPP
 #define OPENCV_DT_SAMPLES_FRAME_LOOP_HPP

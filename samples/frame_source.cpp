@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "frame_source.hpp"
 
 #include <opencv2/imgcodecs.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // frame_source: stereo frames from a side-by-side video or from two numbered image sequences,
 // and the frame-numbered output paths of the sample's video mode.
 #ifndef OPENCV_DT_SAMPLES_FRAME_SOURCE_HPP

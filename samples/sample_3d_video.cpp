@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "sample_3d_video.hpp"
 
 #include "cli.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // sample_3d_video: what stereo_dt_match's 3D flags (--calib, -i/-e, --calib-unit, --depth,
 // --pointcloud) and video flags (--video, image sequences, --max-frames) ask for, apart from its
 // command line proper.

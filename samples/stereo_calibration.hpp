@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // stereo_calibration: reads the calibration of a rectified stereo pair into one struct, from the
 // files that come with KITTI, Middlebury 2014 and OpenCV's stereo_calib/stereo_match samples.
 #ifndef OPENCV_DT_SAMPLES_STEREO_CALIBRATION_HPP

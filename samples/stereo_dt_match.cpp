@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // stereo_dt_match: disparity of a rectified pair with cv::dt::StereoDTMatcher, in the style of
 // OpenCV's samples/cpp/stereo_match.cpp.
 //

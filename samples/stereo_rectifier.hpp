@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // stereo_rectifier: rectifies raw frames with OpenCV's calibration files, as OpenCV's
 // stereo_match sample does when it is given -i intrinsics.yml -e extrinsics.yml.
 #ifndef OPENCV_DT_SAMPLES_STEREO_RECTIFIER_HPP

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs the dependencies, builds opencv_dt and computes the disparity of a bundled pair
 # (Middlebury 2003 teddy), writing teddy_disparity.png (colour) and teddy_disparity.pfm.
 set -euo pipefail

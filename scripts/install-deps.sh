@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs the Debian 12 packages opencv_dt needs to build, test and run on the CPU (PoCL), and
 # clang's sanitizer and libFuzzer runtimes (scripts/test-sanitizers.sh), those of the trainer
 # (tools/train: PyTorch on the CPU, whose tests run in the suite) and of the Python package

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The sanitizer part of scripts/test.sh: a clang build with AddressSanitizer and
 # UndefinedBehaviorSanitizer (build-asan, only the test binary and the weights fuzzer), the C++
 # reference tests and a subset of the OpenCL ones under it, then the weights fuzzer for

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Installs the dependencies, builds opencv_dt with its tests and runs them all (on PoCL when no
 # GPU is present), then builds the Python package with pip and runs its tests. CI runs exactly
 # this (.ci/run).

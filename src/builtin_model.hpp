@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The default edge-CNN model, embedded at build time (cmake/EmbedModel.cmake, models/README.md).
 #ifndef OPENCV_DT_BUILTIN_MODEL_HPP
 #define OPENCV_DT_BUILTIN_MODEL_HPP

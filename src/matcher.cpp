@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // StereoDTMatcherImpl: parameters, checked setters, FileStorage, the choice of the OpenCL or the
 // C++ path and the per-size buffers. The arithmetic is in the stages (see pipeline.hpp).
 #include "opencv_dt/stereo_dt_matcher.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // One frame through the stages, written once for both paths: with Mat buffers it is the C++
 // reference, with UMat buffers every stage is an OpenCL kernel on the current context's queue
 // (the stages are overloaded on Mat/UMat, see stages/stages.hpp). No host synchronisation and,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The cost volume's size limits, counted in 64 bits: the checks compute() makes before it
 // allocates the volume, on the C++ reference path and on OpenCL.
 #ifndef OPENCV_DT_VOLUME_LIMITS_HPP

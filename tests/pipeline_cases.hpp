@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Frame parameters for the tests that run src/pipeline.hpp directly.
 #ifndef OPENCV_DT_TEST_PIPELINE_CASES_HPP
 #define OPENCV_DT_TEST_PIPELINE_CASES_HPP

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Test helper, header-only: reads the safetensors files the trainer writes
 // (tools/train/opencv_dt_train/safetensors_io.py), e.g. the golden outputs of
 // tests/data/golden. F32 -> CV_32F, U8 -> CV_8U, I32 -> CV_32S. The tests' own files, so a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The real stereo pairs bundled in data/ (see data/README.md), read through data/index.json with
 // the evaluation tool's loader and scored with its metrics (tools/common), so that the tests and
 // docs/results.md count alike.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The awkward sizes and disparity ranges every stage test runs over.
 #ifndef OPENCV_DT_STAGE_CASES_HPP
 #define OPENCV_DT_STAGE_CASES_HPP

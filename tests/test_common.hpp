@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Helpers shared by the tests: an OpenCL context for stage tests, random and real inputs.
 #ifndef OPENCV_DT_TEST_COMMON_HPP
 #define OPENCV_DT_TEST_COMMON_HPP

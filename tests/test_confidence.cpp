@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The confidence map (StereoDTMatcher::getConfidenceMap, stages::confidence): the device against
 // the C++ reference, what it means on the bundled pairs with GT, and the API's rules.
 #include "pipeline_cases.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 1 (grayscale, census, cost volume): OpenCL against the C++ reference, plus properties.
 #include "stage_cases.hpp"
 #include "stages/stages.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 3 (domain transform): OpenCL against the C++ reference, and the filter's properties.
 #include "stage_cases.hpp"
 #include "stages/stages.hpp"

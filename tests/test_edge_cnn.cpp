@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The edge CNN: every layer's OpenCL kernel against its C++ reference on awkward sizes, the
 // reference against a naive double-precision transcription of docs/weights-format.md, and the
 // whole network (OpenCL vs C++, F16 vs F32, channel order) from weights files the tests write.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The edge CNN on a batch of two images (both views of a frame): every batched device layer
 // equals the layer on each image alone bit for bit (both 3x3 kernels, outputs into views of a
 // larger map), EdgeCnn::edgeWeightsPair equals two edgeWeights calls bit for bit and the C++

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 2 (classical edge weights): OpenCL against the C++ reference, and the formula.
 #include "stage_cases.hpp"
 #include "stages/stages.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Metric functions of tools/common on known inputs, and the evaluation pipeline of
 // stereo_dt_eval on two bundled scenes.
 #include "../tools/eval/evaluation.hpp"

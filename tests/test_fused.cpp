@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The fused kernels (cl/dt_fused.cl: cost + DT + WTA) against the simple stages: the C++
 // reference on random inputs of awkward sizes and ranges, in every work-group shape (the GPU
 // shapes run on the CPU device too), and the simple OpenCL pipeline on real pairs.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 5 (left-right check, fill, median, output): OpenCL against the C++ reference, and rules.
 #include "scenes.hpp"
 #include "stage_cases.hpp"

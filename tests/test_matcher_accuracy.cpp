@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Accuracy of StereoDTMatcher (classical weights, default parameters) on the real pairs bundled
 // in data/, against OpenCV's StereoSGBM (MODE_SGBM_3WAY, invalid pixels filled) in the same test.
 // Metrics: bad-1 / bad-2 = % of pixels with GT whose error exceeds 1 / 2 px; KITTI D1 = % whose

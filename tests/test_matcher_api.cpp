@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // StereoDTMatcher's API: parameters, checked setters, FileStorage round trips, bad input.
 #include "test_common.hpp"
 

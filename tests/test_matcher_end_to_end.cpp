@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // StereoDTMatcher end to end: OpenCL against the C++ path on real pairs, Mat/UMat/ROI/repeat,
 // output conventions, and the properties of the range parameters.
 #include "scenes.hpp"

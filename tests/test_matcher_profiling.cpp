@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Profiling and memory accounting of StereoDTMatcher: per-stage device times from OpenCL
 // profiling events (getStageDeviceTimes), the kernel timer behind them, and the device memory
 // the matcher holds (getDeviceMemoryUsage).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // StereoDTMatcher with learned edge weights: loading through the matcher's API, parameters the
 // file carries, save/load of the model path, failed loads, and a real pair end to end.
 #include "edge_cnn_cases.hpp"

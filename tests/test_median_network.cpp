@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The sorting networks of the median and fill kernels (cl/lr_check.cl) sort every input: by the 0-1
 // principle it suffices that they sort all 2^n inputs of zeros and ones, checked 64 at a time
 // (bit b of word i is input 64*i + b). The kernel's result then equals the reference's.

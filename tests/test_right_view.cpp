@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // StereoDTMatcher::getRightDisparity: the right view's disparity in the convention of OpenCV's
 // right matchers, fed with the left one to ximgproc's WLS filter (createDisparityWLSFilterGeneric).
 #include "scenes.hpp"

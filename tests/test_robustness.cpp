@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Issue 16: sizes, parameters and inputs that used to crash or be silently wrong get a
 // cv::Exception saying what is wrong; weights gone NaN never leave the documented output range;
 // a matcher shared by threads, and matchers in separate threads, give the single-threaded maps.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Validation of edge-CNN weights files: every malformed case raises a cv::Exception naming the
 // file (and the tensor) and saying what was expected; a failed load returns nothing.
 #include "edge_cnn_cases.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Parity with the trainer (tools/train): for a fixed exported model and a bundled crop (a 97x61
 // piece of tsukuba, D = 16), tools/train/make_golden.py wrote the trainer's edge weights, cost
 // volume slices, aggregated cost slices and winner-takes-all disparities into tests/data/golden:

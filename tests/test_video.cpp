@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A matcher reused over the frames of a video (one size, unchanged parameters): after the first
 // frame, compute() allocates no buffer, on the host or the device, and builds no program. Here
 // OpenCV has no device, so the matcher runs in its own context with Mat in and out (the UMat path

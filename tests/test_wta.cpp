@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 4 (winner-takes-all): OpenCL against the C++ reference, and its rules.
 #include "stage_cases.hpp"
 #include "stages/stages.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Counters for the video tests (tests/test_video.cpp, opencv_context/): buffers allocated on the
 // host and on the device, and programs built, between two points of a test.
 #ifndef OPENCV_DT_TEST_VIDEO_CHECKS_HPP

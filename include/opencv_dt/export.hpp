@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #ifndef OPENCV_DT_EXPORT_HPP
 #define OPENCV_DT_EXPORT_HPP
 

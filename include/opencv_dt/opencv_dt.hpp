@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Umbrella header of opencv_dt.
 #ifndef OPENCV_DT_HPP
 #define OPENCV_DT_HPP

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // opencv_dt: dense stereo matching by domain-transform cost aggregation (Kuzmin, Mikushin,
 // Lempitsky 2017, "End-to-end learning of cost-volume aggregation for real-time dense stereo"),
 // every stage an OpenCL kernel, with a plain C++ reference path.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """opencv_dt: dense stereo matching by domain-transform cost aggregation on OpenCL, a drop-in
 for cv2.StereoSGBM on numpy arrays.
 

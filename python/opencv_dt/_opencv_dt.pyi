@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # Type stubs of the compiled module (python/src); python/tests/test_package.py checks that they
 # name exactly what the module defines. The docstrings are in the module (help()).
 import os

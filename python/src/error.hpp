@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // opencv_dt.error: the Python face of cv::Exception, like cv2.error.
 #pragma once
 

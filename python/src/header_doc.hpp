@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The docstrings of the bound methods: the doxygen comments of stereo_dt_matcher.hpp, extracted
 // at build time by python/tools/header_docs.py into header_docs.hpp.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // numpy <-> cv::Mat for the module, written once: the images compute() accepts (what cv2.imread
 // returns), the dtype of its result, and the result handed to numpy without a copy.
 #pragma once

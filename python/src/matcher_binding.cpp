@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // opencv_dt.StereoDTMatcher: cv::dt::StereoDTMatcher for Python, shaped like cv2.StereoSGBM
 // (create, compute, camelCase getters and setters). The docstrings are the header's.
 #include "matcher_binding.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // opencv_dt.StereoDTMatcher and opencv_dt.StereoDTMatcher_create.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The compiled part of the opencv_dt package (opencv_dt/_opencv_dt*.so); opencv_dt/__init__.py
 // re-exports it.
 #include "error.hpp"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Shared data for the tests of the installed opencv_dt package: the bundled pairs of data/ and
 the C++ sample (samples/stereo_dt_match.cpp) that the Python results are compared with.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """What the tests of the Python sample's 3D and video flags share: a synthetic scene of known
 geometry, its calibration in every format the sample reads, a PLY reader written from the format's
 definition (independent of the writers under test).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Every bad input raises its exception, with a message that says what is wrong and what is
 expected; the matcher is unchanged afterwards and still works."""
 import numpy as np

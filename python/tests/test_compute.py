@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """compute(): the Python result is the C++ result (the C++ sample run on the same files), the two
 output types agree, and every array layout cv2 and numpy produce gives the result of its
 contiguous copy."""

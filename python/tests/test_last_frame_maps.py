@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """What compute() leaves besides the disparity: the confidence map (setConfidenceEnabled) and the
 right view's disparity (getRightDisparity), as the C++ methods of the same names give them."""
 import os

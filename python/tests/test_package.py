@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The installed package: its files, its version, its type stubs (they name exactly what the
 module defines) and its docstrings (the header's doxygen comments)."""
 import ast

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The getters and setters reach the C++ matcher, the weights take every form, the reports of
 the last compute() come through, and save()/load() round-trip."""
 import os

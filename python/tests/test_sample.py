@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """samples/python/stereo_dt_match.py does what samples/stereo_dt_match.cpp does: the same files
 (PFM, KITTI PNG, colour map) and the same evaluation line for the same flags."""
 import os

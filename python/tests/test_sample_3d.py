@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """samples/python/stereo_dt_match.py's 3D flags (--calib, -i/-e, --calib-unit, --depth,
 --pointcloud): the geometry of samples/python/stereo_geometry.py on known disparities, the plane of
 the synthetic scene through every calibration format, and the same depth and point cloud as the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The Python sample's calibration reader (samples/python/stereo_calibration.py) on each format,
 with the values of the datasets' own files, and on broken files, whose errors must name the file,
 the line or key and what is expected (as tests/sample/test_stereo_calibration.cpp for C++)."""

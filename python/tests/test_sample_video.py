@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """samples/python/stereo_dt_match.py's video flags (--video, two image sequences, --max-frames,
 per-frame output patterns) on the synthetic plane of sample_scene: a side-by-side MJPG video and
 an image sequence in, depth PNGs and PLY point clouds out, the same files as the C++ sample's, and

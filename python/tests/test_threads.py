@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """compute() in threads: correct results side by side, and the GIL released while it works."""
 import sys
 import threading

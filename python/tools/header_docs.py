@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Turns the doxygen comments of a public header into a C++ table of docstrings.
 
     header_docs.py HEADER OUTPUT.hpp

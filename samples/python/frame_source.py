@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """frame_source: stereo frames from a side-by-side video or from two numbered image sequences,
 the frame-numbered output paths of the sample's video mode, and the timed loop over the frames.
 The Python twin of samples/frame_source.cpp and samples/frame_loop.cpp.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """ground_truth: the ground-truth reader and error metrics of samples/python/stereo_dt_match.py,
 the Python twins of tools/common/disparity_io.cpp (readPFM, readDisparityGT) and
 tools/common/metrics.hpp (toFloatDisparity, computeErrorStats with INVALID_AS_ERROR)."""

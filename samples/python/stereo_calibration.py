@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """stereo_calibration: reads the calibration of a rectified stereo pair, from the files that come
 with KITTI, Middlebury 2014 and OpenCV's stereo_calib/stereo_match samples. The Python twin of
 samples/stereo_calibration.cpp: the same format detection, checks and messages.

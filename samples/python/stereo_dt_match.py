@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """stereo_dt_match.py: disparity of a rectified pair with opencv_dt.StereoDTMatcher, the Python
 twin of samples/stereo_dt_match.cpp (the same flags, the same output files and lines).
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """stereo_geometry: a left-view disparity map to 3D points, depth in millimetres and a coloured
 PLY point cloud through a StereoCalibration, and the rectification of raw views with OpenCV's
 files. The Python twin of samples/stereo_geometry.cpp and samples/stereo_rectifier.cpp.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ocl/device.hpp"
 
 #include "opencv_dt/stereo_dt_matcher.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Where compute() runs: OpenCV's OpenCL context, a context of our own, or the C++ reference.
 #ifndef OPENCV_DT_OCL_DEVICE_HPP
 #define OPENCV_DT_OCL_DEVICE_HPP

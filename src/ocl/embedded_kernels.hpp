@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The OpenCL sources of cl/*.cl, embedded at build time (see cmake/EmbedKernels.cmake).
 #ifndef OPENCV_DT_OCL_EMBEDDED_KERNELS_HPP
 #define OPENCV_DT_OCL_EMBEDDED_KERNELS_HPP

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ocl/program.hpp"
 
 #include "ocl/embedded_kernels.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Building kernels from the embedded sources and launching them with every call checked.
 // Programs are cached by OpenCV per context, source and option string, so a kernel is
 // compiled once per device and option set however often it is requested.

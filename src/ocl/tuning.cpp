@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 #include "ocl/tuning.hpp"
 
 #include "ocl/program.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Work-group shapes and vector widths of the kernels that have them (cl/dt_fused.cl, the census
 // of cl/cost_volume.cl, the median of cl/lr_check.cl), chosen per device in one place.
 #ifndef OPENCV_DT_OCL_TUNING_HPP

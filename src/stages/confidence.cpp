@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The confidence map from the winner-takes-all's peak ratio, the left-right check's labels and
 // the final disparity (cl/confidence.cl).
 #include "stages/stages.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 1: grayscale, census and the cost volume. C++ reference and OpenCL launchers of
 // cl/cost_volume.cl; both compute every value with the same integer and float operations.
 #include "stages/stages.hpp"

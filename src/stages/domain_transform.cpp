@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 3: the four recursive domain-transform passes over every disparity slice
 // (cl/domain_transform.cl). The C++ loops run all disparities of a pixel together (innermost,
 // contiguous) and perform per cell exactly the kernel's operations, so both round alike.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The edge CNN: loading and validating the safetensors weights file (docs/weights-format.md)
 // and the forward pass on Mats (C++ reference) and UMats (OpenCL).
 #include "stages/edge_cnn.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The learned edge-weight stage: a HED-style CNN (docs/weights-format.md) whose fused output
 // replaces the classical edge weights of stages::edgeWeights. Every layer has a C++ reference
 // (Eigen) on Mats and an OpenCL kernel (cl/cnn.cl) on UMats, enqueued on the current OpenCL

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The layers of the edge CNN: C++ references (Eigen im2col + GEMM) and their OpenCL kernels
 // (cl/cnn.cl). Resampling and activations use exactly the kernels' float operations; the
 // convolutions sum in another order, so they agree to rounding only.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 2: classical edge weights from image gradients (cl/edge_weights.cl).
 #include "stages/stages.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Launchers of cl/dt_fused.cl, the Mat overload (the reference stages in sequence) and the
 // bytes the kernels move.
 #include "stages/fused.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stages 1 + 3 + 4 fused (cl/dt_fused.cl): from the census to the disparity of one view, with
 // the cost volume stored once. The simple stages (stages.hpp) stay the reference.
 #ifndef OPENCV_DT_STAGES_FUSED_HPP

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 5: left-right check, MC-CNN interpolation, median post-filter and output conversion
 // (cl/lr_check.cl).
 #include "stages/stages.hpp"

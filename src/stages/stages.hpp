@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The stages of the pipeline. Each has two overloads with one contract: on Mats the plain
 // C++ reference, on UMats the OpenCL kernel (enqueued on the current OpenCL
 // context's queue, no host synchronisation). Tests run any stage alone and compare the two.

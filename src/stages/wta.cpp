@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Stage 4: winner-takes-all with parabolic subpixel refinement (cl/wta.cl).
 #include "stages/stages.hpp"
 

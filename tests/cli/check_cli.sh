@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Command-line hygiene of stereo_dt_match and stereo_dt_eval (issue 16): bad numbers, missing or
 # unwritable output folders, directories as weights, ground truth without valid pixels, a PFM
 # whose scale is not +-1, a calib.txt with a bad ndisp: each case exits non-zero with a message

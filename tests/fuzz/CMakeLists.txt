@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # libFuzzer target of the weights loader (README.md here). Needs clang (-DCMAKE_CXX_COMPILER=clang++)
 # and libFuzzer's runtime (Debian: libclang-rt-14-dev); the library is instrumented for coverage
 # by the top-level OPENCV_DT_BUILD_FUZZ option.

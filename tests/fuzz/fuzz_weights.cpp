@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target of the weights loader (tests/fuzz/README.md): any bytes either load or give a
 // cv::Exception; a file that loads gives edge weights in [0, 1] on a small image (host path),
 // the loader's promise that it refuses what cannot be computed finitely.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Writes the weights fuzzer's generated seeds into a folder: small valid files (one and two
 stages, a prior model) and broken variants of them, one per rule of docs/weights-format.md's
 validation (among them HED's learned upsampling, which the library refuses). The shipped models

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Runs the weights fuzzer of BUILD_DIR (configured with -DOPENCV_DT_BUILD_FUZZ=ON, see
 # README.md here) for SECONDS on the seed corpus: the generated seeds (make_seeds.py), the
 # shipped model and the golden models. New inputs go to BUILD_DIR/fuzz-corpus, crashes to

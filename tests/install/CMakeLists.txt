@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.16)
 project(opencv_dt_install_check CXX)
 find_package(opencv_dt REQUIRED)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # The dynamic symbols libopencv_dt.so defines: the API (cv::dt::StereoDTMatcher's static
 # functions and typeinfo) and the C++ standard library's template instances that the compiler
 # emits as weak symbols (std::, which libstdc++ declares with default visibility); nothing else.

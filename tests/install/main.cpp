@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // A program built against the *installed* opencv_dt (find_package + opencv_dt::opencv_dt).
 #include <opencv_dt/opencv_dt.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Run by ctest with OPENCV_OPENCL_DEVICE=:CPU:, so that OpenCV itself uses the CPU device: the
 // matcher must then work in OpenCV's context and queue, and honour cv::ocl::setUseOpenCL(false).
 #include "ocl/program.hpp"

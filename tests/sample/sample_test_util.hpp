@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Helpers of the sample's tests: a temporary folder, text files, and a PLY reader written from
 // the format's definition (independent of the writer under test).
 #ifndef OPENCV_DT_TESTS_SAMPLE_TEST_UTIL_HPP

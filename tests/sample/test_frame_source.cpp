@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The sample's frame input: printf patterns, two image sequences, side-by-side videos, and the
 // errors for what cannot be read.
 #include "frame_loop.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // stereo_dt_match run as a user runs it, on a synthetic fronto-parallel plane at 1 m (8 px of
 // disparity through a 100 px focal length and an 80 mm baseline): a side-by-side MJPG video, an
 // image sequence and a still pair in, depth PNGs and PLY point clouds out; and its error exits.

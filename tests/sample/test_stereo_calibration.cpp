@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The sample's calibration reader on each format (values from the datasets' own files), and on
 // broken files, whose exceptions must name the file, the line or key and what is expected.
 #include "sample_test_util.hpp"

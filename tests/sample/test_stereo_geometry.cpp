@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Reprojection, depth and PLY on a synthetic slanted plane whose disparity follows from a known
 // calibration: the recovered points must lie on the plane, pixels without a disparity must be
 // left out, and the PLY read back must hold exactly the valid points with the image's colours.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // The -i/-e rectification: raw views made from a rectified pair through a known distorted,
 // rotated rig come back to the rectified pair.
 #include "sample_test_util.hpp"

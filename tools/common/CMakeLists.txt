@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # The one internal library of the tests, the benchmarks, the sample and stereo_dt_eval: dataset
 # and scene loading (index.json, KITTI, Middlebury 2014), disparity files (PFM, ground truth),
 # the error metrics and their regions, OpenCV's matchers as the tools configure them, and

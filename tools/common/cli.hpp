@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Command-line hygiene shared by the sample and the evaluation tool: numbers parsed strictly
 // (cv::CommandLineParser takes "64abc" as 64) and output paths checked before the work.
 #ifndef OPENCV_DT_TOOLS_CLI_HPP

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // opencv_dt evaluation: dataset loading (OpenCV imgcodecs + nlohmann_json; dataset.cpp), shared
 // by the evaluation tool and the tests.
 //

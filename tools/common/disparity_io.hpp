@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Disparity files for the sample and the evaluation tool (one reader for both): PFM read and
 // write, and ground truth loading in pixels.
 #ifndef OPENCV_DT_TOOLS_DISPARITY_IO_HPP

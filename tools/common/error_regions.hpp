@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // Where the errors are: the regions of the left view that stereo_dt_eval scores separately
 // (issue 20). Every mask is CV_8UC1, 255 = in the region, of the ground truth's size.
 #ifndef OPENCV_DT_TOOLS_ERROR_REGIONS_HPP

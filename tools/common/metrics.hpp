@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // opencv_dt evaluation: disparity error metrics (header-only, OpenCV core + imgproc).
 //
 // Conventions used by every function here:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // OpenCV's own matchers as the evaluation tool and the benchmarks run them: one place for their
 // parameters, so that accuracy tables and timings describe the same configurations.
 #ifndef OPENCV_DT_EVAL_OPENCV_MATCHERS_HPP

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // opencv_dt_list_devices: the OpenCL platforms and devices OpenCV's runtime loader finds (the
 // same loading the matcher uses), one line each. Exit status 1 when there is none: the probe
 // gpu_bench.sh runs before the benchmarks on a lent machine.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // opencv_dt_pack_pair LEFT RIGHT OUT: writes a stereo pair as one cv::FileStorage file (Mats
 // "left" and "right", 8-bit BGR; OUT's extension picks the format, e.g. .yml.gz), which
 // opencv_dt_perf reads with OPENCV_DT_PERF_INPUT without opencv_imgcodecs: for machines that

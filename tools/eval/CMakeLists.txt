@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 # stereo_dt_eval: accuracy evaluation (see tools/eval/README.md).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // opencv_dt evaluation: runs the matchers over a dataset and formats the results (header-only;
 // used by stereo_dt_eval and by tests/test_eval_metrics.cpp).
 #ifndef OPENCV_DT_EVAL_EVALUATION_HPP

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: Apache-2.0
 // stereo_dt_eval: accuracy of cv::dt::StereoDTMatcher next to OpenCV's StereoSGBM / StereoBM.
 // See tools/eval/README.md.
 #include "cli.hpp"

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
 # Regenerates docs/results.md: accuracy on the bundled data (data/index.json) and the
 # benchmarks, on this machine.
 #   tools/eval/make_results.sh [BUILD_DIR]         (default build-eval; must already be built:

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Fits a prior model to the library's FULL pipeline error (both views, left-right check,
 fill, median) of the training scenes, and exports it as a weights file.
 

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Writes the trainer's outputs on a bundled crop for a fixed model, for the C++ parity test
 (tests/test_training_parity.cpp): the C++ library must compute the same edge weights, cost
 volume, aggregated costs and disparities as the trainer, which proves it runs the model that was

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
 """Trains the edge CNN of opencv_dt end to end through the domain transform and exports the
 library's weights file. See tools/train/README.md for the data split and the commands that made
 the shipped models.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Stage 1 of the library (src/stages/cost_volume.cpp), term for term: BT.601 fixed-point
 grayscale, census over a clamped window, and the matching cost
 

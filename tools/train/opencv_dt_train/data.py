@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Stereo datasets for training: the index.json layout of data/ (and ../shared/data/stereo) and
 the KITTI 2015 training layout. Images are held as OpenCV holds them (uint8, HxWx3 in BGR order,
 or HxW for gray scenes) so that every stage sees exactly what the C++ library sees."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Stage 3 of the library (src/stages/domain_transform.cpp, cl/domain_transform.cl) as autograd
 functions with the paper's backward recursion.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The edge CNN of docs/weights-format.md in PyTorch: module names are the file's tensor names
 (stage{s}.conv{l}, side{s}, fuse), so `state_dict()` is what the library loads.
 

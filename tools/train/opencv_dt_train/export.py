@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Writes a trained EdgeCnn as the library's weights file (docs/weights-format.md)."""
 
 from . import safetensors_io as st

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Oracle exponents: the prior model's per-pixel exponents s (W = W_classical^s) fit to one
 training view's own ground truth, and the distillation loss that teaches them to the CNN.
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The library's left-view pipeline (stages 1-4 of src/pipeline.hpp) in PyTorch, the training
 loss, and the metrics the trainer reports."""
 

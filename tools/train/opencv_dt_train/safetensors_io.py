@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The safetensors layout of docs/weights-format.md: write the library's weights file (and the
 golden parity files), read them back. Plain struct + json; no extra package needed."""
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The trainer's command line: training writes checkpoints and a log, --resume continues from the
 last checkpoint, --export writes a weights file the exporter reads back."""
 import json

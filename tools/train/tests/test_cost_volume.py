@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The trainer's cost volume against a per-cell transcription of src/stages/cost_volume.cpp
 (gray and colour, odd sizes, negative minDisparity, census 3/5/7)."""
 import numpy as np

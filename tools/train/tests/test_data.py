@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Dataset layouts and the split rule of the trainer."""
 import os
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """The DT autograd function: forward equal to the library's loops, backward verified by
 gradcheck (float64, small random volumes of odd sizes, one and two iterations)."""
 import pytest

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Export writes the library's weights format; the library (the sample program) loads it."""
 import os
 import subprocess

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """fit_prior.py: the feature prior's set weights compute the documented features, its start is
 the classical weights, the coordinate search finds a known optimum, and the search runs end to
 end through the library's evaluation on a bundled pair."""

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """Oracle exponents (opencv_dt_train/oracle.py): a fit to a view's own GT lowers its
 winner-takes-all error; distillation moves a prior network toward a target map; the trainer's
 --distill-steps runs both and caches the fits."""

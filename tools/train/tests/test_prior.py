@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """A prior model (CnnConfig.prior = "classical", docs/weights-format.md): it starts exactly at
 the classical weights, trains every layer, exports its prior, and the library runs the export."""
 import numpy as np

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: Apache-2.0
 """A few training steps on a tiny bundled crop lower the loss; the loss masks what it must."""
 import os
 
