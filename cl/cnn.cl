@@ -36,22 +36,21 @@
 #endif
 
 #define VCAT_(a, b) a##b
-#define VCAT(a, b) VCAT_(a, b)
+#define VCAT(a, b)  VCAT_(a, b)
 
 // Stores vector v of N floats (VSTORE: its vstoreN, or a scalar store for N = 1) at row[x0 ..]:
 // in one go where the whole vector fits, else only its lanes before `cols`, through a copy.
 #define VSTORE_SCALAR(v, i, p) ((p)[i] = (v))
-#define STORE_ROW_PREFIX(v, N, VSTORE, row, x0, cols)                                         \
-    do                                                                                        \
-    {                                                                                         \
-        if ((x0) + (N) <= (cols))                                                             \
-            VSTORE(v, 0, (row) + (x0));                                                       \
-        else                                                                                  \
-        {                                                                                     \
-            float t_[N];                                                                      \
-            VSTORE(v, 0, t_);                                                                 \
-            for (int i_ = 0; i_ < (cols) - (x0); ++i_) (row)[(x0) + i_] = t_[i_];             \
-        }                                                                                     \
+#define STORE_ROW_PREFIX(v, N, VSTORE, row, x0, cols)                                              \
+    do {                                                                                           \
+        if ((x0) + (N) <= (cols))                                                                  \
+            VSTORE(v, 0, (row) + (x0));                                                            \
+        else                                                                                       \
+        {                                                                                          \
+            float t_[N];                                                                           \
+            VSTORE(v, 0, t_);                                                                      \
+            for (int i_ = 0; i_ < (cols) - (x0); ++i_) (row)[(x0) + i_] = t_[i_];                  \
+        }                                                                                          \
     } while (0)
 
 // Pixels per work-item of the input layer, the resize and the max-pool (-D PXR: 1, 2, 4, 8 or
@@ -61,12 +60,12 @@
 #define PXR 1
 #endif
 #if PXR > 1
-#define floatR VCAT(float, PXR)
-#define intR VCAT(int, PXR)
+#define floatR         VCAT(float, PXR)
+#define intR           VCAT(int, PXR)
 #define convert_floatR VCAT(convert_float, PXR)
-#define convert_intR VCAT(convert_int, PXR)
-#define vloadR VCAT(vload, PXR)
-#define vstoreR VCAT(vstore, PXR)
+#define convert_intR   VCAT(convert_int, PXR)
+#define vloadR         VCAT(vload, PXR)
+#define vstoreR        VCAT(vstore, PXR)
 #if PXR == 2
 #define LANES_R ((int2)(0, 1))
 #elif PXR == 4
@@ -78,7 +77,7 @@
 #endif
 #endif
 
-#define ROW(base, step, offset, r) ((__global float*)((base) + (offset) + (r) * (step)))
+#define ROW(base, step, offset, r)  ((__global float*)((base) + (offset) + (r) * (step)))
 #define CROW(base, step, offset, r) ((__global const float*)((base) + (offset) + (r) * (step)))
 
 // One source coordinate of the bilinear resampling: x0, x1 and the weight of x1.
@@ -187,11 +186,10 @@ __kernel void cnn_input(__global const uchar* img, int img_step, int img_offset,
 // 3x3 convolution (zero padding 1) + bias + ReLU. Work-group TW x TH pixels; each work-item
 // computes KO output channels (dimension 2 enumerates the groups of KO). KI input planes at a
 // time are staged through local memory with their one-pixel halo.
-__kernel __attribute__((reqd_work_group_size(TW, TH, 1)))
-void cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset,
-                      __global uchar* dst, int dst_step, int dst_offset,
-                      __global const float* weight, __global const float* bias, int cin,
-                      int cout, int rows, int cols, int batch)
+__kernel __attribute__((reqd_work_group_size(TW, TH, 1))) void
+cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset, __global uchar* dst,
+                 int dst_step, int dst_offset, __global const float* weight,
+                 __global const float* bias, int cin, int cout, int rows, int cols, int batch)
 {
     __local float tile[KI][TH + 2][TW + 2];
     const int lx = get_local_id(0), ly = get_local_id(1);
@@ -242,7 +240,8 @@ void cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset,
     for (int k = 0; k < KO; ++k)
     {
         int co = co0 + k;
-        if (co < cout) ROW(dst, dst_step, dst_offset, co * rows + y)[x] = fmax(acc[k] + bias[co], 0.0f);
+        if (co < cout)
+            ROW(dst, dst_step, dst_offset, co * rows + y)[x] = fmax(acc[k] + bias[co], 0.0f);
     }
 }
 
@@ -254,8 +253,8 @@ void cnn_conv3x3_relu(__global const uchar* src, int src_step, int src_offset,
 #ifndef PX
 #define PX 8
 #endif
-#define floatPX VCAT(float, PX)
-#define vloadPX VCAT(vload, PX)
+#define floatPX  VCAT(float, PX)
+#define vloadPX  VCAT(vload, PX)
 #define vstorePX VCAT(vstore, PX)
 
 __kernel void cnn_conv3x3_relu_vec(__global const uchar* src, int src_step, int src_offset,
@@ -359,48 +358,48 @@ __kernel void cnn_maxpool2(__global const uchar* src, int src_step, int src_offs
 #define PX1 1
 #endif
 #if PX1 == 1
-#define float1x1 float
-#define int1x1 int
-#define LOAD1X1(p) (*(p))
-#define VSTORE1X1 VSTORE_SCALAR
-#define CONVERT_INT1X1(v) ((int)(v))
+#define float1x1            float
+#define int1x1              int
+#define LOAD1X1(p)          (*(p))
+#define VSTORE1X1           VSTORE_SCALAR
+#define CONVERT_INT1X1(v)   ((int)(v))
 #define CONVERT_FLOAT1X1(v) ((float)(v))
-#define AS_FLOAT1X1(v) as_float(v)
-#define TRUE1X1 1  // a true scalar comparison
+#define AS_FLOAT1X1(v)      as_float(v)
+#define TRUE1X1             1  // a true scalar comparison
 #else
-#define float1x1 VCAT(float, PX1)
-#define int1x1 VCAT(int, PX1)
-#define LOAD1X1(p) VCAT(vload, PX1)(0, p)
-#define VSTORE1X1 VCAT(vstore, PX1)
-#define CONVERT_INT1X1(v) VCAT(convert_int, PX1)(v)
+#define float1x1            VCAT(float, PX1)
+#define int1x1              VCAT(int, PX1)
+#define LOAD1X1(p)          VCAT(vload, PX1)(0, p)
+#define VSTORE1X1           VCAT(vstore, PX1)
+#define CONVERT_INT1X1(v)   VCAT(convert_int, PX1)(v)
 #define CONVERT_FLOAT1X1(v) VCAT(convert_float, PX1)(v)
-#define AS_FLOAT1X1(v) VCAT(as_float, PX1)(v)
-#define TRUE1X1 (-1)  // a true lane of a vector comparison
+#define AS_FLOAT1X1(v)      VCAT(as_float, PX1)(v)
+#define TRUE1X1             (-1)  // a true lane of a vector comparison
 #endif
 
 // exp(x) from plain arithmetic (Cephes' expf: x = n ln2 + r, |r| <= ln2/2, a degree-6
 // polynomial in r, times 2^n built from its bits), within 2 ulp of exp for x in [-87, 88] and
 // clamped outside: PoCL's exp() is a scalar library call per lane, which dominated the fuse
 // layer (docs/cnn.md).
-#define DEFINE_EXP_ARITH(NAME, T, IT, CVT_INT, CVT_FLOAT, AS_FLOAT, TRUE_)                    \
-    inline T NAME(T x)                                                                        \
-    {                                                                                         \
-        x = x < -87.0f ? (T)(-87.0f) : (x > 88.0f ? (T)(88.0f) : x);                          \
-        T t = x * 1.44269504088896341f + 0.5f;                                                \
-        IT n = CVT_INT(t);                   /* truncated */                                  \
-        n -= (CVT_FLOAT(n) > t) * (TRUE_);   /* floor */                                      \
-        T fn = CVT_FLOAT(n);                                                                  \
-        T r = x - fn * 0.693359375f - fn * -2.12194440e-4f;                                   \
-        T p = 1.9875691500e-4f;                                                               \
-        p = p * r + 1.3981999507e-3f;                                                         \
-        p = p * r + 8.3334519073e-3f;                                                         \
-        p = p * r + 4.1665795894e-2f;                                                         \
-        p = p * r + 1.6666665459e-1f;                                                         \
-        p = p * r + 5.0000001201e-1f;                                                         \
-        p = p * r * r + r + 1.0f;                                                             \
-        return p * AS_FLOAT((n + 127) << 23);                                                 \
+#define DEFINE_EXP_ARITH(NAME, T, IT, CVT_INT, CVT_FLOAT, AS_FLOAT, TRUE_)                         \
+    inline T NAME(T x)                                                                             \
+    {                                                                                              \
+        x = x < -87.0f ? (T)(-87.0f) : (x > 88.0f ? (T)(88.0f) : x);                               \
+        T t = x * 1.44269504088896341f + 0.5f;                                                     \
+        IT n = CVT_INT(t);                 /* truncated */                                         \
+        n -= (CVT_FLOAT(n) > t) * (TRUE_); /* floor */                                             \
+        T fn = CVT_FLOAT(n);                                                                       \
+        T r = x - fn * 0.693359375f - fn * -2.12194440e-4f;                                        \
+        T p = 1.9875691500e-4f;                                                                    \
+        p = p * r + 1.3981999507e-3f;                                                              \
+        p = p * r + 8.3334519073e-3f;                                                              \
+        p = p * r + 4.1665795894e-2f;                                                              \
+        p = p * r + 1.6666665459e-1f;                                                              \
+        p = p * r + 5.0000001201e-1f;                                                              \
+        p = p * r * r + r + 1.0f;                                                                  \
+        return p * AS_FLOAT((n + 127) << 23);                                                      \
     }
-#define CVT_INT1(v) ((int)(v))
+#define CVT_INT1(v)   ((int)(v))
 #define CVT_FLOAT1(v) ((float)(v))
 DEFINE_EXP_ARITH(exp_arith1, float, int, CVT_INT1, CVT_FLOAT1, as_float, 1)
 #if PX1 == 1
@@ -478,7 +477,8 @@ __kernel void cnn_prior_weights(__global const uchar* img, int img_step, int img
 {
     int x = get_global_id(0), y = get_global_id(1), m = get_global_id(2);
     if (x >= cols || y >= rows || m >= 2) return;
-    __global float* w = m == 0 ? ROW(w_hor, hor_step, hor_offset, y) : ROW(w_vert, vert_step, vert_offset, y);
+    __global float* w =
+        m == 0 ? ROW(w_hor, hor_step, hor_offset, y) : ROW(w_vert, vert_step, vert_offset, y);
     if ((m == 0 && x == 0) || (m == 1 && y == 0))
     {
         w[x] = 0.0f;
@@ -528,7 +528,7 @@ __kernel void cnn_resize(__global const uchar* src, int src_step, int src_offset
         e[i] = r1[i0[i]];
         d[i] = r1[i1[i]];
     }
-    STORE_ROW_PREFIX(lerp2R(vloadR(0, a), vloadR(0, b), vloadR(0, e), vloadR(0, d), lx, ly),
-                     PXR, vstoreR, out, x, out_cols);
+    STORE_ROW_PREFIX(lerp2R(vloadR(0, a), vloadR(0, b), vloadR(0, e), vloadR(0, d), lx, ly), PXR,
+                     vstoreR, out, x, out_cols);
 #endif
 }

@@ -13,9 +13,10 @@
 __kernel void confidence(__global const float* peak_ratio, __global const float* disp,
                          __global float* conf, int rows, int cols, int min_disp
 #if LR_CHECK
-                         , __global const uchar* labels
+                         ,
+                         __global const uchar* labels
 #endif
-                         )
+)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;

@@ -20,11 +20,11 @@
 #endif
 #if PIX_VEC > 1
 #define PIX_CAT_(a, b) a##b
-#define PIX_CAT(a, b) PIX_CAT_(a, b)
-#define PIX_UCHAR PIX_CAT(uchar, PIX_VEC)
-#define PIX_ULONG PIX_CAT(ulong, PIX_VEC)
-#define PIX_UINT PIX_CAT(uint, PIX_VEC)
-#define PIX_LOAD PIX_CAT(vload, PIX_VEC)
+#define PIX_CAT(a, b)  PIX_CAT_(a, b)
+#define PIX_UCHAR      PIX_CAT(uchar, PIX_VEC)
+#define PIX_ULONG      PIX_CAT(ulong, PIX_VEC)
+#define PIX_UINT       PIX_CAT(uint, PIX_VEC)
+#define PIX_LOAD       PIX_CAT(vload, PIX_VEC)
 #endif
 
 // BGR -> gray with OpenCV's fixed-point BT.601 weights (cvtColor's integer path: 14 bits).
@@ -51,7 +51,8 @@ __kernel void grayscale(__global const uchar* src, int src_step, int src_offset,
 #if CN == 3
         u8x48_u raw = *(__global const u8x48_u*)p;
         u32x16 v = (CHANNEL_OF_16(raw, 0, u32x16) * 1868u + CHANNEL_OF_16(raw, 1, u32x16) * 9617u +
-                    CHANNEL_OF_16(raw, 2, u32x16) * 4899u + (1u << 13)) >> 14;
+                    CHANNEL_OF_16(raw, 2, u32x16) * 4899u + (1u << 13)) >>
+                   14;
         *(__global u8x16_u*)(gray + y * cols + x0) = __builtin_convertvector(v, u8x16_u);
 #else
         *(__global u8x16_u*)(gray + y * cols + x0) = *(__global const u8x16_u*)p;
@@ -113,12 +114,14 @@ __kernel void census(__global const uchar* gray, __global ulong* bits, int rows,
                     lo = (lo << 1) - m;
                 ++i;
             }
-        PIX_ULONG b = PIX_CAT(convert_ulong, PIX_VEC)(lo) | (PIX_CAT(convert_ulong, PIX_VEC)(hi) << 32);
+        PIX_ULONG b =
+            PIX_CAT(convert_ulong, PIX_VEC)(lo) | (PIX_CAT(convert_ulong, PIX_VEC)(hi) << 32);
         PIX_CAT(vstore, PIX_VEC)(b, 0, bits + y * cols + x0);
         return;
     }
 #endif
-    for (int x = x0; x < min(x0 + PIX_VEC, cols); ++x) bits[y * cols + x] = census_at(gray, x, y, rows, cols);
+    for (int x = x0; x < min(x0 + PIX_VEC, cols); ++x)
+        bits[y * cols + x] = census_at(gray, x, y, rows, cols);
 }
 
 // Cost of matching left (x, y) with right (x - d, y): MATCH_COST (matching_cost.h).
@@ -129,8 +132,8 @@ __kernel void census(__global const uchar* gray, __global ulong* bits, int rows,
 __kernel void cost_volume(__global const uchar* left, int left_step, int left_offset,
                           __global const uchar* right, int right_step, int right_offset,
                           __global const ulong* census_left, __global const ulong* census_right,
-                          __global float* volume, int rows, int cols,
-                          int min_disp, int num_disp, float alpha)
+                          __global float* volume, int rows, int cols, int min_disp, int num_disp,
+                          float alpha)
 {
     int k = get_global_id(0), x = get_global_id(1), y = get_global_id(2);
     if (k >= num_disp || x >= cols || y >= rows) return;

@@ -16,8 +16,8 @@
 
 // Both passes along a line of n cells `stride` apart from v, cell i linked to cell i - 1 by
 // the weight at w + i * w_stride: forward (i = 1 .. n-1), then backward (i = n-2 .. 0).
-inline void line_passes(__global float* v, size_t stride, __global const float* w,
-                        size_t w_stride, int n)
+inline void line_passes(__global float* v, size_t stride, __global const float* w, size_t w_stride,
+                        int n)
 {
     float prev = v[0];
     for (int i = 1; i < n; ++i)
@@ -32,19 +32,18 @@ inline void line_passes(__global float* v, size_t stride, __global const float* 
     }
 }
 
-__kernel void dt_horizontal(__global float* volume, __global const float* w_hor,
-                            int rows, int cols, int num_disp)
+__kernel void dt_horizontal(__global float* volume, __global const float* w_hor, int rows, int cols,
+                            int num_disp)
 {
     int k = get_global_id(0), y = get_global_id(1);
     if (k >= num_disp || y >= rows) return;
     line_passes(volume + (size_t)y * cols * num_disp + k, num_disp, w_hor + y * cols, 1, cols);
 }
 
-__kernel void dt_vertical(__global float* volume, __global const float* w_vert,
-                          int rows, int cols, int num_disp)
+__kernel void dt_vertical(__global float* volume, __global const float* w_vert, int rows, int cols,
+                          int num_disp)
 {
     int k = get_global_id(0), x = get_global_id(1);
     if (k >= num_disp || x >= cols) return;
-    line_passes(volume + (size_t)x * num_disp + k, (size_t)cols * num_disp, w_vert + x, cols,
-                rows);
+    line_passes(volume + (size_t)x * num_disp + k, (size_t)cols * num_disp, w_vert + x, cols, rows);
 }

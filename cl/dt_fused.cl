@@ -91,24 +91,24 @@
 #define CONFIDENCE 0
 #endif
 
-#define NGROUPS ((NUM_DISP + VEC - 1) / VEC)
+#define NGROUPS      ((NUM_DISP + VEC - 1) / VEC)
 #define NUM_DISP_PAD (NGROUPS * VEC)
-#define NCHUNK ((NGROUPS + LWS_K - 1) / LWS_K)
+#define NCHUNK       ((NGROUPS + LWS_K - 1) / LWS_K)
 
 #define CAT_(a, b) a##b
-#define CAT(a, b) CAT_(a, b)
+#define CAT(a, b)  CAT_(a, b)
 
 // floatV: VEC floats; LOADV/STOREV: group i (i*VEC elements) of a stored row.
 #if VEC == 1
 #define floatV float
 #if HALF_STORAGE
-#define LOADV(i, p) vload_half(i, p)
+#define LOADV(i, p)     vload_half(i, p)
 #define STOREV(v, i, p) vstore_half(v, i, p)
 #else
-#define LOADV(i, p) ((p)[i])
+#define LOADV(i, p)     ((p)[i])
 #define STOREV(v, i, p) ((p)[i] = (v))
 #endif
-#define LOAD_PRIV(p) ((p)[0])
+#define LOAD_PRIV(p)        ((p)[0])
 #define STORE_ROWC(v, i, p) ((p)[i] = (v))
 #else
 #define floatV CAT(float, VEC)
@@ -120,43 +120,43 @@
 // __builtin_convertvector round to nearest even, as vstore_half does; overloads for the two
 // address spaces of the stored cells.
 typedef __fp16 fp16V __attribute__((ext_vector_type(VEC)));
-#define HALF_CONVERT_FNS(AS)                                                                  \
-    inline __attribute__((overloadable, always_inline)) floatV load_halfv(size_t i,          \
-                                                                          AS const half* p)   \
-    {                                                                                         \
-        return __builtin_convertvector(*((AS const fp16V*)p + i), floatV);                    \
-    }                                                                                         \
-    inline __attribute__((overloadable, always_inline)) void store_halfv(floatV v, size_t i, \
-                                                                         AS half* p)          \
-    {                                                                                         \
-        *((AS fp16V*)p + i) = __builtin_convertvector(v, fp16V);                              \
+#define HALF_CONVERT_FNS(AS)                                                                       \
+    inline __attribute__((overloadable, always_inline)) floatV load_halfv(size_t i,                \
+                                                                          AS const half* p)        \
+    {                                                                                              \
+        return __builtin_convertvector(*((AS const fp16V*)p + i), floatV);                         \
+    }                                                                                              \
+    inline __attribute__((overloadable, always_inline)) void store_halfv(floatV v, size_t i,       \
+                                                                         AS half* p)               \
+    {                                                                                              \
+        *((AS fp16V*)p + i) = __builtin_convertvector(v, fp16V);                                   \
     }
 HALF_CONVERT_FNS(__global)
 HALF_CONVERT_FNS(__local)
 #undef HALF_CONVERT_FNS
-#define LOADV(i, p) load_halfv(i, p)
+#define LOADV(i, p)     load_halfv(i, p)
 #define STOREV(v, i, p) store_halfv(v, i, p)
 #else
-#define LOADV(i, p) CAT(vload_half, VEC)(i, p)
+#define LOADV(i, p)     CAT(vload_half, VEC)(i, p)
 #define STOREV(v, i, p) CAT(vstore_half, VEC)(v, i, p)
 #endif
 #else
-#define LOADV(i, p) CAT(vload, VEC)(i, p)
+#define LOADV(i, p)     CAT(vload, VEC)(i, p)
 #define STOREV(v, i, p) CAT(vstore, VEC)(v, i, p)
 #endif
-#define LOAD_PRIV(p) CAT(vload, VEC)(0, p)
+#define LOAD_PRIV(p)        CAT(vload, VEC)(0, p)
 #define STORE_ROWC(v, i, p) CAT(vstore, VEC)(v, i, p)
 #endif
 
 // Per-lane argmin of the WTA: LANE_K are the lanes' offsets in a group, LESS a lane-wise
 // comparison usable by PICK (vector select or scalar ?:).
 #if VEC == 1
-#define intV int
-#define LANE_K 0
-#define LESS(a, b) ((a) < (b))
+#define intV               int
+#define LANE_K             0
+#define LESS(a, b)         ((a) < (b))
 #define OUTSIDE(k, lo, hi) ((k) < (lo) || (k) > (hi))
-#define INSIDE(k, lo, hi) ((k) >= (lo) && (k) <= (hi))
-#define PICK(a, b, c) ((c) ? (b) : (a))
+#define INSIDE(k, lo, hi)  ((k) >= (lo) && (k) <= (hi))
+#define PICK(a, b, c)      ((c) ? (b) : (a))
 #else
 #define intV CAT(int, VEC)
 #if VEC == 2
@@ -168,16 +168,16 @@ HALF_CONVERT_FNS(__local)
 #else
 #define LANE_K ((int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15))
 #endif
-#define LESS(a, b) isless(a, b)
+#define LESS(a, b)         isless(a, b)
 #define OUTSIDE(k, lo, hi) (((k) < (lo)) | ((k) > (hi)))
-#define INSIDE(k, lo, hi) (((k) >= (lo)) & ((k) <= (hi)))
-#define PICK(a, b, c) select(a, b, c)
+#define INSIDE(k, lo, hi)  (((k) >= (lo)) & ((k) <= (hi)))
+#define PICK(a, b, c)      select(a, b, c)
 // Minimum over the lanes by halving (float or int vectors).
-#define HMIN2(v) min((v).s0, (v).s1)
-#define HMIN4(v) HMIN2(min((v).lo, (v).hi))
-#define HMIN8(v) HMIN4(min((v).lo, (v).hi))
-#define HMIN16(v) HMIN8(min((v).lo, (v).hi))
-#define HMIN CAT(HMIN, VEC)
+#define HMIN2(v)           min((v).s0, (v).s1)
+#define HMIN4(v)           HMIN2(min((v).lo, (v).hi))
+#define HMIN8(v)           HMIN4(min((v).lo, (v).hi))
+#define HMIN16(v)          HMIN8(min((v).lo, (v).hi))
+#define HMIN               CAT(HMIN, VEC)
 #endif
 
 #if HALF_STORAGE
@@ -190,10 +190,8 @@ typedef float store_t;
 #include "dt_recursion.h"
 
 // The groups of work-item `lid` in a work-group of LWS_K: lid, lid + LWS_K, ... (< NGROUPS).
-#define FOR_GROUPS(c, g)                                                                      \
-    _Pragma("unroll")                                                                         \
-    for (int c = 0, g = lid; c < NCHUNK; ++c, g += LWS_K)                                     \
-        if (g < NGROUPS)
+#define FOR_GROUPS(c, g)                                                                           \
+    _Pragma("unroll") for (int c = 0, g = lid; c < NCHUNK; ++c, g += LWS_K) if (g < NGROUPS)
 
 // One step of the recursion for group cells `cur` from *prev (the neighbour's results) with
 // weight w, kept in *prev and stored as group i of v.
@@ -206,17 +204,16 @@ inline __attribute__((always_inline)) void step_and_store(floatV cur, float w, f
 
 // One step of the recursion, in place, for this work-item's groups of the stored cells that
 // start at group `at` of v (a row's cell x, or a column's row y).
-inline __attribute__((always_inline)) void step_stored(floatV* prev, __global store_t* v,
-                                                       size_t at, float w, int lid)
+inline __attribute__((always_inline)) void step_stored(floatV* prev, __global store_t* v, size_t at,
+                                                       float w, int lid)
 {
     FOR_GROUPS(c, g) step_and_store(LOADV(at + g, v), w, &prev[c], at + g, v);
 }
 
 // The same with the results in `out` (a row of dt_vertical_wta's column in local memory): the
 // volume is only read.
-inline __attribute__((always_inline)) void step_into(floatV* prev, __global const store_t* v,
-                                                     size_t at, float w, int lid,
-                                                     __local floatV* out)
+inline __attribute__((always_inline)) void
+step_into(floatV* prev, __global const store_t* v, size_t at, float w, int lid, __local floatV* out)
 {
     FOR_GROUPS(c, g)
     {
@@ -241,10 +238,10 @@ inline void pack_cell(__global const uchar* src, int src_step, int src_offset,
 
 #if PACK_VEC == 16 && defined(__clang__)
 #define PACK_WHOLE 1  // through pixel_vectors.h's types
-#define PACK_REV(v)                                                                           \
+#define PACK_REV(v)                                                                                \
     __builtin_shufflevector(v, v, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0)
-#define PACK_STORE(k, v)                                                                      \
-    (*(__global u16x16_u*)(packed + (k) * plane + i) = mirror ? PACK_REV(v) : (v))
+#define PACK_STORE(k, v)                                                                           \
+    (*(__global u16x16_u*)(packed + (k)*plane + i) = mirror ? PACK_REV(v) : (v))
 #else
 #define PACK_WHOLE 0
 #endif
@@ -288,8 +285,8 @@ __kernel void pack_view(__global const uchar* src, int src_step, int src_offset,
     }
 #endif
     for (int xp = xp0; xp < min(xp0 + PACK_VEC, pstride); ++xp)
-        pack_cell(src, src_step, src_offset, census, packed, rows, cols, mirror, pad_l, pstride,
-                  xp, y);
+        pack_cell(src, src_step, src_offset, census, packed, rows, cols, mirror, pad_l, pstride, xp,
+                  y);
 }
 
 // A packed view: column 0 of row y in its planes (the right view's column 0 is its mirrored
@@ -300,14 +297,13 @@ typedef struct
     size_t plane;
 } view_row;
 
-inline view_row packed_row(__global const ushort* packed, int rows, int y, int pad_l,
-                           int pstride)
+inline view_row packed_row(__global const ushort* packed, int rows, int y, int pad_l, int pstride)
 {
     view_row r = { packed + (size_t)y * pstride + pad_l, (size_t)rows * pstride };
     return r;
 }
 
-#define PLANE(v, k) ((v).p + (k) * (v).plane)  // plane k of a view row
+#define PLANE(v, k)        ((v).p + (k) * (v).plane)  // plane k of a view row
 #define CENSUS_PLANE(v, k) PLANE(v, CN + (k))
 
 // The cost of left cell xl against right cell xr.
@@ -315,7 +311,8 @@ inline float cost_of(view_row l, int xl, view_row r, int xr, float alpha)
 {
     int sad = 0, ham = 0;
     for (int ch = 0; ch < CN; ++ch) sad += abs((int)PLANE(l, ch)[xl] - (int)PLANE(r, ch)[xr]);
-    for (int k = 0; k < 3; ++k) ham += popcount((uint)(CENSUS_PLANE(l, k)[xl] ^ CENSUS_PLANE(r, k)[xr]));
+    for (int k = 0; k < 3; ++k)
+        ham += popcount((uint)(CENSUS_PLANE(l, k)[xl] ^ CENSUS_PLANE(r, k)[xr]));
     return MATCH_COST((float)sad, (float)ham, alpha);
 }
 
@@ -323,8 +320,7 @@ inline float cost_of(view_row l, int xl, view_row r, int xr, float alpha)
 // the last disparity) at column x, with the reference's handling of matches outside the image:
 // the cell repeats the cost of the nearest column whose match is inside (slices with no match
 // at all, |d| >= cols, read clamped pixels; never valid in the WTA). `r` is mirrored.
-inline float lane_cost(view_row l, view_row r, int x, int k, int cols, int min_disp,
-                       float alpha)
+inline float lane_cost(view_row l, view_row r, int x, int k, int cols, int min_disp, float alpha)
 {
     int d = min_disp + min(k, NUM_DISP - 1);
     int xl = min(max(x, max(d, 0)), min(cols - 1, cols - 1 + d));
@@ -361,14 +357,14 @@ inline uintV popcount2(uintV a, uintV b)
 {
     a = a - ((a >> 1) & 0x55555555u);
     b = b - ((b >> 1) & 0x55555555u);
-    uintV s = (a & 0x33333333u) + ((a >> 2) & 0x33333333u) + (b & 0x33333333u) +
-              ((b >> 2) & 0x33333333u);
+    uintV s =
+        (a & 0x33333333u) + ((a >> 2) & 0x33333333u) + (b & 0x33333333u) + ((b >> 2) & 0x33333333u);
     s = (s & 0x0f0f0f0fu) + ((s >> 4) & 0x0f0f0f0fu);
     return (s * 0x01010101u) >> 24;  // the sum of the bytes in the top byte
 }
 
 // Lanes of a ushort plane as ints.
-#define LOAD_WORDS(p) CAT(convert_int, VEC)(CAT(vload, VEC)(0, p))
+#define LOAD_WORDS(p)  CAT(convert_int, VEC)(CAT(vload, VEC)(0, p))
 #define LOAD_UWORDS(p) CAT(convert_uint, VEC)(CAT(vload, VEC)(0, p))
 #endif
 
@@ -394,10 +390,9 @@ inline __attribute__((always_inline)) floatV edge_fix(floatV cost, int x, int d_
 // or `edge_hi` (at x = cols - 1, right of it): by the rule above those cells repeat exactly
 // these costs. Padded lanes keep whatever finite cost their own d gives: they never compete in
 // the WTA. `a`: the left pixel at x.
-inline __attribute__((always_inline)) floatV group_cost(view_row l, view_row r, int x,
-                                                        int k_base, int cols, int min_disp,
-                                                        float alpha, floatV edge_lo,
-                                                        floatV edge_hi, left_cell a)
+inline __attribute__((always_inline)) floatV group_cost(view_row l, view_row r, int x, int k_base,
+                                                        int cols, int min_disp, float alpha,
+                                                        floatV edge_lo, floatV edge_hi, left_cell a)
 {
 #if VEC > 1
     int d_lo = min_disp + k_base;
@@ -434,8 +429,8 @@ inline __attribute__((always_inline)) floatV group_cost(view_row l, view_row r, 
 typedef ushort ushort32w __attribute__((ext_vector_type(32), aligned(2)));
 typedef short short32w __attribute__((ext_vector_type(32)));
 #define LO16(v) __builtin_shufflevector(v, v, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
-#define HI16(v) __builtin_shufflevector(v, v, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, \
-                                        29, 30, 31)
+#define HI16(v)                                                                                    \
+    __builtin_shufflevector(v, v, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31)
 #define LOAD32(p) (*(__global const ushort32w*)(p))
 
 #if VPOPCNTW && defined(__x86_64__) && defined(__AVX512BW__)
@@ -455,9 +450,9 @@ inline __attribute__((always_inline)) ushort32w popcount_words(ushort32w v)
 #define USE_VPOPCNTW 0
 #endif
 
-inline __attribute__((always_inline)) void group_cost_pair(view_row r, int x, int k_base,
-                                                           int cols, int min_disp, float alpha,
-                                                           left_cell a, floatV* c0, floatV* c1)
+inline __attribute__((always_inline)) void group_cost_pair(view_row r, int x, int k_base, int cols,
+                                                           int min_disp, float alpha, left_cell a,
+                                                           floatV* c0, floatV* c1)
 {
     int d_lo = min_disp + k_base;
     int j = cols - 1 - x + d_lo;
@@ -465,7 +460,8 @@ inline __attribute__((always_inline)) void group_cost_pair(view_row r, int x, in
 #pragma unroll
     for (int ch = 0; ch < CN; ++ch)
     {
-        short32w diff = (short)a.ch[ch] - __builtin_convertvector(LOAD32(PLANE(r, ch) + j), short32w);
+        short32w diff =
+            (short)a.ch[ch] - __builtin_convertvector(LOAD32(PLANE(r, ch) + j), short32w);
         short32w sign = diff >> 15;
         sad += (diff ^ sign) - sign;
     }
@@ -481,8 +477,8 @@ inline __attribute__((always_inline)) void group_cost_pair(view_row r, int x, in
         v = v - ((v >> 1) & (ushort)0x5555);
         s += (v & (ushort)0x3333) + ((v >> 2) & (ushort)0x3333);  // nibbles <= 12
     }
-    s = (s & (ushort)0x0f0f) + ((s >> 4) & (ushort)0x0f0f);        // bytes <= 24
-    s = (s * (ushort)0x0101) >> 8;                                  // the word's sum
+    s = (s & (ushort)0x0f0f) + ((s >> 4) & (ushort)0x0f0f);  // bytes <= 24
+    s = (s * (ushort)0x0101) >> 8;                           // the word's sum
 #endif
     *c0 = MATCH_COST(__builtin_convertvector(LO16(sad), float16),
                      __builtin_convertvector(LO16(s), float16), alpha);
@@ -513,8 +509,7 @@ inline __attribute__((always_inline)) void wide_step(view_row l, view_row r, int
                                                      bool fix, floatV* prev, __global store_t* v)
 {
     left_cell a = left_at(l, x);
-    _Pragma("unroll")
-    for (int g = 0; g < NGROUPS; g += 2)
+    _Pragma("unroll") for (int g = 0; g < NGROUPS; g += 2)
     {
         floatV c0, c1;
         group_cost_pair(r, x, g * VEC, cols, min_disp, alpha, a, &c0, &c1);
@@ -523,8 +518,8 @@ inline __attribute__((always_inline)) void wide_step(view_row l, view_row r, int
         if (g + 1 < NGROUPS)
         {
             if (fix)
-                c1 = edge_fix(c1, x, min_disp + (g + 1) * VEC, cols, edge_lo[g + 1],
-                              edge_hi[g + 1]);
+                c1 =
+                    edge_fix(c1, x, min_disp + (g + 1) * VEC, cols, edge_lo[g + 1], edge_hi[g + 1]);
             step_and_store(c1, wx, &prev[g + 1], (size_t)x * NGROUPS + g + 1, v);
         }
     }
@@ -532,12 +527,10 @@ inline __attribute__((always_inline)) void wide_step(view_row l, view_row r, int
 #endif
 
 // The left-right pass of cost_dt_horizontal from x = 1, the costs computed on the fly.
-inline __attribute__((always_inline)) void cost_left_right(view_row l, view_row r,
-                                                           __global const float* w,
-                                                           __global store_t* v, int cols,
-                                                           int min_disp, float alpha, int lid,
-                                                           const floatV* edge_lo,
-                                                           const floatV* edge_hi, floatV* prev)
+inline __attribute__((always_inline)) void
+cost_left_right(view_row l, view_row r, __global const float* w, __global store_t* v, int cols,
+                int min_disp, float alpha, int lid, const floatV* edge_lo, const floatV* edge_hi,
+                floatV* prev)
 {
 #if WIDE_PAIRS
     // The columns [xa, xb) have every match of every group inside and run without edge_fix
@@ -558,8 +551,8 @@ inline __attribute__((always_inline)) void cost_left_right(view_row l, view_row 
         left_cell a = left_at(l, x);
         FOR_GROUPS(c, g)
         {
-            floatV cur = group_cost(l, r, x, g * VEC, cols, min_disp, alpha, edge_lo[c],
-                                    edge_hi[c], a);
+            floatV cur =
+                group_cost(l, r, x, g * VEC, cols, min_disp, alpha, edge_lo[c], edge_hi[c], a);
             step_and_store(cur, wx, &prev[c], (size_t)x * NGROUPS + g, v);
         }
     }
@@ -576,11 +569,11 @@ inline void pass_right_left(__global store_t* v, __global const float* w, int co
 // One work-group of LWS_K work-items per row; at every x they cover the row's NUM_DISP_PAD
 // consecutive cells (coalesced on GPUs, one contiguous stream per row on CPUs).
 // `volume` is only written before it is read, by the same work-item.
-__kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
-void cost_dt_horizontal(__global const ushort* restrict packed_left,
-                        __global const ushort* restrict packed_right, int pad, int pstride,
-                        __global const float* restrict w_hor, __global store_t* restrict volume,
-                        int rows, int cols, int min_disp, float alpha)
+__kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1))) void
+cost_dt_horizontal(__global const ushort* restrict packed_left,
+                   __global const ushort* restrict packed_right, int pad, int pstride,
+                   __global const float* restrict w_hor, __global store_t* restrict volume,
+                   int rows, int cols, int min_disp, float alpha)
 {
     int lid = get_local_id(0), y = get_group_id(1);
     view_row l = packed_row(packed_left, rows, y, pad, pstride);
@@ -600,9 +593,8 @@ void cost_dt_horizontal(__global const ushort* restrict packed_left,
     pass_right_left(v, w, cols, lid, prev);
 }
 
-__kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
-void dt_horizontal_stored(__global store_t* volume, __global const float* w_hor,
-                          int rows, int cols)
+__kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1))) void
+dt_horizontal_stored(__global store_t* volume, __global const float* w_hor, int rows, int cols)
 {
     int lid = get_local_id(0), y = get_group_id(1);
     __global store_t* v = volume + (size_t)y * cols * NUM_DISP_PAD;
@@ -671,9 +663,8 @@ inline __attribute__((always_inline)) void tb_row_local(floatV* prev, __global c
 }
 
 // Both vertical passes of one column on the stored volume (dtIterations > 1).
-__kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
-void dt_vertical_stored(__global store_t* volume, __global const float* w_vert,
-                        int rows, int cols)
+__kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1))) void
+dt_vertical_stored(__global store_t* volume, __global const float* w_vert, int rows, int cols)
 {
     int lid = get_local_id(0), x = get_group_id(1);
     size_t stride = (size_t)cols * NGROUPS;
@@ -702,8 +693,7 @@ inline __attribute__((always_inline)) void wta_lanes(floatV cells, int g, bool m
 // The first minimum over the lanes of a lane-wise WTA: the smallest cost, then the smallest k
 // among the lanes that have it (ties go to the smallest k, as in wta.cl). Returns k, its cost
 // in *best_cost.
-inline __attribute__((always_inline)) int lane_winner(floatV wta_cost, intV wta_k,
-                                                      float* best_cost)
+inline __attribute__((always_inline)) int lane_winner(floatV wta_cost, intV wta_k, float* best_cost)
 {
 #if VEC == 1
     *best_cost = wta_cost;
@@ -716,15 +706,15 @@ inline __attribute__((always_inline)) int lane_winner(floatV wta_cost, intV wta_
 
 // The runner-up of the WTA (peak_ratio) over this work-item's groups `cells` of a row: the
 // smallest cost among the disparities of [k0, k1] at least two from the winner `best`.
-inline __attribute__((always_inline)) float runner_up(const floatV* cells, int lid, int k0,
-                                                      int k1, int best)
+inline __attribute__((always_inline)) float runner_up(const floatV* cells, int lid, int k0, int k1,
+                                                      int best)
 {
     floatV lane_min = INFINITY;
     FOR_GROUPS(c, g)
     {
         intV k = g * VEC + LANE_K;
-        floatV cost = PICK(cells[c], (floatV)INFINITY,
-                           OUTSIDE(k, k0, k1) | INSIDE(k, best - 1, best + 1));
+        floatV cost =
+            PICK(cells[c], (floatV)INFINITY, OUTSIDE(k, k0, k1) | INSIDE(k, best - 1, best + 1));
         lane_min = PICK(lane_min, cost, LESS(cost, lane_min));
     }
 #if VEC == 1
@@ -754,8 +744,7 @@ typedef struct
 #define WTA_SPACE __local
 #endif
 
-inline __attribute__((always_inline)) void store_row(WTA_SPACE wta_scratch* s, floatV cells,
-                                                     int g)
+inline __attribute__((always_inline)) void store_row(WTA_SPACE wta_scratch* s, floatV cells, int g)
 {
 #if LWS_K == 1
     s->row[g] = cells;
@@ -810,10 +799,16 @@ inline float group_min(int lid, float v, __local wta_scratch* s)
 // local memory (COLUMN_LOCAL, vectors) or in the volume (stored cells).
 #if COLUMN_LOCAL
 typedef __local const floatV* tb_row_t;
-inline floatV tb_cells(tb_row_t tb, int g) { return tb[g]; }
+inline floatV tb_cells(tb_row_t tb, int g)
+{
+    return tb[g];
+}
 #else
 typedef __global const store_t* tb_row_t;
-inline floatV tb_cells(tb_row_t tb, int g) { return LOADV(g, tb); }
+inline floatV tb_cells(tb_row_t tb, int g)
+{
+    return LOADV(g, tb);
+}
 #endif
 
 // The bottom-top step of row y's groups of this work-item (`step`: not on row rows - 1, which
@@ -844,10 +839,14 @@ inline __attribute__((always_inline)) float bt_wta_row(floatV* prev, tb_row_t tb
     floatV wta_cost = INFINITY;
     intV wta_k = NUM_DISP;
     // uniform over the column: loops without the mask or the step where they are not needed
-    if (interior && step) bt_wta_groups(prev, tb, wy, 1, 0, lid, k0, k1, s, &wta_cost, &wta_k);
-    else if (interior) bt_wta_groups(prev, tb, wy, 0, 0, lid, k0, k1, s, &wta_cost, &wta_k);
-    else if (step) bt_wta_groups(prev, tb, wy, 1, 1, lid, k0, k1, s, &wta_cost, &wta_k);
-    else bt_wta_groups(prev, tb, wy, 0, 1, lid, k0, k1, s, &wta_cost, &wta_k);
+    if (interior && step)
+        bt_wta_groups(prev, tb, wy, 1, 0, lid, k0, k1, s, &wta_cost, &wta_k);
+    else if (interior)
+        bt_wta_groups(prev, tb, wy, 0, 0, lid, k0, k1, s, &wta_cost, &wta_k);
+    else if (step)
+        bt_wta_groups(prev, tb, wy, 1, 1, lid, k0, k1, s, &wta_cost, &wta_k);
+    else
+        bt_wta_groups(prev, tb, wy, 0, 1, lid, k0, k1, s, &wta_cost, &wta_k);
     float best_cost;
     int best = lane_winner(wta_cost, wta_k, &best_cost);
 #if LWS_K > 1
@@ -866,22 +865,24 @@ inline __attribute__((always_inline)) float bt_wta_row(floatV* prev, tb_row_t tb
                          cells[min(best + 1, k1)], SUBPIXEL);
 }
 
-__kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1)))
-void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
-                     __global float* disp, int rows, int cols, int min_disp
+__kernel __attribute__((reqd_work_group_size(LWS_K, 1, 1))) void
+dt_vertical_wta(__global store_t* volume, __global const float* w_vert, __global float* disp,
+                int rows, int cols, int min_disp
 #if COLUMN_LOCAL
-                     , __local floatV* column
+                ,
+                __local floatV* column
 #endif
 #if CONFIDENCE
-                     , __global float* peak_ratio_out
+                ,
+                __global float* peak_ratio_out
 #endif
-                     )
+)
 {
     int lid = get_local_id(0), x = get_group_id(1);
     // Disparities whose match lies inside the right image; the same for every row of the column.
     int k0 = max(0, x - (cols - 1) - min_disp), k1 = min(NUM_DISP - 1, x - min_disp);
     if (k0 > k1)
-    {   // uniform over the work-group: nothing of this column is ever used
+    {  // uniform over the work-group: nothing of this column is ever used
         for (int y = lid; y < rows; y += LWS_K)
         {
             disp[y * cols + x] = (float)(min_disp - 1);
@@ -940,14 +941,15 @@ void dt_vertical_wta(__global store_t* volume, __global const float* w_vert,
 // same operations on the same cells as dt_vertical_wta, so the same disparities.
 // One work-item per `cols_per_item` columns (FusedTuning::columnsPerItem); `columns`: two local
 // columns of rows x NGROUPS vectors.
-__kernel __attribute__((reqd_work_group_size(1, 1, 1)))
-void dt_vertical_wta_pipelined(__global const store_t* volume, __global const float* w_vert,
-                               __global float* disp, int rows, int cols, int min_disp,
-                               int cols_per_item, __local floatV* columns
+__kernel __attribute__((reqd_work_group_size(1, 1, 1))) void
+dt_vertical_wta_pipelined(__global const store_t* volume, __global const float* w_vert,
+                          __global float* disp, int rows, int cols, int min_disp, int cols_per_item,
+                          __local floatV* columns
 #if CONFIDENCE
-                               , __global float* peak_ratio_out
+                          ,
+                          __global float* peak_ratio_out
 #endif
-                               )
+)
 {
     int x0 = get_group_id(1) * cols_per_item, x_end = min(cols, x0 + cols_per_item);
     if (x0 >= cols) return;
@@ -964,13 +966,12 @@ void dt_vertical_wta_pipelined(__global const store_t* volume, __global const fl
         // Disparities whose match lies inside the right image; the same for every row.
         int k0 = max(0, x - (cols - 1) - min_disp), k1 = min(NUM_DISP - 1, x - min_disp);
         const bool interior = NUM_DISP_PAD == NUM_DISP && k0 == 0 && k1 == NUM_DISP - 1;
-        _Pragma("unroll")
-        for (int g = 0; g < NGROUPS; ++g) bt[g] = col[(rows - 1) * NGROUPS + g];
+        _Pragma("unroll") for (int g = 0; g < NGROUPS; ++g) bt[g] = col[(rows - 1) * NGROUPS + g];
         for (int i = 0; i < rows; ++i)
         {
             if (has_next)
-                tb_row_local(tb, volume + (size_t)(x + 1) * NUM_DISP_PAD, w_vert, rows, cols,
-                             x + 1, i, 0, next);
+                tb_row_local(tb, volume + (size_t)(x + 1) * NUM_DISP_PAD, w_vert, rows, cols, x + 1,
+                             i, 0, next);
             int y = rows - 1 - i;
             float ratio = 0.0f;
             if (k0 > k1)  // nothing of this column is ever used

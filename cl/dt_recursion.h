@@ -17,6 +17,9 @@
 #define DT_CELLS float
 #endif
 
-inline DT_CELLS dt_step(DT_CELLS cur, float w, DT_CELLS prev) { return cur + w * (prev - cur); }
+inline DT_CELLS dt_step(DT_CELLS cur, float w, DT_CELLS prev)
+{
+    return cur + w * (prev - cur);
+}
 
 #endif

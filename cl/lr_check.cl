@@ -17,17 +17,17 @@
 #define PIX_VEC 1
 #endif
 #define PIX_CAT_(a, b) a##b
-#define PIX_CAT(a, b) PIX_CAT_(a, b)
+#define PIX_CAT(a, b)  PIX_CAT_(a, b)
 #if PIX_VEC > 1
 #define PIX_FLOAT PIX_CAT(float, PIX_VEC)
-#define PIX_INT PIX_CAT(int, PIX_VEC)
-#define PIX_LOAD PIX_CAT(vload, PIX_VEC)
+#define PIX_INT   PIX_CAT(int, PIX_VEC)
+#define PIX_LOAD  PIX_CAT(vload, PIX_VEC)
 #define PIX_STORE PIX_CAT(vstore, PIX_VEC)
 #endif
-#define LABEL_CORRECT 0
-#define LABEL_MISMATCH 1
+#define LABEL_CORRECT   0
+#define LABEL_MISMATCH  1
 #define LABEL_OCCLUSION 2
-#define LABEL_OUTSIDE 3  // fill's one-pixel border around the labels: a walk stops there
+#define LABEL_OUTSIDE   3  // fill's one-pixel border around the labels: a walk stops there
 
 // rint(v) for |v| < 2^22: adding 1.5 * 2^23 leaves no fraction bits, so the sum is rounded to an
 // integer in the default mode (to nearest, ties to even) exactly as rint rounds; PoCL's rint is
@@ -130,15 +130,15 @@ inline int occlusion_end(__global const float* d, __global const uchar* lab,
     for (int k = b + 1; k <= hi && lab[k] == LABEL_CORRECT && e == b; ++k)
         if (colour_diff(im + k * cn, im + (k - 1) * cn, cn) >= OCC_EDGE_MIN) e = k;
     for (int k = b; k < e; ++k)
-        if (colour_diff(im + k * cn, im + (a - 1) * cn, cn) >= colour_diff(im + k * cn, im + e * cn, cn))
+        if (colour_diff(im + k * cn, im + (a - 1) * cn, cn) >=
+            colour_diff(im + k * cn, im + e * cn, cn))
             return b;
     return e;
 }
 
 __kernel void refine_occlusions(__global const float* disp, __global const uchar* image,
-                                int img_step, int img_offset, int cn,
-                                __global const uchar* label, __global uchar* out, int rows,
-                                int cols)
+                                int img_step, int img_offset, int cn, __global const uchar* label,
+                                __global uchar* out, int rows, int cols)
 {
     int y = get_global_id(0);
     if (y >= rows) return;
@@ -150,7 +150,11 @@ __kernel void refine_occlusions(__global const float* disp, __global const uchar
     int x = 0;
     while (x < cols)
     {
-        if (lab[x] == LABEL_CORRECT) { ++x; continue; }
+        if (lab[x] == LABEL_CORRECT)
+        {
+            ++x;
+            continue;
+        }
         int a = x;
         bool occluded = false;
         for (; x < cols && lab[x] != LABEL_CORRECT; ++x) occluded |= lab[x] == LABEL_OCCLUSION;
@@ -172,12 +176,14 @@ __kernel void refine_occlusions(__global const float* disp, __global const uchar
 // foreground reaching the edge when both diagonals see it; one diagonal alone is often a slanted
 // ground plane).
 // Reads only pixels labelled correct (and the pixel itself), so every pixel is independent.
-__constant float dir_x[16] = { 1.0f, 0.9238795f, 0.7071068f, 0.3826834f, 0.0f, -0.3826834f,
-                               -0.7071068f, -0.9238795f, -1.0f, -0.9238795f, -0.7071068f,
-                               -0.3826834f, 0.0f, 0.3826834f, 0.7071068f, 0.9238795f };
-__constant float dir_y[16] = { 0.0f, 0.3826834f, 0.7071068f, 0.9238795f, 1.0f, 0.9238795f,
-                               0.7071068f, 0.3826834f, 0.0f, -0.3826834f, -0.7071068f,
-                               -0.9238795f, -1.0f, -0.9238795f, -0.7071068f, -0.3826834f };
+__constant float dir_x[16] = { 1.0f,  0.9238795f,  0.7071068f,  0.3826834f,
+                               0.0f,  -0.3826834f, -0.7071068f, -0.9238795f,
+                               -1.0f, -0.9238795f, -0.7071068f, -0.3826834f,
+                               0.0f,  0.3826834f,  0.7071068f,  0.9238795f };
+__constant float dir_y[16] = { 0.0f,  0.3826834f,  0.7071068f,  0.9238795f,
+                               1.0f,  0.9238795f,  0.7071068f,  0.3826834f,
+                               0.0f,  -0.3826834f, -0.7071068f, -0.9238795f,
+                               -1.0f, -0.9238795f, -0.7071068f, -0.3826834f };
 
 // The walks' offsets: steps[i * max_r + r - 1] = (rint(dir_x[i] r), rint(dir_y[i] r)) for
 // 1 <= r <= max_r, and the same offset in the bordered labels (row stride lstride) in
@@ -291,6 +297,7 @@ __kernel void fill_scan_lines(__global const uchar* label, int lstride, __global
 // (+inf where a direction found none) through Batcher's odd-even merge sort of 16 inputs; the n
 // found values are then its first n and element (n - 1) / 2 is the value the insertion sort of
 // the C++ reference picks (tests/test_median_network.cpp proves that it sorts every input).
+// clang-format off
 #define FILL_NET_16 \
     CS(0,1) CS(2,3) CS(0,2) CS(1,3) CS(1,2) CS(4,5) CS(6,7) CS(4,6) CS(5,7) CS(5,6) CS(0,4) \
     CS(2,6) CS(2,4) CS(1,5) CS(3,7) CS(3,5) CS(1,2) CS(3,4) CS(5,6) CS(8,9) CS(10,11) CS(8,10) \
@@ -299,6 +306,7 @@ __kernel void fill_scan_lines(__global const uchar* label, int lstride, __global
     CS(4,8) CS(2,10) CS(6,14) CS(6,10) CS(2,4) CS(6,8) CS(10,12) CS(1,9) CS(5,13) CS(5,9) \
     CS(3,11) CS(7,15) CS(7,11) CS(3,5) CS(7,9) CS(11,13) CS(1,2) CS(3,4) CS(5,6) CS(7,8) \
     CS(9,10) CS(11,12) CS(13,14)
+// clang-format on
 
 // The left-edge extrapolation above from fill_scan's steps along the lattice directions 0 (+x),
 // 2 (+x, +y) and 14 (+x, -y); false when none of them finds a correct pixel.
@@ -324,16 +332,19 @@ inline bool left_edge_value(__global const float* disp, __global const ushort* d
 // walk step is one offset read and one label read, without bounds checks. `dist`: fill_scan's
 // steps to the nearest correct pixel along the lattice directions, which need no walk.
 __kernel void fill(__global const float* disp, __global const uchar* label, int lstride,
-                   __global const ushort* dist, __global float* out,
-                   __global const int2* steps, __global const int* lsteps, int max_r, int rows,
-                   int cols)
+                   __global const ushort* dist, __global float* out, __global const int2* steps,
+                   __global const int* lsteps, int max_r, int rows, int cols)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
     int idx = y * cols + x, lidx = (y + 1) * lstride + x + 1;
     size_t plane = (size_t)rows * cols;
     uchar l = label[lidx];
-    if (l == LABEL_CORRECT) { out[idx] = disp[idx]; return; }
+    if (l == LABEL_CORRECT)
+    {
+        out[idx] = disp[idx];
+        return;
+    }
     float result = disp[idx];
     bool found =
         dist[4 * plane + idx] == 0 && left_edge_value(disp, dist, idx, plane, cols, &result);
@@ -364,23 +375,29 @@ __kernel void fill(__global const float* disp, __global const uchar* label, int 
             v[i] = hit ? disp[idx + off] : INFINITY;
             n += hit;
         }
-#define CS(i, j)                                                                              \
-    {                                                                                         \
-        float a_ = v[i], b_ = v[j];                                                           \
-        v[i] = a_ < b_ ? a_ : b_;                                                             \
-        v[j] = a_ < b_ ? b_ : a_;                                                             \
+#define CS(i, j)                                                                                   \
+    {                                                                                              \
+        float a_ = v[i], b_ = v[j];                                                                \
+        v[i] = a_ < b_ ? a_ : b_;                                                                  \
+        v[j] = a_ < b_ ? b_ : a_;                                                                  \
     }
         FILL_NET_16
 #undef CS
-        if (n > 0) { result = v[(n - 1) / 2]; found = true; }
+        if (n > 0)
+        {
+            result = v[(n - 1) / 2];
+            found = true;
+        }
     }
     // Occlusion (or no correct pixel in any direction): the nearest correct pixel on the row,
     // left (direction 8) first, then right (direction 0).
     if (!found)
     {
         int kl = dist[4 * plane + idx], kr = dist[idx];
-        if (kl > 0) result = disp[idx - kl];
-        else if (kr > 0) result = disp[idx + kr];
+        if (kl > 0)
+            result = disp[idx - kl];
+        else if (kr > 0)
+            result = disp[idx + kr];
     }
     out[idx] = result;
 }
@@ -393,6 +410,7 @@ __kernel void fill(__global const float* disp, __global const uchar* label, int 
 // and the n valid values are its first n: element (n - 1) / 2 is the same value the insertion
 // sort of the C++ reference picks. tests/test_median_network.cpp proves that both networks
 // sort every input (the 0-1 principle, all 2^9 and 2^25 inputs of zeros and ones).
+// clang-format off
 #define MEDIAN_NET_9 \
     CS(0,1) CS(2,3) CS(4,5) CS(6,7) CS(0,2) CS(1,3) CS(4,6) CS(5,7) CS(1,2) CS(5,6) CS(0,4) \
     CS(1,5) CS(2,6) CS(3,7) CS(2,4) CS(3,5) CS(1,2) CS(3,4) CS(5,6) CS(0,8) CS(4,8) CS(2,4) \
@@ -414,17 +432,18 @@ __kernel void fill(__global const float* disp, __global const uchar* label, int 
     CS(3,5) CS(6,8) CS(7,9) CS(10,12) CS(11,13) CS(14,16) CS(15,17) CS(18,20) CS(19,21) \
     CS(22,24) CS(1,2) CS(3,4) CS(5,6) CS(7,8) CS(9,10) CS(11,12) CS(13,14) CS(15,16) \
     CS(17,18) CS(19,20) CS(21,22) CS(23,24)
+// clang-format on
 #define MEDIAN_N ((2 * MEDIAN_R + 1) * (2 * MEDIAN_R + 1))
 #if MEDIAN_R == 1
 #define MEDIAN_NET MEDIAN_NET_9
 #else
 #define MEDIAN_NET MEDIAN_NET_25
 #endif
-#define CS(i, j)                                                                              \
-    {                                                                                         \
-        MEDIAN_T a_ = v[i], b_ = v[j];                                                        \
-        v[i] = a_ < b_ ? a_ : b_;                                                             \
-        v[j] = a_ < b_ ? b_ : a_;                                                             \
+#define CS(i, j)                                                                                   \
+    {                                                                                              \
+        MEDIAN_T a_ = v[i], b_ = v[j];                                                             \
+        v[i] = a_ < b_ ? a_ : b_;                                                                  \
+        v[j] = a_ < b_ ? b_ : a_;                                                                  \
     }
 
 // The median of the window of (x, y), one pixel; the CS network of MEDIAN_R on `v`.
@@ -504,8 +523,8 @@ inline bool out_of_range(float d, int min_disp, int max_disp)
 }
 
 __kernel void to_disp16s(__global const float* src, __global uchar* dst, int dst_step,
-                         int dst_offset, int rows, int cols, int min_disp, int max_disp,
-                         float sign, int invalid)
+                         int dst_offset, int rows, int cols, int min_disp, int max_disp, float sign,
+                         int invalid)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
@@ -516,8 +535,8 @@ __kernel void to_disp16s(__global const float* src, __global uchar* dst, int dst
 }
 
 __kernel void to_disp32f(__global const float* src, __global uchar* dst, int dst_step,
-                         int dst_offset, int rows, int cols, int min_disp, int max_disp,
-                         float sign, int invalid)
+                         int dst_offset, int rows, int cols, int min_disp, int max_disp, float sign,
+                         int invalid)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;

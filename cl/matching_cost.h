@@ -25,8 +25,8 @@
 // (wsad = alpha * (1/(255*CN)), wham = (1 - alpha) * (1/CENSUS_BITS): uniform, so two multiplies
 // and an add per cell), in this order of operations everywhere (the C++ reference and the
 // trainer too), so that with contraction off every path rounds alike.
-#define MATCH_COST(fsad, fham, alpha)                                                         \
-    ((fsad) * ((alpha) * (1.0f / (255.0f * CN))) +                                            \
+#define MATCH_COST(fsad, fham, alpha)                                                              \
+    ((fsad) * ((alpha) * (1.0f / (255.0f * CN))) +                                                 \
      (fham) * ((1.0f - (alpha)) * (1.0f / CENSUS_BITS)))
 
 // Sub-pixel refinement of a winner-takes-all: the offset of the vertex of the parabola through

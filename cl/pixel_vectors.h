@@ -18,12 +18,11 @@ typedef uint u32x16 __attribute__((ext_vector_type(16)));
 
 // Channel c (a constant, 0..2) of 16 interleaved 3-channel pixels `raw` (u8x48_u), as 16 values
 // of vector type T.
-#define CHANNEL_OF_16(raw, c, T)                                                              \
-    __builtin_convertvector(__builtin_shufflevector(raw, raw, c, c + 3, c + 6, c + 9, c + 12,   \
-                                                    c + 15, c + 18, c + 21, c + 24, c + 27,   \
-                                                    c + 30, c + 33, c + 36, c + 39, c + 42,   \
-                                                    c + 45),                                  \
-                            T)
+#define CHANNEL_OF_16(raw, c, T)                                                                   \
+    __builtin_convertvector(                                                                       \
+        __builtin_shufflevector(raw, raw, c, c + 3, c + 6, c + 9, c + 12, c + 15, c + 18, c + 21,  \
+                                c + 24, c + 27, c + 30, c + 33, c + 36, c + 39, c + 42, c + 45),   \
+        T)
 #endif
 
 #endif

@@ -18,12 +18,13 @@
 #define CONFIDENCE 0
 #endif
 
-__kernel void wta(__global const float* volume, __global float* disp,
-                  int rows, int cols, int min_disp, int num_disp
+__kernel void wta(__global const float* volume, __global float* disp, int rows, int cols,
+                  int min_disp, int num_disp
 #if CONFIDENCE
-                  , __global float* peak_ratio_out
+                  ,
+                  __global float* peak_ratio_out
 #endif
-                  )
+)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
@@ -44,7 +45,11 @@ __kernel void wta(__global const float* volume, __global float* disp,
     for (int k = k0 + 1; k <= k1; ++k)
     {
         float v = c[k];
-        if (v < best_cost) { best_cost = v; best = k; }
+        if (v < best_cost)
+        {
+            best_cost = v;
+            best = k;
+        }
     }
     disp[y * cols + x] = wta_disparity(min_disp, best, k0, k1, c[max(best - 1, k0)], best_cost,
                                        c[min(best + 1, k1)], SUBPIXEL);

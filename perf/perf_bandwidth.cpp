@@ -81,21 +81,28 @@ View makeView(const cv::Mat& l, const cv::Mat& r)
     return v;
 }
 
-enum StageKind { SIMPLE, FUSED_FLOAT, FUSED_HALF };
+enum StageKind
+{
+    SIMPLE,
+    FUSED_FLOAT,
+    FUSED_HALF
+};
 
 void BM_DTStage(benchmark::State& st, cv::Size sz, int ndisp, StageKind kind)
 {
     TargetScope scope(target());
     cv::Mat big(sz.height, sz.width + ndisp, CV_8UC3);
     cv::RNG(7).fill(big, cv::RNG::UNIFORM, 0, 256);
-    const cv::Mat l = big.colRange(ndisp, ndisp + sz.width), r = big.colRange(ndisp / 2, ndisp / 2 + sz.width);
+    const cv::Mat l = big.colRange(ndisp, ndisp + sz.width),
+                  r = big.colRange(ndisp / 2, ndisp / 2 + sz.width);
     cv::Mat lf, rf;
     cv::flip(r, lf, 1);
     cv::flip(l, rf, 1);
     View views[2] = { makeView(l, r), makeView(lf, rf) };  // the left view and the mirrored right
     stages::DisparityRange range;
     range.numDisparities = ndisp;
-    cv::dt::ocl::FusedTuning tuning = cv::dt::ocl::fusedTuning(cv::ocl::Device::getDefault(), ndisp);
+    cv::dt::ocl::FusedTuning tuning =
+        cv::dt::ocl::fusedTuning(cv::ocl::Device::getDefault(), ndisp);
     tuning.halfStorage = kind == FUSED_HALF;
     const bool fused = kind != SIMPLE;
     cv::dt::PipelineParams params{};
@@ -147,9 +154,9 @@ void registerBandwidthBenchmarks(const std::vector<cv::Vec3i>& sizes, bool tiny)
     for (const cv::Vec3i& s : sizes)
     {
         const std::string suffix = cv::format("/%dx%d/%d", s[0], s[1], s[2]);
-        const std::pair<const char*, StageKind> kinds[] = {
-            { "DTStage_FusedFloat", FUSED_FLOAT }, { "DTStage_FusedHalf", FUSED_HALF },
-            { "DTStage_Simple", SIMPLE } };
+        const std::pair<const char*, StageKind> kinds[] = { { "DTStage_FusedFloat", FUSED_FLOAT },
+                                                            { "DTStage_FusedHalf", FUSED_HALF },
+                                                            { "DTStage_Simple", SIMPLE } };
         for (const auto& k : kinds)
         {
             auto* b = benchmark::RegisterBenchmark((k.first + suffix).c_str(), BM_DTStage,

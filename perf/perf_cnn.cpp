@@ -111,7 +111,8 @@ void BM_Conv3x3(benchmark::State& st, int w, int h, int kernel)
     };
     run();  // warm-up: program build
     for (auto _ : st) run();
-    st.counters["GFLOP"] = benchmark::Counter(d.flops / 1e9, benchmark::Counter::kIsIterationInvariantRate);
+    st.counters["GFLOP"] =
+        benchmark::Counter(d.flops / 1e9, benchmark::Counter::kIsIterationInvariantRate);
     st.SetLabel(label);
 }
 
@@ -159,13 +160,20 @@ void registerCnnBenchmarks(const std::string& weights, bool tiny)
     const std::string size = "/" + std::to_string(w) + "x" + std::to_string(h);
     const std::string stacked = "/" + std::to_string(w) + "x" + std::to_string(2 * h);
     benchmark::internal::Benchmark* b[] = {
-        benchmark::RegisterBenchmark(("Conv3x3_Tiled" + size).c_str(), BM_Conv3x3, w, h, int(CONV3X3_TILED)),
-        benchmark::RegisterBenchmark(("Conv3x3_Vector" + size).c_str(), BM_Conv3x3, w, h, int(CONV3X3_VECTOR)),
+        benchmark::RegisterBenchmark(("Conv3x3_Tiled" + size).c_str(), BM_Conv3x3, w, h,
+                                     int(CONV3X3_TILED)),
+        benchmark::RegisterBenchmark(("Conv3x3_Vector" + size).c_str(), BM_Conv3x3, w, h,
+                                     int(CONV3X3_VECTOR)),
         benchmark::RegisterBenchmark(("Conv3x3_Cpp" + size).c_str(), BM_Conv3x3, w, h, -1),
-        benchmark::RegisterBenchmark(("EdgeCnn_UMat" + size).c_str(), BM_EdgeCnn, weights, w, h, true, false),
-        benchmark::RegisterBenchmark(("EdgeCnn_Mat" + size).c_str(), BM_EdgeCnn, weights, w, h, false, false),
-        benchmark::RegisterBenchmark(("EdgeCnn_UMat" + stacked).c_str(), BM_EdgeCnn, weights, w, 2 * h, true, false),
-        benchmark::RegisterBenchmark(("EdgeCnn_UMat_Pair" + size).c_str(), BM_EdgeCnn, weights, w, h, true, true)};
+        benchmark::RegisterBenchmark(("EdgeCnn_UMat" + size).c_str(), BM_EdgeCnn, weights, w, h,
+                                     true, false),
+        benchmark::RegisterBenchmark(("EdgeCnn_Mat" + size).c_str(), BM_EdgeCnn, weights, w, h,
+                                     false, false),
+        benchmark::RegisterBenchmark(("EdgeCnn_UMat" + stacked).c_str(), BM_EdgeCnn, weights, w,
+                                     2 * h, true, false),
+        benchmark::RegisterBenchmark(("EdgeCnn_UMat_Pair" + size).c_str(), BM_EdgeCnn, weights, w,
+                                     h, true, true)
+    };
     for (auto* x : b)
     {
         x->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -23,10 +23,10 @@
 // matcher holds ("devmem", bytes).
 #include <opencv_dt/stereo_dt_matcher.hpp>
 
+#include "edge_cnn_cases.hpp"   // tests/: random paper-sized weights
 #include "opencv_matchers.hpp"  // tools/common
-#include "perf_bandwidth.hpp"  // DeviceCopy, DTStage_* rows
-#include "perf_cnn.hpp"        // Conv3x3_*, EdgeCnn_* rows
-#include "edge_cnn_cases.hpp"  // tests/: random paper-sized weights
+#include "perf_bandwidth.hpp"   // DeviceCopy, DTStage_* rows
+#include "perf_cnn.hpp"         // Conv3x3_*, EdgeCnn_* rows
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/ocl.hpp>
@@ -64,10 +64,12 @@ cv::Mat fitTo(const cv::Mat& img, cv::Size sz)
 {
     const double s = std::max(double(sz.width) / img.cols, double(sz.height) / img.rows);
     cv::Mat r;
-    cv::resize(img, r, cv::Size(std::max(sz.width, int(std::ceil(img.cols * s))),
-                                std::max(sz.height, int(std::ceil(img.rows * s)))),
+    cv::resize(img, r,
+               cv::Size(std::max(sz.width, int(std::ceil(img.cols * s))),
+                        std::max(sz.height, int(std::ceil(img.rows * s)))),
                0, 0, s < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
-    return r(cv::Rect((r.cols - sz.width) / 2, (r.rows - sz.height) / 2, sz.width, sz.height)).clone();
+    return r(cv::Rect((r.cols - sz.width) / 2, (r.rows - sz.height) / 2, sz.width, sz.height))
+        .clone();
 }
 
 // Smoothed noise, right view = left shifted by a disparity that varies with the row.
@@ -108,7 +110,8 @@ Pair makePair(cv::Size sz, int ndisp)
                 fs["left"] >> L;
                 fs["right"] >> R;
             }
-            if (L.empty() || R.empty() || L.type() != CV_8UC3 || R.size() != L.size() || R.type() != L.type())
+            if (L.empty() || R.empty() || L.type() != CV_8UC3 || R.size() != L.size() ||
+                R.type() != L.type())
             {
                 std::cerr << "opencv_dt_perf: OPENCV_DT_PERF_INPUT '" << input
                           << "' holds no 8-bit BGR pair 'left', 'right' of one size\n";
@@ -124,7 +127,8 @@ Pair makePair(cv::Size sz, int ndisp)
 #endif
         if (L.empty() || R.empty())
             std::cerr << "opencv_dt_perf: KITTI pair not found under " << dataDir()
-                      << " (or built without imgcodecs and no OPENCV_DT_PERF_INPUT), using synthetic images\n";
+                      << " (or built without imgcodecs and no OPENCV_DT_PERF_INPUT), using "
+                         "synthetic images\n";
     }
     Pair p;
     if (!L.empty() && !R.empty())
@@ -140,7 +144,10 @@ Pair makePair(cv::Size sz, int ndisp)
 }
 
 // "OpenCL (own context): <device>" -> "OpenCL (own context)"; the full string is in the context.
-std::string shortDevice(const std::string& info) { return info.substr(0, info.find(':')); }
+std::string shortDevice(const std::string& info)
+{
+    return info.substr(0, info.find(':'));
+}
 
 // Counters are rates: "Mpix" reads Mpix/s, "Mpix*disp" reads Mpix*disparities/s.
 void setCounters(benchmark::State& st, cv::Size sz, int ndisp)
@@ -160,7 +167,8 @@ const std::string& learnedWeights()
         const std::string tmp = cv::tempfile("_perf_edge_cnn.safetensors");
         dttest::StMetadata md = dttest::edgeCnnMetadata();
         md["architecture"] = "random paper-sized (perf)";
-        dttest::writeSafetensors(tmp, dttest::randomEdgeCnn({ 32, 64, 128, 256, 256 }, { 2, 2, 3, 3, 3 }, 7), md);
+        dttest::writeSafetensors(
+            tmp, dttest::randomEdgeCnn({ 32, 64, 128, 256, 256 }, { 2, 2, 3, 3, 3 }, 7), md);
         std::atexit([] { std::remove(learnedWeights().c_str()); });
         return tmp;
     }();
@@ -173,10 +181,11 @@ std::string stageKey(std::string name)
     for (const char* view : { "left view: ", "right view: " })
         if (name.rfind(view, 0) == 0) name = name.substr(std::strlen(view));
     const std::pair<const char*, const char*> keys[] = {
-        { "fused", "cost+dt+wta" }, { "census + cost", "census+cost" }, { "census", "census" },
-        { "edge weights", "edges" },
-        { "domain transform", "dt" }, { "winner", "wta" },      { "left-right", "lr+fill" },
-        { "median", "median" } };
+        { "fused", "cost+dt+wta" },   { "census + cost", "census+cost" },
+        { "census", "census" },       { "edge weights", "edges" },
+        { "domain transform", "dt" }, { "winner", "wta" },
+        { "left-right", "lr+fill" },  { "median", "median" }
+    };
     for (const auto& k : keys)
         if (name.find(k.first) != std::string::npos) return k.second;
     return name;
@@ -184,10 +193,12 @@ std::string stageKey(std::string name)
 
 // One profiled compute() after the timed ones: device time per stage, and memory held.
 template <class A>
-void deviceCounters(benchmark::State& st, cv::dt::StereoDTMatcher& m, const A& l, const A& r, A& disp)
+void deviceCounters(benchmark::State& st, cv::dt::StereoDTMatcher& m, const A& l, const A& r,
+                    A& disp)
 {
-    st.counters["devmem"] = benchmark::Counter(double(m.getDeviceMemoryUsage()),
-                                               benchmark::Counter::kDefaults, benchmark::Counter::kIs1024);
+    st.counters["devmem"] =
+        benchmark::Counter(double(m.getDeviceMemoryUsage()), benchmark::Counter::kDefaults,
+                           benchmark::Counter::kIs1024);
     m.setProfiling(true);
     m.compute(l, r, disp);
     m.setProfiling(false);
@@ -330,7 +341,8 @@ void BM_Video_DT(benchmark::State& st, cv::Size sz, int ndisp, bool pipelined)
 void BM_Video_SGBM3Way(benchmark::State& st, cv::Size sz, int ndisp)
 {
     const std::vector<Pair> f = videoFrames(sz, ndisp);
-    cv::Ptr<cv::StereoMatcher> m = cv::dt::eval::createSGBM(cv::StereoSGBM::MODE_SGBM_3WAY, ndisp, 3);
+    cv::Ptr<cv::StereoMatcher> m =
+        cv::dt::eval::createSGBM(cv::StereoSGBM::MODE_SGBM_3WAY, ndisp, 3);
     cv::Mat disp;
     m->compute(f[0].l, f[0].r, disp);
     for (auto _ : st)
@@ -353,23 +365,32 @@ struct Case
 int main(int argc, char** argv)
 {
     const bool tiny = envOn("OPENCV_DT_PERF_TINY");
-    const std::vector<Case> cases =
-        tiny ? std::vector<Case>{{160, 96, 16}, {128, 64, 32}}
-             : std::vector<Case>{{1242, 375, 128}, {1242, 375, 256}, {640, 480, 64}, {1920, 1080, 256}};
+    const std::vector<Case> cases = tiny ? std::vector<Case>{ { 160, 96, 16 }, { 128, 64, 32 } }
+                                         : std::vector<Case>{ { 1242, 375, 128 },
+                                                              { 1242, 375, 256 },
+                                                              { 640, 480, 64 },
+                                                              { 1920, 1080, 256 } };
     for (const Case& c : cases)
     {
         const cv::Size sz(c.w, c.h);
-        const std::string suffix = "/" + std::to_string(c.w) + "x" + std::to_string(c.h) + "/" + std::to_string(c.ndisp);
+        const std::string suffix =
+            "/" + std::to_string(c.w) + "x" + std::to_string(c.h) + "/" + std::to_string(c.ndisp);
         std::vector<benchmark::internal::Benchmark*> b = {
-            benchmark::RegisterBenchmark(("DT_UMat" + suffix).c_str(), BM_DT_UMat, sz, c.ndisp, false),
-            benchmark::RegisterBenchmark(("DT_Mat" + suffix).c_str(), BM_DT_Mat, sz, c.ndisp, false)};
+            benchmark::RegisterBenchmark(("DT_UMat" + suffix).c_str(), BM_DT_UMat, sz, c.ndisp,
+                                         false),
+            benchmark::RegisterBenchmark(("DT_Mat" + suffix).c_str(), BM_DT_Mat, sz, c.ndisp, false)
+        };
         if (!tiny || &c == &cases.front())  // the smoke run: the CNN at one size is enough
         {
-            b.push_back(benchmark::RegisterBenchmark(("DT_UMat_CNN" + suffix).c_str(), BM_DT_UMat, sz, c.ndisp, true));
-            b.push_back(benchmark::RegisterBenchmark(("DT_Mat_CNN" + suffix).c_str(), BM_DT_Mat, sz, c.ndisp, true));
+            b.push_back(benchmark::RegisterBenchmark(("DT_UMat_CNN" + suffix).c_str(), BM_DT_UMat,
+                                                     sz, c.ndisp, true));
+            b.push_back(benchmark::RegisterBenchmark(("DT_Mat_CNN" + suffix).c_str(), BM_DT_Mat, sz,
+                                                     c.ndisp, true));
         }
-        b.push_back(benchmark::RegisterBenchmark(("SGBM3Way" + suffix).c_str(), BM_SGBM3Way, sz, c.ndisp));
-        b.push_back(benchmark::RegisterBenchmark(("StereoBM" + suffix).c_str(), BM_StereoBM, sz, c.ndisp));
+        b.push_back(
+            benchmark::RegisterBenchmark(("SGBM3Way" + suffix).c_str(), BM_SGBM3Way, sz, c.ndisp));
+        b.push_back(
+            benchmark::RegisterBenchmark(("StereoBM" + suffix).c_str(), BM_StereoBM, sz, c.ndisp));
         for (auto* x : b)
         {
             x->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -380,11 +401,16 @@ int main(int argc, char** argv)
         const Case& c = cases.front();  // 1242x375/128 (smoke run: the first tiny case)
         const cv::Size sz(c.w, c.h);
         const std::string suffix = "/" + std::to_string(c.w) + "x" + std::to_string(c.h) + "/" +
-                                   std::to_string(c.ndisp) + "/" + std::to_string(kFrames) + "frames";
+                                   std::to_string(c.ndisp) + "/" + std::to_string(kFrames) +
+                                   "frames";
         benchmark::internal::Benchmark* v[3] = {
-            benchmark::RegisterBenchmark(("Video_DT_UMat_sync" + suffix).c_str(), BM_Video_DT, sz, c.ndisp, false),
-            benchmark::RegisterBenchmark(("Video_DT_UMat_pipelined" + suffix).c_str(), BM_Video_DT, sz, c.ndisp, true),
-            benchmark::RegisterBenchmark(("Video_SGBM3Way" + suffix).c_str(), BM_Video_SGBM3Way, sz, c.ndisp)};
+            benchmark::RegisterBenchmark(("Video_DT_UMat_sync" + suffix).c_str(), BM_Video_DT, sz,
+                                         c.ndisp, false),
+            benchmark::RegisterBenchmark(("Video_DT_UMat_pipelined" + suffix).c_str(), BM_Video_DT,
+                                         sz, c.ndisp, true),
+            benchmark::RegisterBenchmark(("Video_SGBM3Way" + suffix).c_str(), BM_Video_SGBM3Way, sz,
+                                         c.ndisp)
+        };
         for (auto* x : v)
         {
             x->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -405,10 +431,12 @@ int main(int argc, char** argv)
         benchmark::AddCustomContext("opencv_dt.device", m->getDeviceInfo());
         benchmark::AddCustomContext("opencv.version", CV_VERSION);
         benchmark::AddCustomContext("opencv.threads", std::to_string(cv::getNumThreads()));
-        benchmark::AddCustomContext("opencv.ocl", cv::ocl::useOpenCL() ? cv::ocl::Device::getDefault().name() : "off");
+        benchmark::AddCustomContext(
+            "opencv.ocl", cv::ocl::useOpenCL() ? cv::ocl::Device::getDefault().name() : "off");
         benchmark::AddCustomContext("input", envOn("OPENCV_DT_PERF_SYNTHETIC") ? "synthetic"
-                                             : std::getenv("OPENCV_DT_PERF_INPUT") ? std::getenv("OPENCV_DT_PERF_INPUT")
-                                             : "kitti2015/000046_10 (scaled+cropped)");
+                                             : std::getenv("OPENCV_DT_PERF_INPUT")
+                                                 ? std::getenv("OPENCV_DT_PERF_INPUT")
+                                                 : "kitti2015/000046_10 (scaled+cropped)");
         m->setWeights(learnedWeights());
         benchmark::AddCustomContext("opencv_dt.learned_weights", m->getWeightsInfo());
     }

@@ -5,9 +5,7 @@
 
 #include <cstdio>
 
-namespace cv {
-namespace dt {
-namespace sample {
+namespace cv { namespace dt { namespace sample {
 
 FrameTimes runFrames(FrameSource& source, int maxFrames,
                      const std::function<void(const Mat& left, const Mat& right)>& compute,
@@ -39,14 +37,14 @@ FrameTimes runFrames(FrameSource& source, int maxFrames,
 
 void printFrameTimes(const FrameTimes& t)
 {
-    std::printf("frames: %d; first frame compute(): %.1f ms (builds the OpenCL programs)\n", t.frames, t.firstMs);
+    std::printf("frames: %d; first frame compute(): %.1f ms (builds the OpenCL programs)\n",
+                t.frames, t.firstMs);
     if (t.frames < 2) return;
     const int n = t.frames - 1;
-    std::printf("frames 2..%d: compute() %.1f ms/frame = %.2f fps; whole loop (read, compute, write) "
-                "%.1f ms/frame = %.2f fps\n",
-                t.frames, t.computeMs / n, 1000.0 * n / t.computeMs, t.loopMs / n, 1000.0 * n / t.loopMs);
+    std::printf(
+        "frames 2..%d: compute() %.1f ms/frame = %.2f fps; whole loop (read, compute, write) "
+        "%.1f ms/frame = %.2f fps\n",
+        t.frames, t.computeMs / n, 1000.0 * n / t.computeMs, t.loopMs / n, 1000.0 * n / t.loopMs);
 }
 
-}  // namespace sample
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::sample

@@ -7,17 +7,15 @@
 
 #include <functional>
 
-namespace cv {
-namespace dt {
-namespace sample {
+namespace cv { namespace dt { namespace sample {
 
 /** Times of a run. The first frame is apart: it builds the OpenCL programs and the buffers. */
 struct FrameTimes
 {
-    int frames = 0;           //!< frames processed
-    double firstMs = 0;       //!< compute() of the first frame
-    double computeMs = 0;     //!< compute() of the frames after the first, summed
-    double loopMs = 0;        //!< the whole loop (read, compute, write) of the frames after the first
+    int frames = 0;        //!< frames processed
+    double firstMs = 0;    //!< compute() of the first frame
+    double computeMs = 0;  //!< compute() of the frames after the first, summed
+    double loopMs = 0;     //!< the whole loop (read, compute, write) of the frames after the first
 };
 
 /** Reads every pair (at most maxFrames when > 0), calls compute(left, right) then
@@ -30,8 +28,6 @@ FrameTimes runFrames(FrameSource& source, int maxFrames,
 whole loop. */
 void printFrameTimes(const FrameTimes& times);
 
-}  // namespace sample
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::sample
 
 #endif

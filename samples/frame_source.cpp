@@ -8,9 +8,7 @@
 #include <cstring>
 #include <filesystem>
 
-namespace cv {
-namespace dt {
-namespace sample {
+namespace cv { namespace dt { namespace sample {
 
 namespace {
 
@@ -21,16 +19,21 @@ std::pair<size_t, size_t> findConversion(const std::string& pattern)
     for (size_t i = 0; i < pattern.size(); ++i)
     {
         if (pattern[i] != '%') continue;
-        if (i + 1 < pattern.size() && pattern[i + 1] == '%') { ++i; continue; }
+        if (i + 1 < pattern.size() && pattern[i + 1] == '%')
+        {
+            ++i;
+            continue;
+        }
         size_t j = i + 1;
         while (j < pattern.size() && std::strchr("0-+ #", pattern[j])) ++j;
         while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j]))) ++j;
         if (j >= pattern.size() || !std::strchr("diu", pattern[j]))
-            CV_Error(Error::StsBadArg, "'" + pattern + "': a frame pattern may hold only integer conversions "
-                                       "(%d, %06d; %% for a literal %)");
+            CV_Error(Error::StsBadArg, "'" + pattern +
+                                           "': a frame pattern may hold only integer conversions "
+                                           "(%d, %06d; %% for a literal %)");
         if (found.first != std::string::npos)
             CV_Error(Error::StsBadArg, "'" + pattern + "': a frame pattern needs exactly one %d");
-        found = {i, j + 1 - i};
+        found = { i, j + 1 - i };
         i = j;
     }
     return found;
@@ -49,27 +52,37 @@ std::string unescapePercent(const std::string& s)
 
 [[noreturn]] void cannotRead(const std::string& what, const std::string& path)
 {
-    CV_Error(Error::StsError, "cannot read " + what + " " + path +
-                                  (std::filesystem::exists(path) ? " (not an image or video OpenCV can decode)"
-                                                                 : " (no such file)"));
+    CV_Error(Error::StsError,
+             "cannot read " + what + " " + path +
+                 (std::filesystem::exists(path) ? " (not an image or video OpenCV can decode)"
+                                                : " (no such file)"));
 }
 
 }  // namespace
 
 bool isFramePattern(const std::string& path)
 {
-    try { return findConversion(path).first != std::string::npos; }
-    catch (const cv::Exception&) { return false; }
+    try
+    {
+        return findConversion(path).first != std::string::npos;
+    }
+    catch (const cv::Exception&)
+    {
+        return false;
+    }
 }
 
 std::string formatFramePath(const std::string& pattern, int index)
 {
     const auto conv = findConversion(pattern);
     if (conv.first == std::string::npos)
-        CV_Error(Error::StsBadArg, "'" + pattern + "' is not a frame pattern: with video input every output "
-                                   "is one file per frame, named by a pattern with one %d (e.g. out_%06d.png)");
+        CV_Error(Error::StsBadArg,
+                 "'" + pattern +
+                     "' is not a frame pattern: with video input every output "
+                     "is one file per frame, named by a pattern with one %d (e.g. out_%06d.png)");
     char number[64];
-    std::snprintf(number, sizeof number, ("%" + pattern.substr(conv.first + 1, conv.second - 1)).c_str(), index);
+    std::snprintf(number, sizeof number,
+                  ("%" + pattern.substr(conv.first + 1, conv.second - 1)).c_str(), index);
     return unescapePercent(pattern.substr(0, conv.first)) + number +
            unescapePercent(pattern.substr(conv.first + conv.second));
 }
@@ -108,8 +121,9 @@ bool FrameSource::read(Mat& left, Mat& right)
         if (!video_.read(frame_) || frame_.empty()) return false;
         ++index_;
         if (frame_.cols % 2 != 0)
-            CV_Error(Error::StsBadSize, description_ + ": frame " + std::to_string(index_) + " is " +
-                                            std::to_string(frame_.cols) + " pixels wide; a side-by-side frame "
+            CV_Error(Error::StsBadSize, description_ + ": frame " + std::to_string(index_) +
+                                            " is " + std::to_string(frame_.cols) +
+                                            " pixels wide; a side-by-side frame "
                                             "must have an even width (left half, right half)");
         // Copied into continuous images (the halves are strided views); same-size frames reuse
         // the caller's buffers.
@@ -118,7 +132,8 @@ bool FrameSource::read(Mat& left, Mat& right)
         return true;
     }
     const int number = first_ + index_ + 1;
-    const std::string l = formatFramePath(leftPattern_, number), r = formatFramePath(rightPattern_, number);
+    const std::string l = formatFramePath(leftPattern_, number),
+                      r = formatFramePath(rightPattern_, number);
     const bool hasLeft = std::filesystem::exists(l), hasRight = std::filesystem::exists(r);
     if (!hasLeft && !hasRight) return false;
     if (hasLeft != hasRight)
@@ -134,6 +149,4 @@ bool FrameSource::read(Mat& left, Mat& right)
     return true;
 }
 
-}  // namespace sample
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::sample

@@ -9,9 +9,7 @@
 
 #include <string>
 
-namespace cv {
-namespace dt {
-namespace sample {
+namespace cv { namespace dt { namespace sample {
 
 /** True if the path is a printf pattern with one integer conversion (left_%06d.png). */
 bool isFramePattern(const std::string& path);
@@ -54,8 +52,6 @@ private:
     int first_ = 0, index_ = -1;
 };
 
-}  // namespace sample
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::sample
 
 #endif

@@ -16,9 +16,7 @@
 #include <string>
 #include <vector>
 
-namespace cv {
-namespace dt {
-namespace sample {
+namespace cv { namespace dt { namespace sample {
 
 /** The 3D outputs and the calibration they need. */
 struct ThreeDOptions
@@ -41,7 +39,8 @@ void rectifyIfAsked(const ThreeDOptions& options, Mat& left, Mat& right);
 
 /** Writes the depth and point cloud of one frame (frame < 0: a still pair, whose point count is
 printed). */
-void writeThreeD(const ThreeDOptions& options, int frame, const Mat& left, const Mat& disparity, int minDisparity);
+void writeThreeD(const ThreeDOptions& options, int frame, const Mat& left, const Mat& disparity,
+                 int minDisparity);
 
 /** True when the flags ask for video mode: --video, or LEFT and RIGHT given as patterns. */
 bool isVideoMode(const CommandLineParser& parser);
@@ -49,12 +48,10 @@ bool isVideoMode(const CommandLineParser& parser);
 /** Video mode: one matcher for every frame of --video or of the two sequences; write(frame,
 left, disparity) writes a frame's outputs (the rectified left with -i). Throws if any of
 outputPatterns is not a pattern with one %d. Prints the frame rates. */
-void runVideo(const CommandLineParser& parser, StereoDTMatcher& matcher, const ThreeDOptions& options,
-              const std::vector<std::string>& outputPatterns,
+void runVideo(const CommandLineParser& parser, StereoDTMatcher& matcher,
+              const ThreeDOptions& options, const std::vector<std::string>& outputPatterns,
               const std::function<void(int, const Mat&, const Mat&)>& write);
 
-}  // namespace sample
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::sample
 
 #endif

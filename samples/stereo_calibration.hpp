@@ -8,9 +8,7 @@
 
 #include <string>
 
-namespace cv {
-namespace dt {
-namespace sample {
+namespace cv { namespace dt { namespace sample {
 
 /** What reprojecting a left-view disparity d = x_left - x_right needs: Z = focal * baseline /
 (d + doffs), X = (x - cx) * Z / focal, Y = (y - cy) * Z / focal, in the left rectified camera's
@@ -43,7 +41,8 @@ struct OpenCVRectification
 /** Reads M1, D1, M2, D2 from the intrinsics and R1, R2, P1, P2 from the extrinsics (as
 cv::stereoRectify writes them in OpenCV's stereo_calib sample). Throws cv::Exception naming the
 file, the key and what is expected. */
-OpenCVRectification readOpenCVRectification(const std::string& intrinsicsPath, const std::string& extrinsicsPath);
+OpenCVRectification readOpenCVRectification(const std::string& intrinsicsPath,
+                                            const std::string& extrinsicsPath);
 
 /** The calibration the sample's flags name: either calibPath or extrinsicsPath (an OpenCV file),
 read by readCalibration; intrinsicsPath is only checked to come with extrinsicsPath; unit ("m", "cm", "mm"),
@@ -59,8 +58,6 @@ double parseLengthUnit(const std::string& unit);
 cv::stereoRectify: [1 0 0 -cx; 0 1 0 -cy; 0 0 0 f; 0 0 1/B doffs/B]). */
 Matx44d reprojectionMatrix(const StereoCalibration& calib);
 
-}  // namespace sample
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::sample
 
 #endif

@@ -29,30 +29,49 @@ using namespace cv;
 namespace {
 
 const char* const kKeys =
-    "{@left         |       | left image (reference), or a sequence of them: a printf pattern such as left_%06d.png}"
+    "{@left         |       | left image (reference), or a sequence of them: a printf pattern such "
+    "as left_%06d.png}"
     "{@right        |       | right image, or a sequence of them (right_%06d.png)}"
-    "{max-disparity | 128   | number of disparities searched (numDisparities, as in OpenCV's stereo_match)}"
+    "{max-disparity | 128   | number of disparities searched (numDisparities, as in OpenCV's "
+    "stereo_match)}"
     "{min-disparity | 0     | smallest disparity searched}"
-    "{disparity     |       | write the disparity: .pfm (float pixels) or .png (16-bit, disparity*256, 0 = invalid)}"
+    "{disparity     |       | write the disparity: .pfm (float pixels) or .png (16-bit, "
+    "disparity*256, 0 = invalid)}"
     "{color         |       | write a colourized disparity map (.png)}"
     "{gt            |       | ground-truth disparity (PNG/PGM/PFM) to evaluate against}"
-    "{gt-scale      | 1     | divide the ground truth's stored values by this (e.g. 256 for KITTI, 4 for teddy)}"
+    "{gt-scale      | 1     | divide the ground truth's stored values by this (e.g. 256 for KITTI, "
+    "4 for teddy)}"
     "{no-lr         |       | no left-right check and fill}"
     "{cpu           |       | run the C++ reference path instead of OpenCL}"
-    "{weights       |       | learned edge weights: a safetensors file (docs/weights-format.md) or builtin:<name> (the embedded model, see models/README.md); prints the model and the time per stage}"
-    "{calib         |       | calibration of the rectified pair: KITTI calib_cam_to_cam.txt (P_rect_02/03) or calib.txt (P2/P3), Middlebury 2014 calib.txt (cam0, cam1, doffs, baseline), or an OpenCV .yml/.xml with P1, P2 or Q (cv::stereoRectify)}"
-    "{i             |       | OpenCV stereo_match's intrinsics.yml (M1, D1, M2, D2), with -e: the raw views are then undistorted and rectified (R1, P1 / R2, P2) before matching, as in OpenCV's sample}"
-    "{e             |       | OpenCV stereo_match's extrinsics.yml (R, T, R1, R2, P1, P2, Q): the rectified geometry; alone, the views must already be rectified}"
-    "{calib-unit    |       | length unit of the calibration's baseline: m, cm or mm (KITTI: m, Middlebury: mm; needed for OpenCV files)}"
-    "{pointcloud    |       | write the 3D points as a binary PLY (x, y, z float in metres, left camera frame; red, green, blue uchar), pixels without a disparity left out; needs --calib or -e}"
-    "{depth         |       | write the depth as a 16-bit PNG in millimetres (0 = no depth, clipped at 65535); needs --calib or -e}"
-    "{video         |       | side-by-side stereo video (left half = left view), read with cv::VideoCapture, instead of LEFT RIGHT; LEFT and RIGHT may also be two image sequences, printf patterns numbered from 0 or 1 (left_%06d.png). Outputs are then one file per frame: patterns with one %d, numbered from 0}"
+    "{weights       |       | learned edge weights: a safetensors file (docs/weights-format.md) or "
+    "builtin:<name> (the embedded model, see models/README.md); prints the model and the time per "
+    "stage}"
+    "{calib         |       | calibration of the rectified pair: KITTI calib_cam_to_cam.txt "
+    "(P_rect_02/03) or calib.txt (P2/P3), Middlebury 2014 calib.txt (cam0, cam1, doffs, baseline), "
+    "or an OpenCV .yml/.xml with P1, P2 or Q (cv::stereoRectify)}"
+    "{i             |       | OpenCV stereo_match's intrinsics.yml (M1, D1, M2, D2), with -e: the "
+    "raw views are then undistorted and rectified (R1, P1 / R2, P2) before matching, as in "
+    "OpenCV's sample}"
+    "{e             |       | OpenCV stereo_match's extrinsics.yml (R, T, R1, R2, P1, P2, Q): the "
+    "rectified geometry; alone, the views must already be rectified}"
+    "{calib-unit    |       | length unit of the calibration's baseline: m, cm or mm (KITTI: m, "
+    "Middlebury: mm; needed for OpenCV files)}"
+    "{pointcloud    |       | write the 3D points as a binary PLY (x, y, z float in metres, left "
+    "camera frame; red, green, blue uchar), pixels without a disparity left out; needs --calib or "
+    "-e}"
+    "{depth         |       | write the depth as a 16-bit PNG in millimetres (0 = no depth, "
+    "clipped at 65535); needs --calib or -e}"
+    "{video         |       | side-by-side stereo video (left half = left view), read with "
+    "cv::VideoCapture, instead of LEFT RIGHT; LEFT and RIGHT may also be two image sequences, "
+    "printf patterns numbered from 0 or 1 (left_%06d.png). Outputs are then one file per frame: "
+    "patterns with one %d, numbered from 0}"
     "{max-frames    | 0     | video or sequences: stop after this many frames (0 = all)}"
     "{help h        |       | print this help}";
 
 bool endsWith(const std::string& s, const std::string& suffix)
 {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+    return s.size() >= suffix.size() &&
+           s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 void writeImage(const std::string& path, const Mat& img)
@@ -95,7 +114,8 @@ void evaluate(const Mat& disp, const std::string& gtPath, double gtScale, int mi
         CV_Error(Error::StsUnmatchedSizes, "the ground truth and the images differ in size");
     const dt::eval::ErrorStats e =
         dt::eval::computeErrorStats(dt::eval::toFloatDisparity(disp, minDisparity), gt);
-    std::printf("ground truth: %lld pixels  bad-1 %.2f%%  bad-2 %.2f%%  bad-3 %.2f%%  D1 %.2f%%  EPE %.3f px\n",
+    std::printf("ground truth: %lld pixels  bad-1 %.2f%%  bad-2 %.2f%%  bad-3 %.2f%%  D1 %.2f%%  "
+                "EPE %.3f px\n",
                 (long long)e.count, e.bad1, e.bad2, e.bad3, e.d1, e.epe);
 }
 
@@ -119,8 +139,10 @@ int main(int argc, char** argv)
         parser.printMessage();
         return argc < 3 && !parser.has("help") ? 1 : 0;
     }
-    const std::string leftPath = parser.get<std::string>("@left"), rightPath = parser.get<std::string>("@right");
-    const std::string dispPath = parser.get<std::string>("disparity"), colorPath = parser.get<std::string>("color");
+    const std::string leftPath = parser.get<std::string>("@left"),
+                      rightPath = parser.get<std::string>("@right");
+    const std::string dispPath = parser.get<std::string>("disparity"),
+                      colorPath = parser.get<std::string>("color");
     const std::string gtPath = parser.get<std::string>("gt");
     if (!parser.check())
     {
@@ -133,7 +155,8 @@ int main(int argc, char** argv)
         const int minDisparity = dt::cli::intFlag(parser, "min-disparity", -2047, 2047);
         const double gtScale = dt::cli::realFlag(parser, "gt-scale", 1e-9, 1e9);
         checkOutputs(parser);
-        Ptr<dt::StereoDTMatcher> matcher = dt::StereoDTMatcher::create(numDisparities, minDisparity);
+        Ptr<dt::StereoDTMatcher> matcher =
+            dt::StereoDTMatcher::create(numDisparities, minDisparity);
         if (parser.has("no-lr")) matcher->setDisp12MaxDiff(-1);
         if (parser.has("cpu")) matcher->setExecutionMode(dt::StereoDTMatcher::EXEC_REFERENCE);
         const std::string weights = parser.get<std::string>("weights");
@@ -145,15 +168,19 @@ int main(int argc, char** argv)
         const dt::sample::ThreeDOptions threeD = dt::sample::readThreeDOptions(parser);
         // frame < 0: a still pair, the paths as given; else the frame's files of the patterns.
         const auto writeOutputs = [&](int frame, const Mat& left, const Mat& disp) {
-            if (!dispPath.empty()) writeDisparity(dt::sample::outputPath(dispPath, frame), disp, minDisparity);
+            if (!dispPath.empty())
+                writeDisparity(dt::sample::outputPath(dispPath, frame), disp, minDisparity);
             if (!colorPath.empty())
-                writeColor(dt::sample::outputPath(colorPath, frame), disp, minDisparity, numDisparities);
+                writeColor(dt::sample::outputPath(colorPath, frame), disp, minDisparity,
+                           numDisparities);
             dt::sample::writeThreeD(threeD, frame, left, disp, minDisparity);
         };
         if (videoMode)
         {
-            if (!gtPath.empty()) CV_Error(Error::StsBadArg, "--gt is for a still pair, not for video input");
-            dt::sample::runVideo(parser, *matcher, threeD, {dispPath, colorPath, threeD.depth, threeD.pointcloud},
+            if (!gtPath.empty())
+                CV_Error(Error::StsBadArg, "--gt is for a still pair, not for video input");
+            dt::sample::runVideo(parser, *matcher, threeD,
+                                 { dispPath, colorPath, threeD.depth, threeD.pointcloud },
                                  writeOutputs);
             return 0;
         }
@@ -188,7 +215,8 @@ int main(int argc, char** argv)
                 else
                     std::printf("  %-40s %8.1f ms\n", host[i].first.c_str(), host[i].second);
             if (matcher->getDeviceMemoryUsage() > 0)
-                std::printf("  device memory held: %.1f MiB\n", matcher->getDeviceMemoryUsage() / 1048576.0);
+                std::printf("  device memory held: %.1f MiB\n",
+                            matcher->getDeviceMemoryUsage() / 1048576.0);
         }
 
         writeOutputs(-1, left, disp);

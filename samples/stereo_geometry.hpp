@@ -10,9 +10,7 @@
 
 #include <string>
 
-namespace cv {
-namespace dt {
-namespace sample {
+namespace cv { namespace dt { namespace sample {
 
 /** 3D points of a left-view disparity map, in metres, in the left rectified camera's frame.
 @param disparity CV_32F disparities in pixels (the matcher's fixed-type output)
@@ -37,8 +35,6 @@ int countPoints(const Mat& points);
 @param image the left image, CV_8UC3 (BGR) or CV_8UC1, of the points' size */
 void writePointCloud(const std::string& path, const Mat& points, const Mat& image);
 
-}  // namespace sample
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::sample
 
 #endif

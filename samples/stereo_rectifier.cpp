@@ -4,11 +4,10 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace cv {
-namespace dt {
-namespace sample {
+namespace cv { namespace dt { namespace sample {
 
-void StereoRectifier::rectify(const Mat& left, const Mat& right, Mat& rectifiedLeft, Mat& rectifiedRight)
+void StereoRectifier::rectify(const Mat& left, const Mat& right, Mat& rectifiedLeft,
+                              Mat& rectifiedRight)
 {
     if (left.size() != right.size())
         CV_Error(Error::StsUnmatchedSizes, "the left and right views differ in size");
@@ -23,6 +22,4 @@ void StereoRectifier::rectify(const Mat& left, const Mat& right, Mat& rectifiedL
     remap(right, rectifiedRight, rightX_, rightY_, INTER_LINEAR);
 }
 
-}  // namespace sample
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::sample

@@ -8,9 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace cv {
-namespace dt {
-namespace sample {
+namespace cv { namespace dt { namespace sample {
 
 /** Remaps each view through cv::initUndistortRectifyMap(M, D, R, P); the maps are built for the
 first frame's size and rebuilt when it changes. */
@@ -30,8 +28,6 @@ private:
     Mat leftX_, leftY_, rightX_, rightY_;
 };
 
-}  // namespace sample
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::sample
 
 #endif

@@ -14,9 +14,9 @@
 #include <climits>
 #include <cmath>
 #include <limits>
-#include <mutex>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 
@@ -129,8 +129,16 @@ public:
         last_ = LastFrame{ true, target.kind, p.range, size, p.lrCheck, p.confidence };
     }
 
-    void setConfidenceEnabled(bool v) CV_OVERRIDE { Lock lock(mutex_); confidenceEnabled_ = v; }
-    bool getConfidenceEnabled() const CV_OVERRIDE { Lock lock(mutex_); return confidenceEnabled_; }
+    void setConfidenceEnabled(bool v) CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        confidenceEnabled_ = v;
+    }
+    bool getConfidenceEnabled() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return confidenceEnabled_;
+    }
 
     void getConfidenceMap(OutputArray confidence) const CV_OVERRIDE
     {
@@ -191,35 +199,53 @@ public:
     }
 
     // ---- cv::StereoMatcher ----
-    int getMinDisparity() const CV_OVERRIDE { Lock lock(mutex_); return minDisparity_; }
+    int getMinDisparity() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return minDisparity_;
+    }
     void setMinDisparity(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
         rejectIf(v < -kMaxAbsDisparity || v > kMaxAbsDisparity,
                  cv::format("StereoDTMatcher: minDisparity = %d is out of range; expected "
-                            "[-%d, %d]", v, kMaxAbsDisparity, kMaxAbsDisparity));
+                            "[-%d, %d]",
+                            v, kMaxAbsDisparity, kMaxAbsDisparity));
         minDisparity_ = v;
     }
-    int getNumDisparities() const CV_OVERRIDE { Lock lock(mutex_); return numDisparities_; }
+    int getNumDisparities() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return numDisparities_;
+    }
     void setNumDisparities(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
         rejectIf(v < 1 || v > 2 * kMaxAbsDisparity,
                  cv::format("StereoDTMatcher: numDisparities = %d is out of range; expected "
-                            "1..%d (any value, not only multiples of 16)", v,
-                            2 * kMaxAbsDisparity));
+                            "1..%d (any value, not only multiples of 16)",
+                            v, 2 * kMaxAbsDisparity));
         numDisparities_ = v;
     }
-    int getBlockSize() const CV_OVERRIDE { Lock lock(mutex_); return blockSize_; }
+    int getBlockSize() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return blockSize_;
+    }
     void setBlockSize(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
         rejectIf(v < 3 || v > 7 || v % 2 == 0,
                  cv::format("StereoDTMatcher: blockSize (census window) = %d; expected an odd "
-                            "size 3, 5 or 7 (a 7x7 census has 48 bits)", v));
+                            "size 3, 5 or 7 (a 7x7 census has 48 bits)",
+                            v));
         blockSize_ = v;
     }
-    int getSpeckleWindowSize() const CV_OVERRIDE { Lock lock(mutex_); return speckleWindowSize_; }
+    int getSpeckleWindowSize() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return speckleWindowSize_;
+    }
     void setSpeckleWindowSize(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
@@ -227,16 +253,25 @@ public:
                  cv::format("StereoDTMatcher: speckleWindowSize = %d; expected >= 0 (0 = off)", v));
         speckleWindowSize_ = v;
     }
-    int getSpeckleRange() const CV_OVERRIDE { Lock lock(mutex_); return speckleRange_; }
+    int getSpeckleRange() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return speckleRange_;
+    }
     void setSpeckleRange(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
         rejectIf(v < 0 || v > kMaxSpeckleRange,
                  cv::format("StereoDTMatcher: speckleRange = %d; expected 0..%d (the filter "
-                            "compares 16 * speckleRange, an int)", v, kMaxSpeckleRange));
+                            "compares 16 * speckleRange, an int)",
+                            v, kMaxSpeckleRange));
         speckleRange_ = v;
     }
-    int getDisp12MaxDiff() const CV_OVERRIDE { Lock lock(mutex_); return disp12MaxDiff_; }
+    int getDisp12MaxDiff() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return disp12MaxDiff_;
+    }
     void setDisp12MaxDiff(int v) CV_OVERRIDE  // < 0: check and fill off
     {
         Lock lock(mutex_);
@@ -244,7 +279,11 @@ public:
     }
 
     // ---- own parameters ----
-    double getAlpha() const CV_OVERRIDE { Lock lock(mutex_); return alpha_; }
+    double getAlpha() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return alpha_;
+    }
     void setAlpha(double v) CV_OVERRIDE
     {
         Lock lock(mutex_);
@@ -252,21 +291,33 @@ public:
                  cv::format("StereoDTMatcher: alpha = %g; expected a value in [0, 1]", v));
         alpha_ = v;
     }
-    double getSigmaSpatial() const CV_OVERRIDE { Lock lock(mutex_); return sigmaSpatial_; }
+    double getSigmaSpatial() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return sigmaSpatial_;
+    }
     void setSigmaSpatial(double v) CV_OVERRIDE
     {
         Lock lock(mutex_);
         checkSigma(v, "sigmaSpatial");
         sigmaSpatial_ = v;
     }
-    double getSigmaColor() const CV_OVERRIDE { Lock lock(mutex_); return sigmaColor_; }
+    double getSigmaColor() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return sigmaColor_;
+    }
     void setSigmaColor(double v) CV_OVERRIDE
     {
         Lock lock(mutex_);
         checkSigma(v, "sigmaColor");
         sigmaColor_ = v;
     }
-    int getDTIterations() const CV_OVERRIDE { Lock lock(mutex_); return dtIterations_; }
+    int getDTIterations() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return dtIterations_;
+    }
     void setDTIterations(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
@@ -274,7 +325,11 @@ public:
                  cv::format("StereoDTMatcher: DT iterations = %d; expected 1..16", v));
         dtIterations_ = v;
     }
-    int getMedianSize() const CV_OVERRIDE { Lock lock(mutex_); return medianSize_; }
+    int getMedianSize() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return medianSize_;
+    }
     void setMedianSize(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
@@ -282,15 +337,28 @@ public:
                  cv::format("StereoDTMatcher: median size = %d; expected 0 or 1 (off), 3 or 5", v));
         medianSize_ = v;
     }
-    bool getSubpixel() const CV_OVERRIDE { Lock lock(mutex_); return subpixel_; }
-    void setSubpixel(bool v) CV_OVERRIDE { Lock lock(mutex_); subpixel_ = v; }
-    int getExecutionMode() const CV_OVERRIDE { Lock lock(mutex_); return executionMode_; }
+    bool getSubpixel() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return subpixel_;
+    }
+    void setSubpixel(bool v) CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        subpixel_ = v;
+    }
+    int getExecutionMode() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return executionMode_;
+    }
     void setExecutionMode(int v) CV_OVERRIDE
     {
         Lock lock(mutex_);
         rejectIf(v != EXEC_AUTO && v != EXEC_REFERENCE && v != EXEC_OPENCL,
                  cv::format("StereoDTMatcher: execution mode = %d; expected EXEC_AUTO (0), "
-                            "EXEC_REFERENCE (1) or EXEC_OPENCL (2)", v));
+                            "EXEC_REFERENCE (1) or EXEC_OPENCL (2)",
+                            v));
         executionMode_ = v;
     }
     String getDeviceInfo() const CV_OVERRIDE
@@ -311,9 +379,11 @@ public:
         if (path.rfind(kBuiltinPrefix, 0) == 0)
         {
             if (path != builtinWeights())
-                CV_Error(Error::StsBadArg,
-                         cv::format("StereoDTMatcher::setWeights: '%s' is not a built-in model; this "
-                                    "library has '%s'", path.c_str(), builtinWeights().c_str()));
+                CV_Error(
+                    Error::StsBadArg,
+                    cv::format("StereoDTMatcher::setWeights: '%s' is not a built-in model; this "
+                               "library has '%s'",
+                               path.c_str(), builtinWeights().c_str()));
             adopt(builtinCnn(), path);
             return;
         }
@@ -328,17 +398,26 @@ public:
     {
         Lock lock(mutex_);
         return cnn_ ? String(cnn_->info())
-                    : cv::format("classical (sigmaSpatial %g, sigmaColor %g)", sigmaSpatial_, sigmaColor_);
+                    : cv::format("classical (sigmaSpatial %g, sigmaColor %g)", sigmaSpatial_,
+                                 sigmaColor_);
     }
 
-    void setProfiling(bool v) CV_OVERRIDE { Lock lock(mutex_); profiling_ = v; }
-    bool getProfiling() const CV_OVERRIDE { Lock lock(mutex_); return profiling_; }
-    std::vector<std::pair<String, double> > getStageTimes() const CV_OVERRIDE
+    void setProfiling(bool v) CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        profiling_ = v;
+    }
+    bool getProfiling() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return profiling_;
+    }
+    std::vector<std::pair<String, double>> getStageTimes() const CV_OVERRIDE
     {
         Lock lock(mutex_);
         return stageTimes_;
     }
-    std::vector<std::pair<String, double> > getStageDeviceTimes() const CV_OVERRIDE
+    std::vector<std::pair<String, double>> getStageDeviceTimes() const CV_OVERRIDE
     {
         Lock lock(mutex_);
         return stageDeviceTimes_;
@@ -363,11 +442,11 @@ public:
         fs << "name" << kName << "minDisparity" << minDisparity_ << "numDisparities"
            << numDisparities_ << "blockSize" << blockSize_ << "speckleWindowSize"
            << speckleWindowSize_ << "speckleRange" << speckleRange_ << "disp12MaxDiff"
-           << disp12MaxDiff_ << "alpha" << alpha_ << "sigmaSpatial" << sigmaSpatial_
-           << "sigmaColor" << sigmaColor_ << "dtIterations" << dtIterations_ << "medianSize"
-           << medianSize_ << "subpixel" << int(subpixel_) << "executionMode" << executionMode_
-           << "confidenceEnabled" << int(confidenceEnabled_)
-           << "weights" << weightsPath_;  // "" = classical, or weights given from memory
+           << disp12MaxDiff_ << "alpha" << alpha_ << "sigmaSpatial" << sigmaSpatial_ << "sigmaColor"
+           << sigmaColor_ << "dtIterations" << dtIterations_ << "medianSize" << medianSize_
+           << "subpixel" << int(subpixel_) << "executionMode" << executionMode_
+           << "confidenceEnabled" << int(confidenceEnabled_) << "weights"
+           << weightsPath_;  // "" = classical, or weights given from memory
     }
 
     void read(const FileNode& fn) CV_OVERRIDE
@@ -386,7 +465,8 @@ public:
         if (weights.isString())
             t.setWeights(String(weights));
         else if (!weights.isNone())
-            CV_Error(Error::StsParseError, "StereoDTMatcher::read: 'weights' must be a path string");
+            CV_Error(Error::StsParseError,
+                     "StereoDTMatcher::read: 'weights' must be a path string");
         readInt(fn, "minDisparity", [&](int v) { t.setMinDisparity(v); });
         readInt(fn, "numDisparities", [&](int v) { t.setNumDisparities(v); });
         readInt(fn, "blockSize", [&](int v) { t.setBlockSize(v); });
@@ -440,8 +520,7 @@ private:
         copyParams(t);
     }
 
-    template <class F>
-    static void readInt(const FileNode& fn, const char* key, F set)
+    template <class F> static void readInt(const FileNode& fn, const char* key, F set)
     {
         const FileNode n = fn[key];
         if (n.empty()) return;
@@ -450,8 +529,7 @@ private:
                      cv::format("StereoDTMatcher::read: '%s' must be an integer", key));
         set(int(n));
     }
-    template <class F>
-    static void readReal(const FileNode& fn, const char* key, F set)
+    template <class F> static void readReal(const FileNode& fn, const char* key, F set)
     {
         const FileNode n = fn[key];
         if (n.empty()) return;
@@ -473,15 +551,14 @@ private:
     Size validate(InputArray left, InputArray right) const
     {
         if (left.empty() || right.empty())
-            CV_Error(Error::StsBadArg,
-                     cv::format("StereoDTMatcher::compute: the %s image is empty",
-                                left.empty() ? "left" : "right"));
+            CV_Error(Error::StsBadArg, cv::format("StereoDTMatcher::compute: the %s image is empty",
+                                                  left.empty() ? "left" : "right"));
         const Size ls = left.size(), rs = right.size();
         if (ls != rs)
             CV_Error(Error::StsUnmatchedSizes,
                      cv::format("StereoDTMatcher::compute: the left image is %dx%d and the right "
-                                "%dx%d; both must have the same size", ls.width, ls.height,
-                                rs.width, rs.height));
+                                "%dx%d; both must have the same size",
+                                ls.width, ls.height, rs.width, rs.height));
         if (left.type() != right.type())
             CV_Error(Error::StsUnmatchedFormats,
                      cv::format("StereoDTMatcher::compute: the left image is %s and the right %s; "
@@ -491,36 +568,42 @@ private:
         if (left.depth() != CV_8U || (left.channels() != 1 && left.channels() != 3))
             CV_Error(Error::StsUnsupportedFormat,
                      cv::format("StereoDTMatcher::compute: the images are %s; expected CV_8UC1 or "
-                                "CV_8UC3 (BGR)", typeToString(left.type()).c_str()));
+                                "CV_8UC3 (BGR)",
+                                typeToString(left.type()).c_str()));
         if (left.dims() > 2)
             CV_Error(Error::StsBadArg, "StereoDTMatcher::compute: expected 2-D images");
         if (ls.width > kMaxImageSide || ls.height > kMaxImageSide)
             CV_Error(Error::StsBadSize,
                      cv::format("StereoDTMatcher::compute: the images are %dx%d; each dimension "
-                                "must be at most %d pixels", ls.width, ls.height, kMaxImageSide));
+                                "must be at most %d pixels",
+                                ls.width, ls.height, kMaxImageSide));
         if (int64_t(ls.width) * ls.height > kMaxImagePixels)
             CV_Error(Error::StsBadSize,
                      cv::format("StereoDTMatcher::compute: the images are %dx%d = %lld pixels; at "
                                 "most %d pixels (the kernels address a CV_32F map with 32-bit "
-                                "offsets)", ls.width, ls.height,
-                                (long long)ls.width * ls.height, kMaxImagePixels));
+                                "offsets)",
+                                ls.width, ls.height, (long long)ls.width * ls.height,
+                                kMaxImagePixels));
         if (numDisparities_ >= ls.width)
-            CV_Error(Error::StsOutOfRange,
-                     cv::format("StereoDTMatcher::compute: numDisparities = %d must be smaller than "
-                                "the image width %d", numDisparities_, ls.width));
+            CV_Error(
+                Error::StsOutOfRange,
+                cv::format("StereoDTMatcher::compute: numDisparities = %d must be smaller than "
+                           "the image width %d",
+                           numDisparities_, ls.width));
         if (cnn_ && weightsPath_ != builtinWeights() &&
             std::min(ls.width, ls.height) < cnn_->minImageSize())
-            CV_Error(Error::StsBadSize,
-                     cv::format("StereoDTMatcher::compute: the images are %dx%d; the edge CNN of %s "
-                                "needs at least %d pixels in each dimension", ls.width, ls.height,
-                                cnn_->source().c_str(), cnn_->minImageSize()));
+            CV_Error(
+                Error::StsBadSize,
+                cv::format("StereoDTMatcher::compute: the images are %dx%d; the edge CNN of %s "
+                           "needs at least %d pixels in each dimension",
+                           ls.width, ls.height, cnn_->source().c_str(), cnn_->minImageSize()));
         const int dmin = minDisparity_, dmax = minDisparity_ + numDisparities_ - 1;
         if (dmin <= -ls.width || dmax >= ls.width || dmax > kMaxAbsDisparity)
             CV_Error(Error::StsOutOfRange,
                      cv::format("StereoDTMatcher::compute: the disparity range [%d, %d] "
                                 "(minDisparity, minDisparity + numDisparities - 1) must lie within "
-                                "(-%d, %d) for images %d pixels wide, and within [-%d, %d]", dmin,
-                                dmax, ls.width, ls.width, ls.width, kMaxAbsDisparity,
+                                "(-%d, %d) for images %d pixels wide, and within [-%d, %d]",
+                                dmin, dmax, ls.width, ls.width, ls.width, kMaxAbsDisparity,
                                 kMaxAbsDisparity));
         return ls;
     }
@@ -548,9 +631,9 @@ private:
                      cv::format("StereoDTMatcher::compute: the cost volume (%dx%d pixels x %d "
                                 "disparities x 4 bytes = %.0f bytes) exceeds what device '%s' can "
                                 "allocate (one buffer at most %.0f bytes, %.0f bytes in all); "
-                                "reduce numDisparities or the image size", size.width,
-                                size.height, numDisparities, bytes, dev.name().c_str(), limit,
-                                double(dev.globalMemSize())));
+                                "reduce numDisparities or the image size",
+                                size.width, size.height, numDisparities, bytes, dev.name().c_str(),
+                                limit, double(dev.globalMemSize())));
     }
 
     PipelineParams pipelineParams() const
@@ -574,8 +657,7 @@ private:
 
     // Speckle filter (host, OpenCV's), then the conversion into `out`. The speckles' pixels get
     // no disparity and no confidence.
-    template <class M>
-    void finish(const M& disp, const PipelineParams& p, Buffers<M>& buf, M& out)
+    template <class M> void finish(const M& disp, const PipelineParams& p, Buffers<M>& buf, M& out)
     {
         if (speckleWindowSize_ > 0)
         {
@@ -613,8 +695,8 @@ private:
             if (device) cv::ocl::finish();
             prof.clock.stop();
             const int n = prof.seen[stage]++;  // per-view stages run for the left view first
-            const String name = perView ? String(n == 0 ? "left view: " : "right view: ") + stage
-                                        : String(stage);
+            const String name =
+                perView ? String(n == 0 ? "left view: " : "right view: ") + stage : String(stage);
             stageTimes_.emplace_back(name, prof.clock.getTimeMilli());
             if (prof.kernelTimer) stageDeviceTimes_.emplace_back(name, prof.kernelTimer->take());
             prof.clock.reset();
@@ -674,8 +756,8 @@ private:
     }
 
     // Our own context: OpenCV has no device, so the caller's arrays live in host memory.
-    void computeInOwnContext(InputArray left, InputArray right, const PipelineParams& p,
-                             Size size, int dtype, OutputArray disparity)
+    void computeInOwnContext(InputArray left, InputArray right, const PipelineParams& p, Size size,
+                             int dtype, OutputArray disparity)
     {
         const Mat lm = left.getMat(), rm = right.getMat();
         disparity.create(size, dtype);
@@ -710,7 +792,7 @@ private:
     bool confidenceEnabled_ = false;
     std::shared_ptr<const EdgeCnn> cnn_;
     String weightsPath_;
-    std::vector<std::pair<String, double> > stageTimes_, stageDeviceTimes_;
+    std::vector<std::pair<String, double>> stageTimes_, stageDeviceTimes_;
 
     String deviceInfo_;
     Buffers<Mat> refBuffers_;

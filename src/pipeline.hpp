@@ -26,9 +26,9 @@ struct PipelineParams
     float sigmaSpatial, sigmaColor;
     int dtIterations;
     bool subpixel;
-    bool lrCheck;   // check + fill
+    bool lrCheck;  // check + fill
     float maxDiff;
-    int medianSize; // 0 = off, 3 or 5
+    int medianSize;  // 0 = off, 3 or 5
     // Cost volume, DT and WTA in the fused kernels (stages/fused.hpp); false: the simple ones,
     // kept as the reference the fused kernels are tested against. The Mat path is the same.
     bool fused = true;
@@ -46,43 +46,67 @@ inline void markStage(const PipelineParams& p, const char* name, bool perView = 
     if (p.mark) p.mark(name, perView);
 }
 
-template <class M>
-struct Buffers
+template <class M> struct Buffers
 {
     M grayA, grayB, censusA, censusB, volume, wHor, wVert;  // per view, reused by both views
-    M wHorRight, wVertRight;  // the right view's CNN weights, computed with the left view's
-    M censusFlip;                                            // the right view's census, mirrored
-    stages::FusedScratch<M> fused;                           // likewise (p.fused)
+    M wHorRight, wVertRight;        // the right view's CNN weights, computed with the left view's
+    M censusFlip;                   // the right view's census, mirrored
+    stages::FusedScratch<M> fused;  // likewise (p.fused)
     M flipA, flipB, dispView, dispLeft, dispRight, labels, filled, median;
-    M peakRatio, confidence;  // p.confidence: the left view's WTA peak ratio, the final map
-    stages::StageScratch<M> scratch;                         // the stages' intermediate maps
+    M peakRatio, confidence;          // p.confidence: the left view's WTA peak ratio, the final map
+    stages::StageScratch<M> scratch;  // the stages' intermediate maps
 
     /** Every buffer above, for counting the memory held (getDeviceMemoryUsage): a new buffer
     belongs in this list too. */
     std::vector<const M*> all() const
     {
-        return { &grayA,    &grayB,    &censusA,  &censusB,   &volume,    &wHor,   &wVert,
-                 &wHorRight, &wVertRight, &fused.volume, &fused.packedLeft, &fused.packedRight, &censusFlip,
-                 &flipA,    &flipB,    &dispView, &dispLeft,  &dispRight, &labels, &filled,
-                 &median, &peakRatio, &confidence, &scratch.edgeTable, &scratch.diffHor,
-                 &scratch.diffVert, &scratch.lrHits, &scratch.fillLabels, &scratch.fillSteps,
-                 &scratch.fillLineSteps, &scratch.fillDist, &scratch.occlusionLabels };
+        return { &grayA,
+                 &grayB,
+                 &censusA,
+                 &censusB,
+                 &volume,
+                 &wHor,
+                 &wVert,
+                 &wHorRight,
+                 &wVertRight,
+                 &fused.volume,
+                 &fused.packedLeft,
+                 &fused.packedRight,
+                 &censusFlip,
+                 &flipA,
+                 &flipB,
+                 &dispView,
+                 &dispLeft,
+                 &dispRight,
+                 &labels,
+                 &filled,
+                 &median,
+                 &peakRatio,
+                 &confidence,
+                 &scratch.edgeTable,
+                 &scratch.diffHor,
+                 &scratch.diffVert,
+                 &scratch.lrHits,
+                 &scratch.fillLabels,
+                 &scratch.fillSteps,
+                 &scratch.fillLineSteps,
+                 &scratch.fillDist,
+                 &scratch.occlusionLabels };
     }
 };
 
 /** Where viewDisparity takes the view's edge weights from. */
 enum class ViewWeights
 {
-    COMPUTE,   //!< computed for this view (classical, or the CNN on this view alone): wHor, wVert
-    PAIR,      //!< the CNN on this view and `pairImage` as one batch: wHor, wVert and, for the
-               //!< other view, wHorRight, wVertRight
-    COMPUTED   //!< wHorRight, wVertRight, from the other view's PAIR call
+    COMPUTE,  //!< computed for this view (classical, or the CNN on this view alone): wHor, wVert
+    PAIR,     //!< the CNN on this view and `pairImage` as one batch: wHor, wVert and, for the
+              //!< other view, wHorRight, wVertRight
+    COMPUTED  //!< wHorRight, wVertRight, from the other view's PAIR call
 };
 
 /** Whether the mirrored view reuses the previous view's packed images (the fused kernels on the
 device, stages::costAggregateWtaMirrored): then it needs no flipped census nor flip(left). */
-template <class M>
-bool reusesPackedViews(const PipelineParams& p)
+template <class M> bool reusesPackedViews(const PipelineParams& p)
 {
     return p.fused && std::is_same<M, UMat>::value;
 }

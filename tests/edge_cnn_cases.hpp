@@ -15,13 +15,18 @@ namespace dttest {
 
 inline StMetadata edgeCnnMetadata()
 {
-    return { { "format", "opencv_dt.edge_cnn" }, { "format_version", "1" },
-             { "architecture", "test-hed" },     { "mean", "123.68, 116.78,103.94" },
-             { "channel_order", "RGB" },         { "input_scale", "0.017" },
-             { "sigma", "2.5" },                 { "alpha", "0.3" } };
+    return { { "format", "opencv_dt.edge_cnn" },
+             { "format_version", "1" },
+             { "architecture", "test-hed" },
+             { "mean", "123.68, 116.78,103.94" },
+             { "channel_order", "RGB" },
+             { "input_scale", "0.017" },
+             { "sigma", "2.5" },
+             { "alpha", "0.3" } };
 }
 
-inline StTensor randomTensor(cv::RNG& rng, std::vector<int64_t> shape, double stddev, double mean = 0)
+inline StTensor randomTensor(cv::RNG& rng, std::vector<int64_t> shape, double stddev,
+                             double mean = 0)
 {
     StTensor t;
     t.shape = shape;
@@ -43,7 +48,8 @@ inline cv::Mat randomWeights(int rows, int cols, uint64_t seed, double stddev)
 
 /** Tensors of a network with `widths[s]` channels and `layers[s]` 3x3 convolutions per stage,
 He-initialised so that the activations stay of order one. */
-inline StTensors randomEdgeCnn(const std::vector<int>& widths, const std::vector<int>& layers, uint64_t seed)
+inline StTensors randomEdgeCnn(const std::vector<int>& widths, const std::vector<int>& layers,
+                               uint64_t seed)
 {
     cv::RNG rng(seed);
     StTensors t;

@@ -30,8 +30,7 @@ struct StRead
     cv::Mat plane(int k = 0) const
     {
         const size_t n = shape.size();
-        if (n == 3 && values.depth() == CV_8U)
-            return values.reshape(int(shape[2]), int(shape[0]));
+        if (n == 3 && values.depth() == CV_8U) return values.reshape(int(shape[2]), int(shape[0]));
         const int h = int(shape[n - 2]), w = int(shape[n - 1]);
         return values.colRange(k * h * w, (k + 1) * h * w).reshape(1, h);
     }
@@ -59,18 +58,23 @@ inline StFile readSafetensors(const std::string& path)
     uint64_t n = 0;
     for (int i = 7; i >= 0; --i) n = (n << 8) | uint8_t(bytes[size_t(i)]);
     if (8 + n > bytes.size()) throw std::runtime_error("safetensors reader: bad header " + path);
-    const nlohmann::json header = nlohmann::json::parse(bytes.begin() + 8, bytes.begin() + 8 + long(n));
+    const nlohmann::json header =
+        nlohmann::json::parse(bytes.begin() + 8, bytes.begin() + 8 + long(n));
     const char* data = bytes.data() + 8 + n;
     StFile out;
     for (const auto& kv : header.items())
     {
         if (kv.key() == "__metadata__")
         {
-            for (const auto& m : kv.value().items()) out.metadata[m.key()] = m.value().get<std::string>();
+            for (const auto& m : kv.value().items())
+                out.metadata[m.key()] = m.value().get<std::string>();
             continue;
         }
         const std::string dtype = kv.value().at("dtype");
-        const int type = dtype == "F32" ? CV_32F : dtype == "U8" ? CV_8U : dtype == "I32" ? CV_32S : -1;
+        const int type = dtype == "F32"   ? CV_32F
+                         : dtype == "U8"  ? CV_8U
+                         : dtype == "I32" ? CV_32S
+                                          : -1;
         if (type < 0) throw std::runtime_error("safetensors reader: dtype " + dtype);
         StRead t;
         t.shape = kv.value().at("shape").get<std::vector<int64_t>>();

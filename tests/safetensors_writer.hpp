@@ -50,7 +50,8 @@ inline StParts safetensorsParts(const StTensors& tensors, const StMetadata& meta
         const StTensor& t = kv.second;
         size_t n = 1;
         for (int64_t d : t.shape) n *= size_t(d);
-        if (n != t.values.size()) throw std::runtime_error("safetensors writer: shape/values mismatch");
+        if (n != t.values.size())
+            throw std::runtime_error("safetensors writer: shape/values mismatch");
         const size_t begin = p.data.size();
         if (t.dtype == "F16")
         {
@@ -102,7 +103,8 @@ inline void writeBytes(const std::string& path, const std::vector<uchar>& bytes)
     if (!f) throw std::runtime_error("cannot write " + path);
 }
 
-inline void writeSafetensors(const std::string& path, const StTensors& tensors, const StMetadata& metadata)
+inline void writeSafetensors(const std::string& path, const StTensors& tensors,
+                             const StMetadata& metadata)
 {
     writeBytes(path, safetensorsBytes(tensors, metadata));
 }

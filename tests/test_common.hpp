@@ -34,8 +34,7 @@ protected:
 };
 
 /** Runs `f`, expects a cv::Exception whose message contains `what`. */
-template <class F>
-void expectError(F f, const std::string& what)
+template <class F> void expectError(F f, const std::string& what)
 {
     try
     {
@@ -48,7 +47,10 @@ void expectError(F f, const std::string& what)
     }
 }
 
-inline std::string dataPath(const std::string& rel) { return std::string(OPENCV_DT_DATA_DIR) + "/" + rel; }
+inline std::string dataPath(const std::string& rel)
+{
+    return std::string(OPENCV_DT_DATA_DIR) + "/" + rel;
+}
 
 /** A smooth random image with texture and edges, so that matching is meaningful. */
 inline cv::Mat randomImage(cv::Size size, int type, uint64_t seed)
@@ -60,14 +62,18 @@ inline cv::Mat randomImage(cv::Size size, int type, uint64_t seed)
 }
 
 /** Pair with a known constant disparity: right(x) = left(x + d). */
-inline void shiftedPair(cv::Size size, int type, int d, uint64_t seed, cv::Mat& left, cv::Mat& right)
+inline void shiftedPair(cv::Size size, int type, int d, uint64_t seed, cv::Mat& left,
+                        cv::Mat& right)
 {
     cv::Mat big = randomImage(cv::Size(size.width + d, size.height), type, seed);
     left = big(cv::Rect(0, 0, size.width, size.height)).clone();
     right = big(cv::Rect(d, 0, size.width, size.height)).clone();
 }
 
-inline double maxAbsDiff(const cv::Mat& a, const cv::Mat& b) { return cv::norm(a, b, cv::NORM_INF); }
+inline double maxAbsDiff(const cv::Mat& a, const cv::Mat& b)
+{
+    return cv::norm(a, b, cv::NORM_INF);
+}
 
 /** Largest |a-b| / max(|a|, |b|, floor). */
 inline double maxRelDiff(const cv::Mat& a, const cv::Mat& b, double floor = 1e-6)

@@ -45,7 +45,8 @@ struct Sparsification
             }
         order.resize(conf.size());
         std::iota(order.begin(), order.end(), 0);
-        std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return conf[a] > conf[b]; });
+        std::stable_sort(order.begin(), order.end(),
+                         [&](int a, int b) { return conf[a] > conf[b]; });
     }
     double bad2(double fraction) const
     {
@@ -58,7 +59,8 @@ struct Sparsification
 
 }  // namespace
 
-class ConfidenceStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase> {};
+class ConfidenceStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase>
+{};
 using ConfidenceOcl = dttest::OclStageTest;
 
 TEST_P(ConfidenceStage, OpenCLMatchesReferenceExactly)
@@ -80,7 +82,8 @@ TEST_P(ConfidenceStage, OpenCLMatchesReferenceExactly)
                            disp.getUMat(ACCESS_READ), range, uconf);
         EXPECT_EQ(dttest::maxAbsDiff(conf, uconf.getMat(ACCESS_READ)), 0) << c;
         // 0 exactly where there is no disparity or (with labels) the check failed
-        const Mat dropped = (disp < float(c.minDisparity) - 0.5f) | (withLabels ? labels != 0 : Mat::zeros(c.size, CV_8U));
+        const Mat dropped = (disp < float(c.minDisparity) - 0.5f) |
+                            (withLabels ? labels != 0 : Mat::zeros(c.size, CV_8U));
         EXPECT_EQ(countNonZero((conf != 0) & dropped), 0) << c;
         EXPECT_EQ(countNonZero((conf != ratio) & ~dropped), 0) << c;
     }
@@ -140,11 +143,13 @@ TEST(ConfidenceMatcher, MostConfidentPixelsAreMoreAccurate)
         m->getConfidenceMap(conf);
         const Sparsification sp(d, conf, s.gt);
         const double all = sp.bad2(1.0), half = sp.bad2(0.5);
-        std::printf("[          ] %-10s bad-2 all %.2f%%, most confident 50%% %.2f%%, curve", s.name.c_str(), all, half);
+        std::printf("[          ] %-10s bad-2 all %.2f%%, most confident 50%% %.2f%%, curve",
+                    s.name.c_str(), all, half);
         for (int f = 1; f <= 9; ++f) std::printf(" %.2f", sp.bad2(f / 10.0));
         std::printf("\n");
         EXPECT_LE(half, 0.5 * all) << s.name;
-        for (int f = 1; f <= 9; ++f) EXPECT_LT(sp.bad2(f / 10.0), all) << s.name << " at " << f * 10 << " %";
+        for (int f = 1; f <= 9; ++f)
+            EXPECT_LT(sp.bad2(f / 10.0), all) << s.name << " at " << f * 10 << " %";
     }
 }
 
@@ -153,11 +158,13 @@ TEST(ConfidenceMatcher, ErrorsBeforeComputeAndWhenOff)
     Mat l = dttest::randomImage(Size(60, 30), CV_8UC3, 7), conf;
     Ptr<StereoDTMatcher> m = StereoDTMatcher::create(8);
     EXPECT_FALSE(m->getConfidenceEnabled());
-    expectError([&] { m->getConfidenceMap(conf); }, "call setConfidenceEnabled(true) before compute()");
+    expectError([&] { m->getConfidenceMap(conf); },
+                "call setConfidenceEnabled(true) before compute()");
     m->compute(l, l, conf);
     expectError([&] { m->getConfidenceMap(conf); }, "the confidence map is off");
     m->setConfidenceEnabled(true);
-    expectError([&] { m->getConfidenceMap(conf); }, "no confidence map yet");  // that compute() had it off
+    expectError([&] { m->getConfidenceMap(conf); },
+                "no confidence map yet");  // that compute() had it off
     for (int mode : { StereoDTMatcher::EXEC_OPENCL, StereoDTMatcher::EXEC_REFERENCE })
     {
         Mat d;

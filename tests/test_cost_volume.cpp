@@ -10,7 +10,8 @@ using namespace cv;
 using namespace cv::dt;
 using dttest::StageCase;
 
-class CostVolumeStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase> {};
+class CostVolumeStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase>
+{};
 
 TEST_P(CostVolumeStage, OpenCLMatchesReferenceExactly)
 {
@@ -39,13 +40,15 @@ TEST_P(CostVolumeStage, OpenCLMatchesReferenceExactly)
         Mat a = cl.reshape(1), b = ucl.getMat(ACCESS_READ).reshape(1);
         EXPECT_EQ(cv::norm(a, b, NORM_INF), 0) << c << " census " << window;
         // Integer terms, the same float operations: identical values.
-        EXPECT_EQ(dttest::maxAbsDiff(vol, uvol.getMat(ACCESS_READ)), 0) << c << " window " << window;
+        EXPECT_EQ(dttest::maxAbsDiff(vol, uvol.getMat(ACCESS_READ)), 0)
+            << c << " window " << window;
     }
 }
 
 INSTANTIATE_TEST_SUITE_P(AwkwardSizes, CostVolumeStage, ::testing::ValuesIn(dttest::stageCases()));
 
-class CostVolumeWide : public dttest::OclStageTest {};
+class CostVolumeWide : public dttest::OclStageTest
+{};
 
 TEST_F(CostVolumeWide, RangesWiderThanTheImageReadOnlyItsPixels)
 {
@@ -54,7 +57,8 @@ TEST_F(CostVolumeWide, RangesWiderThanTheImageReadOnlyItsPixels)
     // buffers have their own pages, where a read before the first row faults).
     for (const Size size : { Size(5, 3), Size(7, 6000) })
     {
-        Mat left = dttest::randomImage(size, CV_8UC3, 31), right = dttest::randomImage(size, CV_8UC3, 32);
+        Mat left = dttest::randomImage(size, CV_8UC3, 31),
+            right = dttest::randomImage(size, CV_8UC3, 32);
         Mat gl, gr, cl, cr, vol;
         stages::grayscale(left, gl);
         stages::grayscale(right, gr);
@@ -63,13 +67,15 @@ TEST_F(CostVolumeWide, RangesWiderThanTheImageReadOnlyItsPixels)
         const stages::DisparityRange range{ -9, 64 };
         stages::costVolume(left, right, cl, cr, 7, range, 0.43f, vol);
         UMat uvol;
-        stages::costVolume(left.getUMat(ACCESS_READ), right.getUMat(ACCESS_READ), cl.getUMat(ACCESS_READ),
-                           cr.getUMat(ACCESS_READ), 7, range, 0.43f, uvol);
+        stages::costVolume(left.getUMat(ACCESS_READ), right.getUMat(ACCESS_READ),
+                           cl.getUMat(ACCESS_READ), cr.getUMat(ACCESS_READ), 7, range, 0.43f, uvol);
         EXPECT_EQ(dttest::maxAbsDiff(vol, uvol.getMat(ACCESS_READ)), 0) << size;
         // d = 54 (k = 63) at x = 0: left column 4 against right column 0
         Mat one;
-        stages::costVolume(left.colRange(size.width - 1, size.width), right.colRange(0, 1), cl.colRange(size.width - 1, size.width).clone(),
-                           cr.colRange(0, 1).clone(), 7, stages::DisparityRange{ 0, 1 }, 0.43f, one);
+        stages::costVolume(left.colRange(size.width - 1, size.width), right.colRange(0, 1),
+                           cl.colRange(size.width - 1, size.width).clone(),
+                           cr.colRange(0, 1).clone(), 7, stages::DisparityRange{ 0, 1 }, 0.43f,
+                           one);
         EXPECT_EQ(vol.at<float>(0, 63), one.at<float>(0, 0)) << size;
     }
 }

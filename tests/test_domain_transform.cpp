@@ -34,13 +34,19 @@ Mat naiveDT(const Mat& vol, const Mat& wh, const Mat& wv, int D)
     {
         for (int y = 0; y < h; ++y)
         {
-            for (int x = 1; x < w; ++x) at(y, x, k) = at(y, x, k) + wh.at<float>(y, x) * (at(y, x - 1, k) - at(y, x, k));
-            for (int x = w - 2; x >= 0; --x) at(y, x, k) = at(y, x, k) + wh.at<float>(y, x + 1) * (at(y, x + 1, k) - at(y, x, k));
+            for (int x = 1; x < w; ++x)
+                at(y, x, k) = at(y, x, k) + wh.at<float>(y, x) * (at(y, x - 1, k) - at(y, x, k));
+            for (int x = w - 2; x >= 0; --x)
+                at(y, x, k) =
+                    at(y, x, k) + wh.at<float>(y, x + 1) * (at(y, x + 1, k) - at(y, x, k));
         }
         for (int x = 0; x < w; ++x)
         {
-            for (int y = 1; y < h; ++y) at(y, x, k) = at(y, x, k) + wv.at<float>(y, x) * (at(y - 1, x, k) - at(y, x, k));
-            for (int y = h - 2; y >= 0; --y) at(y, x, k) = at(y, x, k) + wv.at<float>(y + 1, x) * (at(y + 1, x, k) - at(y, x, k));
+            for (int y = 1; y < h; ++y)
+                at(y, x, k) = at(y, x, k) + wv.at<float>(y, x) * (at(y - 1, x, k) - at(y, x, k));
+            for (int y = h - 2; y >= 0; --y)
+                at(y, x, k) =
+                    at(y, x, k) + wv.at<float>(y + 1, x) * (at(y + 1, x, k) - at(y, x, k));
         }
     }
     return v;
@@ -48,27 +54,33 @@ Mat naiveDT(const Mat& vol, const Mat& wh, const Mat& wv, int D)
 
 }  // namespace
 
-class DomainTransformStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase> {};
+class DomainTransformStage : public dttest::OclStageTest,
+                             public ::testing::WithParamInterface<StageCase>
+{};
 using DomainTransformOcl = dttest::OclStageTest;
 
 TEST_P(DomainTransformStage, OpenCLMatchesReference)
 {
     const StageCase c = GetParam();
     const int D = c.numDisparities;
-    Mat vol = randomVolume(c.size, D, 11), wh = randomWeights(c.size, 12), wv = randomWeights(c.size, 13);
+    Mat vol = randomVolume(c.size, D, 11), wh = randomWeights(c.size, 12),
+        wv = randomWeights(c.size, 13);
     for (int iterations : { 1, 2 })
     {
         Mat ref = vol.clone();
         stages::domainTransform(ref, wh, wv, D, iterations);
-        UMat u = vol.getUMat(ACCESS_READ).clone(), uwh = wh.getUMat(ACCESS_READ), uwv = wv.getUMat(ACCESS_READ);
+        UMat u = vol.getUMat(ACCESS_READ).clone(), uwh = wh.getUMat(ACCESS_READ),
+             uwv = wv.getUMat(ACCESS_READ);
         stages::domainTransform(u, uwh, uwv, D, iterations);
         // The same operations in the same order with contraction off: tight tolerance (1e-6
         // relative) allows only for a device that flushes denormals.
-        EXPECT_LE(dttest::maxRelDiff(ref, u.getMat(ACCESS_READ)), 1e-6) << c << " it " << iterations;
+        EXPECT_LE(dttest::maxRelDiff(ref, u.getMat(ACCESS_READ)), 1e-6)
+            << c << " it " << iterations;
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(AwkwardSizes, DomainTransformStage, ::testing::ValuesIn(dttest::stageCases()));
+INSTANTIATE_TEST_SUITE_P(AwkwardSizes, DomainTransformStage,
+                         ::testing::ValuesIn(dttest::stageCases()));
 
 TEST(DomainTransformReference, MatchesNaivePassOrder)
 {
@@ -115,7 +127,8 @@ TEST_F(DomainTransformOcl, StepEdgeWithZeroWeightDoesNotLeak)
     Mat ref = vol.clone();
     stages::domainTransform(ref, wh, wv, D, 1);
     EXPECT_EQ(dttest::maxAbsDiff(ref, vol), 0);
-    UMat u = vol.getUMat(ACCESS_READ).clone(), uwh = wh.getUMat(ACCESS_READ), uwv = wv.getUMat(ACCESS_READ);
+    UMat u = vol.getUMat(ACCESS_READ).clone(), uwh = wh.getUMat(ACCESS_READ),
+         uwv = wv.getUMat(ACCESS_READ);
     stages::domainTransform(u, uwh, uwv, D, 1);
     EXPECT_EQ(dttest::maxAbsDiff(u.getMat(ACCESS_READ), vol), 0);
     // Without the zero, the step blurs: the test above is not vacuous.

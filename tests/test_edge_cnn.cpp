@@ -86,7 +86,8 @@ struct PixelWidth
 
 }  // namespace
 
-class EdgeCnnLayer : public dttest::OclStageTest, public ::testing::WithParamInterface<LayerCase> {};
+class EdgeCnnLayer : public dttest::OclStageTest, public ::testing::WithParamInterface<LayerCase>
+{};
 
 TEST_P(EdgeCnnLayer, Conv3x3ReluMatchesReference)
 {
@@ -139,7 +140,8 @@ TEST_P(EdgeCnnLayer, MaxPoolMatchesReference)
         PixelWidth width(px);
         UMat uout;
         cnn::maxPool2(in.getUMat(ACCESS_READ), c.cout, uout);
-        EXPECT_EQ(cv::norm(ref, uout.getMat(ACCESS_READ), NORM_INF), 0.0) << c << " " << (px ? px : "");
+        EXPECT_EQ(cv::norm(ref, uout.getMat(ACCESS_READ), NORM_INF), 0.0)
+            << c << " " << (px ? px : "");
     }
 }
 
@@ -150,7 +152,8 @@ TEST_P(EdgeCnnLayer, ResizeMatchesReference)
     if (c.view) in = asView(in, storage);
     const Size targets[] = { { c.size.width * 2 + 1, c.size.height * 3 },
                              { (c.size.width + 1) / 2, (c.size.height + 1) / 2 },
-                             { 37, 23 }, { 1, 1 } };
+                             { 37, 23 },
+                             { 1, 1 } };
     for (Size t : targets)
     {
         Mat ref;
@@ -160,7 +163,8 @@ TEST_P(EdgeCnnLayer, ResizeMatchesReference)
             PixelWidth width(px);
             UMat uout;
             cnn::resizeBilinear(in.getUMat(ACCESS_READ), c.cin, t, uout);
-            EXPECT_LE(relErr(ref, uout.getMat(ACCESS_READ)), 1e-6) << c << " to " << t << " " << (px ? px : "");
+            EXPECT_LE(relErr(ref, uout.getMat(ACCESS_READ)), 1e-6)
+                << c << " to " << t << " " << (px ? px : "");
         }
     }
 }
@@ -184,7 +188,8 @@ TEST_P(EdgeCnnLayer, InputMatchesReference)
             PixelWidth width(px);
             UMat uout;
             cnn::inputLayer(img.getUMat(ACCESS_READ), map, mean, 0.017f, uout);
-            EXPECT_LE(relErr(ref, uout.getMat(ACCESS_READ)), 1e-6) << c << " cn " << cn << " " << (px ? px : "");
+            EXPECT_LE(relErr(ref, uout.getMat(ACCESS_READ)), 1e-6)
+                << c << " cn " << cn << " " << (px ? px : "");
         }
     }
 }
@@ -215,7 +220,11 @@ namespace {
 
 using Planes = std::vector<std::vector<std::vector<double>>>;  // [c][y][x]
 
-Planes planes(int c, int h, int w) { return Planes(size_t(c), std::vector<std::vector<double>>(size_t(h), std::vector<double>(size_t(w), 0.0))); }
+Planes planes(int c, int h, int w)
+{
+    return Planes(size_t(c),
+                  std::vector<std::vector<double>>(size_t(h), std::vector<double>(size_t(w), 0.0)));
+}
 
 Planes naiveResize(const Planes& in, int oh, int ow)
 {
@@ -238,7 +247,8 @@ Planes naiveResize(const Planes& in, int oh, int ow)
                 src(x, W, ow, x0, x1, lx);
                 const auto& p = in[size_t(c)];
                 out[size_t(c)][size_t(y)][size_t(x)] =
-                    (1 - ly) * ((1 - lx) * p[size_t(y0)][size_t(x0)] + lx * p[size_t(y0)][size_t(x1)]) +
+                    (1 - ly) *
+                        ((1 - lx) * p[size_t(y0)][size_t(x0)] + lx * p[size_t(y0)][size_t(x1)]) +
                     ly * ((1 - lx) * p[size_t(y1)][size_t(x0)] + lx * p[size_t(y1)][size_t(x1)]);
             }
     return out;
@@ -252,8 +262,8 @@ double tv(const dttest::StTensor& t, std::initializer_list<int> idx)
 }
 
 // W_hor, W_vert of an RGB-model network on a BGR image, straight from the definition.
-void naiveNetwork(const dttest::StTensors& t, int S, const double mean[3], double scale, double sigma,
-                  const Mat& img, Mat& wHor, Mat& wVert)
+void naiveNetwork(const dttest::StTensors& t, int S, const double mean[3], double scale,
+                  double sigma, const Mat& img, Mat& wHor, Mat& wVert)
 {
     const int H = img.rows, W = img.cols, h2 = (H + 1) / 2, w2 = (W + 1) / 2;
     Planes x = planes(3, H, W);
@@ -272,16 +282,19 @@ void naiveNetwork(const dttest::StTensors& t, int S, const double mean[3], doubl
             for (int c = 0; c < C; ++c)
                 for (int y = 0; y < ph; ++y)
                     for (int i = 0; i < pw; ++i)
-                        p[size_t(c)][size_t(y)][size_t(i)] = std::max(
-                            std::max(x[size_t(c)][size_t(2 * y)][size_t(2 * i)], x[size_t(c)][size_t(2 * y)][size_t(2 * i + 1)]),
-                            std::max(x[size_t(c)][size_t(2 * y + 1)][size_t(2 * i)], x[size_t(c)][size_t(2 * y + 1)][size_t(2 * i + 1)]));
+                        p[size_t(c)][size_t(y)][size_t(i)] =
+                            std::max(std::max(x[size_t(c)][size_t(2 * y)][size_t(2 * i)],
+                                              x[size_t(c)][size_t(2 * y)][size_t(2 * i + 1)]),
+                                     std::max(x[size_t(c)][size_t(2 * y + 1)][size_t(2 * i)],
+                                              x[size_t(c)][size_t(2 * y + 1)][size_t(2 * i + 1)]));
             x = p;
         }
         for (int l = 1; t.count(cv::format("stage%d.conv%d.weight", s, l)); ++l)
         {
             const auto& wt = t.at(cv::format("stage%d.conv%d.weight", s, l));
             const auto& bt = t.at(cv::format("stage%d.conv%d.bias", s, l));
-            const int O = int(wt.shape[0]), I = int(wt.shape[1]), h = int(x[0].size()), w = int(x[0][0].size());
+            const int O = int(wt.shape[0]), I = int(wt.shape[1]), h = int(x[0].size()),
+                      w = int(x[0][0].size());
             Planes o = planes(O, h, w);
             for (int oc = 0; oc < O; ++oc)
                 for (int y = 0; y < h; ++y)
@@ -294,7 +307,8 @@ void naiveNetwork(const dttest::StTensors& t, int S, const double mean[3], doubl
                                 {
                                     const int sy = y + dy - 1, sx = i + dx - 1;
                                     if (sy < 0 || sy >= h || sx < 0 || sx >= w) continue;
-                                    a += tv(wt, { oc, ic, dy, dx }) * x[size_t(ic)][size_t(sy)][size_t(sx)];
+                                    a += tv(wt, { oc, ic, dy, dx }) *
+                                         x[size_t(ic)][size_t(sy)][size_t(sx)];
                                 }
                         o[size_t(oc)][size_t(y)][size_t(i)] = std::max(a, 0.0);
                     }
@@ -309,7 +323,8 @@ void naiveNetwork(const dttest::StTensors& t, int S, const double mean[3], doubl
                 for (int i = 0; i < w; ++i)
                 {
                     double a = bt.values[size_t(oc)];
-                    for (size_t ic = 0; ic < x.size(); ++ic) a += tv(wt, { oc, int(ic), 0, 0 }) * x[ic][size_t(y)][size_t(i)];
+                    for (size_t ic = 0; ic < x.size(); ++ic)
+                        a += tv(wt, { oc, int(ic), 0, 0 }) * x[ic][size_t(y)][size_t(i)];
                     side[size_t(oc)][size_t(y)][size_t(i)] = a;
                 }
         side = naiveResize(side, h2, w2);
@@ -323,7 +338,8 @@ void naiveNetwork(const dttest::StTensors& t, int S, const double mean[3], doubl
             for (int i = 0; i < w2; ++i)
             {
                 double a = fb.values[size_t(oc)];
-                for (size_t ic = 0; ic < concat.size(); ++ic) a += tv(fw, { oc, int(ic), 0, 0 }) * concat[ic][size_t(y)][size_t(i)];
+                for (size_t ic = 0; ic < concat.size(); ++ic)
+                    a += tv(fw, { oc, int(ic), 0, 0 }) * concat[ic][size_t(y)][size_t(i)];
                 const double e = 1.0 / (1.0 + std::exp(-a));
                 wmap[size_t(oc)][size_t(y)][size_t(i)] = std::exp(-sigma * e);
             }
@@ -359,12 +375,14 @@ TEST(EdgeCnnReference, MatchesNaiveTranscription)
 }
 
 // ---- the whole network -------------------------------------------------------------------------
-class EdgeCnnNetwork : public dttest::OclStageTest {};
+class EdgeCnnNetwork : public dttest::OclStageTest
+{};
 
 namespace {
 
 // The C++ and the OpenCL network on the image of case `c` agree within 1e-4; the C++ weights.
-void expectPathsAgree(const EdgeCnn& net, const dttest::StageCase& c, uint64_t seed, Mat& wh, Mat& wv)
+void expectPathsAgree(const EdgeCnn& net, const dttest::StageCase& c, uint64_t seed, Mat& wh,
+                      Mat& wv)
 {
     Mat storage;
     Mat img = dttest::caseImage(c, seed, storage);
@@ -431,7 +449,8 @@ TEST_F(EdgeCnnNetwork, PriorModelRefinesTheClassicalWeights)
     std::fill(t["fuse.weight"].values.begin(), t["fuse.weight"].values.end(), 0.0f);
     std::fill(t["fuse.bias"].values.begin(), t["fuse.bias"].values.end(), 0.0f);
     auto flat = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, meta), "prior.safetensors");
-    EXPECT_NE(flat->info().find("refining the classical weights"), std::string::npos) << flat->info();
+    EXPECT_NE(flat->info().find("refining the classical weights"), std::string::npos)
+        << flat->info();
     for (dttest::StageCase c : { dttest::StageCase{ { 37, 23 }, 0, 1, 3, true },
                                  dttest::StageCase{ { 40, 31 }, 0, 1, 1, false } })
     {
@@ -457,7 +476,8 @@ TEST_F(EdgeCnnNetwork, PriorModelRefinesTheClassicalWeights)
     EXPECT_GT(dttest::maxRelDiff(ch, wh), 1e-2) << "the exponents do not act";
     EXPECT_EQ(cv::norm(wh.col(0), NORM_INF), 0) << "no left neighbour: weight 0";
     EXPECT_EQ(cv::norm(wv.row(0), NORM_INF), 0) << "no upper neighbour: weight 0";
-    Mat ia = dttest::caseImage(c, 75, storage).clone(), ib = dttest::caseImage(c, 76, storage).clone();
+    Mat ia = dttest::caseImage(c, 75, storage).clone(),
+        ib = dttest::caseImage(c, 76, storage).clone();
     UMat a1, a2, b1, b2, p1, p2, q1, q2;
     net->edgeWeights(ia.getUMat(ACCESS_READ), a1, a2);
     net->edgeWeights(ib.getUMat(ACCESS_READ), b1, b2);
@@ -500,8 +520,10 @@ TEST(EdgeCnnFile, F16MatchesF32)
     dttest::StTensors t16 = t;
     for (auto& kv : t16) kv.second.dtype = "F16";
     t16["fuse.bias"].dtype = "F32";  // dtypes may be mixed
-    auto n32 = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()), "f32");
-    auto n16 = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t16, dttest::edgeCnnMetadata()), "f16");
+    auto n32 =
+        EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()), "f32");
+    auto n16 =
+        EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t16, dttest::edgeCnnMetadata()), "f16");
     Mat img = dttest::randomImage(Size(29, 17), CV_8UC3, 32), h32, v32, h16, v16;
     n32->edgeWeights(img, h32, v32);
     n16->edgeWeights(img, h16, v16);
@@ -518,11 +540,13 @@ TEST(EdgeCnnFile, ChannelOrderAndGray)
     const dttest::StTensor& w0 = rgb.at("stage1.conv1.weight");
     for (int o = 0; o < 4; ++o)
         for (int c = 0; c < 3; ++c)
-            for (int k = 0; k < 9; ++k) w.values[size_t((o * 3 + c) * 9 + k)] = w0.values[size_t((o * 3 + 2 - c) * 9 + k)];
+            for (int k = 0; k < 9; ++k)
+                w.values[size_t((o * 3 + c) * 9 + k)] = w0.values[size_t((o * 3 + 2 - c) * 9 + k)];
     dttest::StMetadata mb = dttest::edgeCnnMetadata();
     mb["channel_order"] = "BGR";
     mb["mean"] = "103.94,116.78,123.68";
-    auto nr = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(rgb, dttest::edgeCnnMetadata()), "rgb");
+    auto nr =
+        EdgeCnn::loadFromMemory(dttest::safetensorsBytes(rgb, dttest::edgeCnnMetadata()), "rgb");
     auto nb = EdgeCnn::loadFromMemory(dttest::safetensorsBytes(bgr, mb), "bgr");
     Mat img = dttest::randomImage(Size(23, 14), CV_8UC3, 42), hr, vr, hb, vb;
     nr->edgeWeights(img, hr, vr);

@@ -65,7 +65,8 @@ TEST_F(EdgeCnnBatchLayer, Conv3x3BatchEqualsSingleImages)
             {
                 UMat single;
                 cnn::conv3x3Relu(image(in, n, c.cin * H), c.cin, w, b, single, kernel);
-                EXPECT_EQ(differing(single, image(batched, n, c.cout * H)), 0) << c << " kernel " << kernel << " image " << n;
+                EXPECT_EQ(differing(single, image(batched, n, c.cout * H)), 0)
+                    << c << " kernel " << kernel << " image " << n;
             }
         }
 }
@@ -91,7 +92,8 @@ TEST_F(EdgeCnnBatchLayer, StridedOutputLayersEqualSingleImages)
             {
                 UMat single;
                 cnn::conv1x1(image(in, n, c.cin * H), c.cin, w, b, act, 2.5f, single);
-                EXPECT_EQ(differing(single, image(big, n, c.cout * H, stride, first)), 0) << c << " act " << act;
+                EXPECT_EQ(differing(single, image(big, n, c.cout * H, stride, first)), 0)
+                    << c << " act " << act;
                 EXPECT_EQ(differing(single, image(dense, n, c.cout * H)), 0) << c << " act " << act;
             }
             EXPECT_EQ(differing(big.rowRange(0, first), UMat(first, W, CV_32F, Scalar(7))), 0) << c;
@@ -113,24 +115,29 @@ namespace {
 
 std::shared_ptr<const EdgeCnn> network(bool fiveStages)
 {
-    const dttest::StTensors t = fiveStages ? dttest::randomEdgeCnn({ 4, 6, 8, 8, 8 }, { 1, 1, 2, 1, 1 }, 71)
-                                           : dttest::randomEdgeCnn({ 4, 6, 8 }, { 2, 2, 3 }, 72);
-    return EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()), "batch-test");
+    const dttest::StTensors t =
+        fiveStages ? dttest::randomEdgeCnn({ 4, 6, 8, 8, 8 }, { 1, 1, 2, 1, 1 }, 71)
+                   : dttest::randomEdgeCnn({ 4, 6, 8 }, { 2, 2, 3 }, 72);
+    return EdgeCnn::loadFromMemory(dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()),
+                                   "batch-test");
 }
 
 }  // namespace
 
-class EdgeCnnPair : public dttest::OclStageTest, public ::testing::WithParamInterface<bool> {};
+class EdgeCnnPair : public dttest::OclStageTest, public ::testing::WithParamInterface<bool>
+{};
 
 TEST_P(EdgeCnnPair, PairEqualsTwoSingleForwardsAndTheReference)
 {
     const bool fiveStages = GetParam();
     const std::shared_ptr<const EdgeCnn> net = network(fiveStages);
     ASSERT_TRUE(net);
-    std::vector<dttest::StageCase> cases = { { { 61, 47 }, 0, 1, 3, false }, { { 33, 95 }, 0, 1, 1, true },
+    std::vector<dttest::StageCase> cases = { { { 61, 47 }, 0, 1, 3, false },
+                                             { { 33, 95 }, 0, 1, 1, true },
                                              { { 31, 32 }, 0, 1, 3, true } };
     if (!fiveStages)  // 3 stages: down to 7 pixels
-        cases.insert(cases.end(), { { { 37, 23 }, 0, 1, 3, false }, { { 7, 7 }, 0, 1, 3, true },
+        cases.insert(cases.end(), { { { 37, 23 }, 0, 1, 3, false },
+                                    { { 7, 7 }, 0, 1, 3, true },
                                     { { 38, 21 }, 0, 1, 1, false } });
     for (const dttest::StageCase& c : cases)
     {
@@ -157,13 +164,16 @@ TEST_P(EdgeCnnPair, PairEqualsTwoSingleForwardsAndTheReference)
         }
     }
     // Two sizes or two types are no batch.
-    UMat x(40, 40, CV_8UC3, Scalar::all(1)), y(40, 41, CV_8UC3, Scalar::all(1)), g(40, 40, CV_8UC1), o1, o2, o3, o4;
+    UMat x(40, 40, CV_8UC3, Scalar::all(1)), y(40, 41, CV_8UC3, Scalar::all(1)), g(40, 40, CV_8UC1),
+        o1, o2, o3, o4;
     EXPECT_THROW(net->edgeWeightsPair(x, y, o1, o2, o3, o4), cv::Exception);
     EXPECT_THROW(net->edgeWeightsPair(x, g, o1, o2, o3, o4), cv::Exception);
 }
 
 INSTANTIATE_TEST_SUITE_P(Depth, EdgeCnnPair, ::testing::Values(false, true),
-                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "FiveStages" : "ThreeStages"; });
+                         [](const ::testing::TestParamInfo<bool>& i) {
+                             return i.param ? "FiveStages" : "ThreeStages";
+                         });
 
 // The frame with the CNN and the left-right check: both views' weights in one batch give
 // exactly the disparities of each view computed with its own edgeWeights call.

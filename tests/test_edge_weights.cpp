@@ -10,7 +10,9 @@ using namespace cv;
 using namespace cv::dt;
 using dttest::StageCase;
 
-class EdgeWeightsStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase> {};
+class EdgeWeightsStage : public dttest::OclStageTest,
+                         public ::testing::WithParamInterface<StageCase>
+{};
 
 TEST_P(EdgeWeightsStage, OpenCLMatchesReference)
 {

@@ -36,7 +36,7 @@ std::string indexPath()
 TEST(EvalMetrics, PerfectPredictionHasNoErrorAndFullDensity)
 {
     const cv::Mat gt = rampGT();
-    for (InvalidPolicy p : {INVALID_AS_ERROR, INVALID_FILLED})
+    for (InvalidPolicy p : { INVALID_AS_ERROR, INVALID_FILLED })
     {
         const ErrorStats s = computeErrorStats(gt.clone(), gt, cv::Mat(), p);
         EXPECT_EQ(s.count, gt.total());
@@ -53,9 +53,9 @@ TEST(EvalMetrics, PerfectPredictionHasNoErrorAndFullDensity)
 TEST(EvalMetrics, PixelsWithoutGTOrOutsideMaskAreIgnored)
 {
     cv::Mat gt = rampGT();
-    gt.colRange(0, 10).setTo(0);                           // no GT
+    gt.colRange(0, 10).setTo(0);                                   // no GT
     gt.at<float>(5, 20) = std::numeric_limits<float>::infinity();  // no GT (PFM style)
-    cv::Mat pred = gt + 100.f;                             // every pixel wrong
+    cv::Mat pred = gt + 100.f;                                     // every pixel wrong
     cv::Mat mask(gt.size(), CV_8U, cv::Scalar(255));
     mask.rowRange(0, 5).setTo(0);
     const ErrorStats s = computeErrorStats(pred, gt, mask);
@@ -68,7 +68,7 @@ TEST(EvalMetrics, KnownShiftGivesKnownCounts)
     const cv::Mat gt = rampGT(40, 10, 100.f);  // gt >= 100: 5% of gt >= 5 px
     cv::Mat pred = gt.clone();
     // Column bands with errors 0.5, 1.5, 2.5, 4, 6 px (8 columns each).
-    const float err[5] = {0.5f, 1.5f, 2.5f, 4.f, 6.f};
+    const float err[5] = { 0.5f, 1.5f, 2.5f, 4.f, 6.f };
     for (int b = 0; b < 5; ++b) pred.colRange(8 * b, 8 * b + 8) += err[b];
     const ErrorStats s = computeErrorStats(pred, gt);
     EXPECT_EQ(s.count, 400);
@@ -82,16 +82,20 @@ TEST(EvalMetrics, KnownShiftGivesKnownCounts)
 
 TEST(EvalMetrics, D1FivePercentRule)
 {
-    EXPECT_FALSE(isD1Outlier(3.0f, 10.f));    // not > 3 px
-    EXPECT_TRUE(isD1Outlier(3.5f, 10.f));     // > 3 px and > 0.5 px
-    EXPECT_FALSE(isD1Outlier(3.5f, 100.f));   // > 3 px but not > 5 px
-    EXPECT_TRUE(isD1Outlier(-5.5f, 100.f));   // sign does not matter
+    EXPECT_FALSE(isD1Outlier(3.0f, 10.f));   // not > 3 px
+    EXPECT_TRUE(isD1Outlier(3.5f, 10.f));    // > 3 px and > 0.5 px
+    EXPECT_FALSE(isD1Outlier(3.5f, 100.f));  // > 3 px but not > 5 px
+    EXPECT_TRUE(isD1Outlier(-5.5f, 100.f));  // sign does not matter
     // On maps: gt 40 (5% = 2 px: the 3 px rule decides) and gt 200 (5% = 10 px).
     cv::Mat gt(1, 4, CV_32F), pred(1, 4, CV_32F);
-    gt.at<float>(0) = 40; pred.at<float>(0) = 44;    // 4 px > 3 and > 2: outlier
-    gt.at<float>(1) = 200; pred.at<float>(1) = 204;  // 4 px < 10: not an outlier (bad-3 though)
-    gt.at<float>(2) = 200; pred.at<float>(2) = 189;  // 11 px > 10: outlier
-    gt.at<float>(3) = 40; pred.at<float>(3) = 42.5;  // 2.5 px: neither
+    gt.at<float>(0) = 40;
+    pred.at<float>(0) = 44;  // 4 px > 3 and > 2: outlier
+    gt.at<float>(1) = 200;
+    pred.at<float>(1) = 204;  // 4 px < 10: not an outlier (bad-3 though)
+    gt.at<float>(2) = 200;
+    pred.at<float>(2) = 189;  // 11 px > 10: outlier
+    gt.at<float>(3) = 40;
+    pred.at<float>(3) = 42.5;  // 2.5 px: neither
     const ErrorStats s = computeErrorStats(pred, gt);
     EXPECT_DOUBLE_EQ(s.d1, 50.0);
     EXPECT_DOUBLE_EQ(s.bad3, 75.0);
@@ -127,7 +131,7 @@ TEST(EvalMetrics, FillExtendsBordersAndEmptyRows)
     d.at<float>(0, 2) = 7.f;
     d.at<float>(0, 3) = 9.f;
     const cv::Mat f = fillInvalidKitti(d);
-    const float row0[6] = {7, 7, 7, 9, 9, 9};
+    const float row0[6] = { 7, 7, 7, 9, 9, 9 };
     for (int x = 0; x < 6; ++x)
     {
         EXPECT_EQ(f.at<float>(0, x), row0[x]) << x;
@@ -150,11 +154,14 @@ TEST(EvalMetrics, ToFloatDisparityMarksInvalid)
 
 TEST(EvalMetrics, PFMRoundTrip)
 {
-    const std::string path = (std::filesystem::temp_directory_path() / "opencv_dt_eval_test.pfm").string();
+    const std::string path =
+        (std::filesystem::temp_directory_path() / "opencv_dt_eval_test.pfm").string();
     {
         std::ofstream f(path, std::ios::binary);
         f << "Pf\n3 2\n-1.0\n";
-        const float rows[2][3] = {{4, 5, 6}, {1, 2, std::numeric_limits<float>::infinity()}};  // bottom row first
+        const float rows[2][3] = {
+            { 4, 5, 6 }, { 1, 2, std::numeric_limits<float>::infinity() }
+        };  // bottom row first
         f.write(reinterpret_cast<const char*>(rows), sizeof(rows));
     }
     const cv::Mat m = readPFM(path);
@@ -169,8 +176,10 @@ TEST(EvalMetrics, PFMRoundTrip)
 // one reader (tools/common) takes only its sign, the byte order, as the benchmarks' tools do.
 TEST(EvalMetrics, PFMScaleGivesOnlyTheByteOrder)
 {
-    const std::string path = (std::filesystem::temp_directory_path() / "opencv_dt_scale_test.pfm").string();
-    cv::Mat map = (cv::Mat_<float>(2, 3) << 1, 2, 3, 4.5f, 5, std::numeric_limits<float>::infinity());
+    const std::string path =
+        (std::filesystem::temp_directory_path() / "opencv_dt_scale_test.pfm").string();
+    cv::Mat map =
+        (cv::Mat_<float>(2, 3) << 1, 2, 3, 4.5f, 5, std::numeric_limits<float>::infinity());
     writePFM(path, map);
     const cv::Mat back = readPFM(path);
     EXPECT_EQ(cv::norm(back.colRange(0, 2), map.colRange(0, 2), cv::NORM_INF), 0);
@@ -203,10 +212,10 @@ TEST(EvalMetrics, PFMScaleGivesOnlyTheByteOrder)
 TEST(EvalTool, TsukubaVenusTableMatchesMetrics)
 {
     const std::vector<SceneInfo> scenes = listScenes(indexPath());
-    std::vector<Method> methods = {makeSGBMMethod(cv::StereoSGBM::MODE_SGBM_3WAY), makeBMMethod(),
-                                   makeDTMethod("dt", "")};
+    std::vector<Method> methods = { makeSGBMMethod(cv::StereoSGBM::MODE_SGBM_3WAY), makeBMMethod(),
+                                    makeDTMethod("dt", "") };
     EvalOptions opt;
-    opt.sceneFilter = {"tsukuba", "venus"};
+    opt.sceneFilter = { "tsukuba", "venus" };
     opt.keepDisparities = true;
     const EvalResult res = evaluateDataset(scenes, methods, opt);
     ASSERT_EQ(res.scenes.size(), 2u * methods.size());
@@ -217,7 +226,8 @@ TEST(EvalTool, TsukubaVenusTableMatchesMetrics)
     for (const SceneResult& r : res.scenes)
     {
         SCOPED_TRACE(r.scene + " " + r.method);
-        auto info = std::find_if(scenes.begin(), scenes.end(), [&](const SceneInfo& s) { return s.scene == r.scene; });
+        auto info = std::find_if(scenes.begin(), scenes.end(),
+                                 [&](const SceneInfo& s) { return s.scene == r.scene; });
         ASSERT_NE(info, scenes.end());
         const SceneData d = loadScene(*info);
         ASSERT_FALSE(d.noc.empty());  // both scenes have mask_nonocc
@@ -226,7 +236,7 @@ TEST(EvalTool, TsukubaVenusTableMatchesMetrics)
         for (const RegionResult& reg : r.regions)
         {
             const cv::Mat mask = reg.region == "noc" ? d.noc : cv::Mat();
-            for (InvalidPolicy p : {INVALID_AS_ERROR, INVALID_FILLED})
+            for (InvalidPolicy p : { INVALID_AS_ERROR, INVALID_FILLED })
             {
                 const ErrorStats want = computeErrorStats(r.disparity, d.gt, mask, p);
                 const ErrorStats& got = p == INVALID_FILLED ? reg.filled : reg.raw;
@@ -237,12 +247,14 @@ TEST(EvalTool, TsukubaVenusTableMatchesMetrics)
                 EXPECT_DOUBLE_EQ(got.d1, want.d1);
                 EXPECT_DOUBLE_EQ(got.epe, want.epe);
                 EXPECT_DOUBLE_EQ(got.density, want.density);
-                const std::string row = "| middlebury2001 | " + r.scene + " | " + r.method + " | " +
-                                        reg.region + " | " + cv::format("%.2f | %.2f | %.2f | %.2f | %.2f | %.2f |",
-                                        want.density, want.bad1, want.bad2, want.bad3, want.d1, want.epe);
+                const std::string row =
+                    "| middlebury2001 | " + r.scene + " | " + r.method + " | " + reg.region +
+                    " | " +
+                    cv::format("%.2f | %.2f | %.2f | %.2f | %.2f | %.2f |", want.density, want.bad1,
+                               want.bad2, want.bad3, want.d1, want.epe);
                 EXPECT_NE(table.find(row), std::string::npos) << row;
-                EXPECT_NE(csv.find(cv::format(",%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,", want.density, want.bad1,
-                                              want.bad2, want.bad3, want.d1, want.epe)),
+                EXPECT_NE(csv.find(cv::format(",%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,", want.density,
+                                              want.bad1, want.bad2, want.bad3, want.d1, want.epe)),
                           std::string::npos);
             }
             // GT pixel counts: tsukuba has 0 borders, venus is dense.
@@ -259,8 +271,10 @@ TEST(EvalTool, TsukubaVenusTableMatchesMetrics)
             if (r.method == m.method) s.push_back(&r);
         ASSERT_EQ(s.size(), 2u);
         EXPECT_EQ(m.scenes, 2);
-        EXPECT_NEAR(m.regions[0].raw.bad1, 0.5 * (s[0]->regions[0].raw.bad1 + s[1]->regions[0].raw.bad1), 1e-9);
-        EXPECT_NEAR(m.regions[1].filled.d1, 0.5 * (s[0]->regions[1].filled.d1 + s[1]->regions[1].filled.d1), 1e-9);
+        EXPECT_NEAR(m.regions[0].raw.bad1,
+                    0.5 * (s[0]->regions[0].raw.bad1 + s[1]->regions[0].raw.bad1), 1e-9);
+        EXPECT_NEAR(m.regions[1].filled.d1,
+                    0.5 * (s[0]->regions[1].filled.d1 + s[1]->regions[1].filled.d1), 1e-9);
     }
 }
 
@@ -274,7 +288,8 @@ TEST(ErrorRegions, FrameAndUnmatchableColumnsPartitionThePixels)
     const cv::Mat unmatchable = unmatchableMask(gt);
     EXPECT_EQ(cv::countNonZero(unmatchable), 5 * 20);
     EXPECT_EQ(cv::countNonZero(unmatchable.colRange(0, 5)), 5 * 20);
-    const std::vector<ErrorRegion> r = errorRegions(gt, cv::Mat(), cv::Mat(gt.size(), CV_8UC1, cv::Scalar(0)));
+    const std::vector<ErrorRegion> r =
+        errorRegions(gt, cv::Mat(), cv::Mat(gt.size(), CV_8UC1, cv::Scalar(0)));
     ASSERT_EQ(r.size(), 4u);  // no occlusion mask: no "occluded"
     EXPECT_EQ(r[0].name, "interior");
     EXPECT_EQ(r[1].name, "border");
@@ -284,7 +299,8 @@ TEST(ErrorRegions, FrameAndUnmatchableColumnsPartitionThePixels)
     EXPECT_EQ(cv::countNonZero(r[1].mask), 30 * 20 - 14 * 4 - 5 * 20);
     EXPECT_EQ(cv::countNonZero(r[0].mask & r[1].mask), 0);
     EXPECT_EQ(cv::countNonZero(r[2].mask & (r[0].mask | r[1].mask)), 0);
-    EXPECT_EQ(cv::countNonZero(r[3].mask), 30 * 20 - 5 * 20);  // a flat image, matchable pixels only
+    EXPECT_EQ(cv::countNonZero(r[3].mask),
+              30 * 20 - 5 * 20);  // a flat image, matchable pixels only
     cv::Mat noGT = gt.clone();
     noGT.colRange(0, 3).setTo(0);  // pixels without GT are in no region
     EXPECT_EQ(cv::countNonZero(unmatchableMask(noGT)), 2 * 20);
@@ -305,10 +321,12 @@ TEST(ErrorRegions, OcclusionFromRightGTFindsTheHiddenBackground)
     EXPECT_EQ(occ.at<uchar>(1, 7), 0);
     EXPECT_EQ(occ.at<uchar>(0, 7), 255);
     // The breakdown keeps the occluded pixels that are matchable (x >= d).
-    const std::vector<ErrorRegion> r = errorRegions(gt, occ, cv::Mat(gt.size(), CV_8UC1, cv::Scalar(0)), 1);
+    const std::vector<ErrorRegion> r =
+        errorRegions(gt, occ, cv::Mat(gt.size(), CV_8UC1, cv::Scalar(0)), 1);
     ASSERT_EQ(r[3].name, "occluded");
     EXPECT_EQ(cv::countNonZero(r[3].mask), cv::countNonZero(occ));
-    cv::Mat wide(gt.size(), CV_8UC1, cv::Scalar(255));  // every pixel "occluded": x < d ones dropped
+    cv::Mat wide(gt.size(), CV_8UC1,
+                 cv::Scalar(255));  // every pixel "occluded": x < d ones dropped
     EXPECT_EQ(cv::countNonZero(errorRegions(gt, wide, wide, 1)[3].mask), 3 * 28);
 }
 
@@ -363,9 +381,10 @@ TEST(Dataset, BadNdispIsAnErrorWithAMessage)
     fs::create_directories(dir);
     for (const char* value : { "-5", "0", "\"64\"", "12.5", "5000" })
     {
-        std::ofstream(dir / "index.json") << "[{\"dataset\": \"t\", \"scene\": \"s\", \"left\": \"l.png\", "
-                                             "\"right\": \"r.png\", \"gt\": \"g.png\", \"ndisp_suggested\": "
-                                          << value << "}]";
+        std::ofstream(dir / "index.json")
+            << "[{\"dataset\": \"t\", \"scene\": \"s\", \"left\": \"l.png\", "
+               "\"right\": \"r.png\", \"gt\": \"g.png\", \"ndisp_suggested\": "
+            << value << "}]";
         try
         {
             listIndexScenes(dir.string());
@@ -374,10 +393,13 @@ TEST(Dataset, BadNdispIsAnErrorWithAMessage)
         catch (const cv::Exception& e)
         {
             EXPECT_NE(e.msg.find("t/s: ndisp_suggested " + std::string(value) +
-                                 ": expected an integer in [1, 4094]"), std::string::npos) << e.msg;
+                                 ": expected an integer in [1, 4094]"),
+                      std::string::npos)
+                << e.msg;
         }
     }
-    std::ofstream(dir / "index.json") << "[{\"scene\": \"s\", \"ndisp_suggested\": 48}, {\"scene\": \"u\"}]";
+    std::ofstream(dir / "index.json")
+        << "[{\"scene\": \"s\", \"ndisp_suggested\": 48}, {\"scene\": \"u\"}]";
     const std::vector<SceneInfo> ok = listIndexScenes(dir.string());
     ASSERT_EQ(ok.size(), 2u);
     EXPECT_EQ(ok[0].ndisp, 48);
@@ -394,14 +416,15 @@ TEST(Dataset, BadNdispIsAnErrorWithAMessage)
 TEST(EvalTool, BreakdownMatchesTheRegionMasks)
 {
     const std::vector<SceneInfo> scenes = listScenes(indexPath());
-    const std::vector<Method> methods = {makeSGBMMethod(cv::StereoSGBM::MODE_SGBM_3WAY)};
+    const std::vector<Method> methods = { makeSGBMMethod(cv::StereoSGBM::MODE_SGBM_3WAY) };
     EvalOptions opt;
-    opt.sceneFilter = {"venus"};
+    opt.sceneFilter = { "venus" };
     opt.keepDisparities = true;
     const EvalResult res = evaluateDataset(scenes, methods, opt);
     ASSERT_EQ(res.scenes.size(), 1u);
     const SceneResult& r = res.scenes[0];
-    auto info = std::find_if(scenes.begin(), scenes.end(), [](const SceneInfo& s) { return s.scene == "venus"; });
+    auto info = std::find_if(scenes.begin(), scenes.end(),
+                             [](const SceneInfo& s) { return s.scene == "venus"; });
     ASSERT_NE(info, scenes.end());
     const SceneData d = loadScene(*info);
     ASSERT_FALSE(d.gtRight.empty());  // venus has a right-view GT
@@ -425,6 +448,8 @@ TEST(EvalTool, BreakdownMatchesTheRegionMasks)
     }
     EXPECT_EQ(partition, r.breakdown[0].raw.count);  // interior + border + x < d = all
     const std::string table = breakdownTable(res);
-    EXPECT_NE(table.find("| middlebury2001 | venus | sgbm3way | " + fmt2(r.breakdown[0].raw.bad2) + " (100) | " +
-                         fmt2(r.breakdown[1].raw.bad2) + " ("), std::string::npos) << table;
+    EXPECT_NE(table.find("| middlebury2001 | venus | sgbm3way | " + fmt2(r.breakdown[0].raw.bad2) +
+                         " (100) | " + fmt2(r.breakdown[1].raw.bad2) + " ("),
+              std::string::npos)
+        << table;
 }

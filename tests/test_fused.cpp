@@ -118,9 +118,9 @@ std::vector<dt::ocl::FusedTuning> allTunings(int numDisparities)
 
 std::string describe(const dt::ocl::FusedTuning& t)
 {
-    return cv::format("vec %d lwsK %d half %d local %d hconv %d wide %d vpopcnt %d", t.vec,
-                      t.lwsK, int(t.halfStorage), int(t.columnLocal), int(t.halfConvert),
-                      int(t.wideCost), int(t.vpopcntw));
+    return cv::format("vec %d lwsK %d half %d local %d hconv %d wide %d vpopcnt %d", t.vec, t.lwsK,
+                      int(t.halfStorage), int(t.columnLocal), int(t.halfConvert), int(t.wideCost),
+                      int(t.vpopcntw));
 }
 
 double agreeing(const Mat& a, const Mat& b, float tol)
@@ -132,7 +132,8 @@ double agreeing(const Mat& a, const Mat& b, float tol)
 
 }  // namespace
 
-class FusedStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase> {};
+class FusedStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase>
+{};
 using FusedOcl = dttest::OclStageTest;
 
 TEST_P(FusedStage, IdenticalToReferenceInEveryShape)
@@ -152,8 +153,11 @@ TEST_P(FusedStage, IdenticalToReferenceInEveryShape)
             const Mat ref = referenceDisparity(in, range, iterations, subpixel);
             const size_t n = !subpixel || (big && iterations > 1) ? 1 : big ? 2 : shapes.size();
             for (size_t i = 0; i < n; ++i)
-                EXPECT_EQ(dttest::maxAbsDiff(ref, fusedDisparity(in, range, iterations, subpixel, shapes[i])), 0)
-                    << c << " it " << iterations << " subpixel " << subpixel << " " << describe(shapes[i]);
+                EXPECT_EQ(dttest::maxAbsDiff(
+                              ref, fusedDisparity(in, range, iterations, subpixel, shapes[i])),
+                          0)
+                    << c << " it " << iterations << " subpixel " << subpixel << " "
+                    << describe(shapes[i]);
         }
 }
 
@@ -175,7 +179,8 @@ TEST_P(FusedStage, PeakRatioIdenticalToReferenceInEveryShape)
     for (size_t i = 0; i < shapes.size(); ++i)
     {
         Mat ratio;
-        EXPECT_EQ(dttest::maxAbsDiff(refDisp, fusedDisparity(in, range, 1, true, shapes[i], &ratio)), 0)
+        EXPECT_EQ(
+            dttest::maxAbsDiff(refDisp, fusedDisparity(in, range, 1, true, shapes[i], &ratio)), 0)
             << c << " " << describe(shapes[i]);
         EXPECT_EQ(dttest::maxAbsDiff(refRatio, ratio), 0) << c << " " << describe(shapes[i]);
     }
@@ -207,7 +212,8 @@ TEST_F(FusedOcl, TiesGoToTheSmallestDisparityInEveryShape)
                 << levels << " levels, " << describe(t);
         if (levels == 1)  // every valid disparity ties: the smallest valid one wins
             for (int x = 0; x < c.size.width; ++x)
-                EXPECT_EQ(ref.at<float>(3, x), float(std::max(range.minDisparity, x - (c.size.width - 1))));
+                EXPECT_EQ(ref.at<float>(3, x),
+                          float(std::max(range.minDisparity, x - (c.size.width - 1))));
     }
 }
 
@@ -216,14 +222,16 @@ TEST_F(FusedOcl, TinyImagesIdenticalToReferenceInEveryShape)
     // One or two columns or rows, and ranges wider than the image (slices with no match at all):
     // the wide path's second group, the packed rows' padding and the border selects at their
     // smallest. One range size, so that every shape builds its programs once.
-    for (const StageCase& c : { StageCase{ { 1, 1 }, 0, 17, 3, false }, StageCase{ { 2, 3 }, -2, 17, 1, false },
-                                StageCase{ { 3, 2 }, 0, 17, 3, false }, StageCase{ { 5, 1 }, -9, 17, 3, false } })
+    for (const StageCase& c :
+         { StageCase{ { 1, 1 }, 0, 17, 3, false }, StageCase{ { 2, 3 }, -2, 17, 1, false },
+           StageCase{ { 3, 2 }, 0, 17, 3, false }, StageCase{ { 5, 1 }, -9, 17, 3, false } })
     {
         const Inputs in = makeInputs(c, 90);
         const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
         const Mat ref = referenceDisparity(in, range, 1, true);
         for (const dt::ocl::FusedTuning& t : allTunings(c.numDisparities))
-            EXPECT_EQ(dttest::maxAbsDiff(ref, fusedDisparity(in, range, 1, true, t)), 0) << c << " " << describe(t);
+            EXPECT_EQ(dttest::maxAbsDiff(ref, fusedDisparity(in, range, 1, true, t)), 0)
+                << c << " " << describe(t);
     }
 }
 
@@ -241,7 +249,9 @@ TEST_F(FusedOcl, ColumnsTooTallForTwoInLocalMemory)
     ASSERT_FALSE(dt::ocl::pipelinedColumns(t, dev, rows, 64));
     const Inputs in = makeInputs(c, 97);
     const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
-    EXPECT_EQ(dttest::maxAbsDiff(referenceDisparity(in, range, 1, true), fusedDisparity(in, range, 1, true, t)), 0);
+    EXPECT_EQ(dttest::maxAbsDiff(referenceDisparity(in, range, 1, true),
+                                 fusedDisparity(in, range, 1, true, t)),
+              0);
 }
 
 TEST_F(FusedOcl, HalfStorageStaysCloseToReference)
@@ -268,7 +278,8 @@ TEST_F(FusedOcl, WholeVectorHalfConversionIdenticalToVloadHalf)
     const StageCase c{ { 203, 61 }, -4, 37, 3, false };
     const Inputs in = makeInputs(c, 60);
     const stages::DisparityRange range{ c.minDisparity, c.numDisparities };
-    for (dt::ocl::FusedTuning t : { tuning(16, 1, true, true, 4), tuning(8, 2, true), tuning(4, 4, true, true) })
+    for (dt::ocl::FusedTuning t :
+         { tuning(16, 1, true, true, 4), tuning(8, 2, true), tuning(4, 4, true, true) })
         for (int iterations : { 1, 2 })
         {
             t.halfConvert = false;
@@ -311,7 +322,8 @@ TEST_F(FusedOcl, MirroredPairFromTheSamePackedViewsInEveryShape)
         stages::costAggregateWtaMirrored(3, whr, wvr, aggregateParams(range, 1, true), plan,
                                          scratch, dr);
         EXPECT_EQ(dttest::maxAbsDiff(ref, dr.getMat(ACCESS_READ)), 0) << describe(t);
-        EXPECT_EQ(dttest::maxAbsDiff(referenceDisparity(in, range, 1, true), dl.getMat(ACCESS_READ)), 0)
+        EXPECT_EQ(
+            dttest::maxAbsDiff(referenceDisparity(in, range, 1, true), dl.getMat(ACCESS_READ)), 0)
             << describe(t) << ": the left view";
     }
     // Without a costAggregateWta call of the same shape first: a clear error.
@@ -334,7 +346,8 @@ TEST_F(FusedOcl, SameAsSimpleKernelsOnRealPairs)
     // The default, half storage: close, by the rates measured on PoCL with a margin. The rounded
     // costs move almost every subpixel value a little (few are bit-identical), 0.03-0.15 % of
     // the pixels by more than 1/16 px, ~0.01 % by more than 1 px.
-    for (const auto& id : { std::make_pair("middlebury2001", "tsukuba"), std::make_pair("kitti2015", "000046_10") })
+    for (const auto& id :
+         { std::make_pair("middlebury2001", "tsukuba"), std::make_pair("kitti2015", "000046_10") })
     {
         dttest::Scene s = dttest::loadScene(id.first, id.second);
         if (s.left.cols > 640)  // the KITTI pair, halved: the test stays fast
@@ -359,8 +372,10 @@ TEST_F(FusedOcl, SameAsSimpleKernelsOnRealPairs)
         EXPECT_GE(agreeing(simple, half, 1.0f / 16), 0.995) << id.second;
         EXPECT_GE(agreeing(simple, half, 1.0f), 0.999) << id.second;
         EXPECT_LT(agreeing(simple, half, 0.0f), 1.0) << id.second << ": not half storage?";
-        std::cout << "[          ] " << id.second << ", half storage: " << 100 * agreeing(simple, half, 1.0f / 16)
-                  << "% within 1/16 px, " << 100 * agreeing(simple, half, 1.0f) << "% within 1 px\n";
+        std::cout << "[          ] " << id.second
+                  << ", half storage: " << 100 * agreeing(simple, half, 1.0f / 16)
+                  << "% within 1/16 px, " << 100 * agreeing(simple, half, 1.0f)
+                  << "% within 1 px\n";
     }
 }
 
@@ -450,7 +465,7 @@ TEST_F(FusedOcl, TuningOverrideFromTheEnvironment)
     ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vpopcnt=0", 1), 0);
     EXPECT_FALSE(dt::ocl::fusedTuning(dev, 64).vpopcntw);
     if (!dt::ocl::hostHasBitalg())
-    {   // asked for on a CPU without it: a clear error instead of an illegal instruction
+    {  // asked for on a CPU without it: a clear error instead of an illegal instruction
         ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", "vpopcnt=1", 1), 0);
         EXPECT_THROW(dt::ocl::fusedTuning(dev, 64), cv::Exception);
     }
@@ -473,7 +488,8 @@ TEST_F(FusedOcl, ColumnInLocalOnlyWhenItFits)
     EXPECT_TRUE(dt::ocl::pipelinedColumns(tuning(16, 1, false, true), dev, fitting / 2, 64));
     EXPECT_FALSE(dt::ocl::pipelinedColumns(tuning(16, 1, false, true), dev, fitting / 2 + 1, 64));
     EXPECT_FALSE(dt::ocl::pipelinedColumns(tuning(4, 4, false, true), dev, 10, 64)) << "lwsK 4";
-    EXPECT_FALSE(dt::ocl::pipelinedColumns(tuning(16, 1, false, false), dev, 10, 64)) << "not asked";
+    EXPECT_FALSE(dt::ocl::pipelinedColumns(tuning(16, 1, false, false), dev, 10, 64))
+        << "not asked";
 }
 
 TEST(FusedTraffic, FusedMovesFewerVolumeBytesThanSimple)
@@ -484,11 +500,14 @@ TEST(FusedTraffic, FusedMovesFewerVolumeBytesThanSimple)
     // ones 6 times (write, read + write, read + write, read); padded to the vector width.
     EXPECT_EQ(stages::simpleTraffic(s, 3, 60, 1).volumeBytes, 10 * cells * 60 * 4);
     EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 1, tuning(16, 1)).volumeBytes, 6 * cells * 64 * 4);
-    EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 1, tuning(1, 64, true)).volumeBytes, 6 * cells * 60 * 2);
+    EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 1, tuning(1, 64, true)).volumeBytes,
+              6 * cells * 60 * 2);
     // With the columns in local memory the top-bottom pass is not written back: 4 times.
-    EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 1, tuning(16, 1), true).volumeBytes, 4 * cells * 64 * 4);
+    EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 1, tuning(16, 1), true).volumeBytes,
+              4 * cells * 64 * 4);
     // Each further iteration: 8 volume passes on both paths.
-    EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 3, tuning(1, 64)).volumeBytes, (6 + 16) * cells * 60 * 4);
+    EXPECT_EQ(stages::fusedTraffic(s, 3, 60, 3, tuning(1, 64)).volumeBytes,
+              (6 + 16) * cells * 60 * 4);
     EXPECT_EQ(stages::simpleTraffic(s, 3, 60, 3).volumeBytes, (2 + 24) * cells * 60 * 4);
 }
 
@@ -498,7 +517,8 @@ TEST(MirroredCensus, GivesTheCostsOfTheMirroredImages)
     // (flip(R), flip(L)) from census(flip(.)) and from flip(census(.)) must be identical.
     for (int window : { 3, 7 })
     {
-        Mat l = dttest::randomImage(Size(45, 19), CV_8UC3, 80), r = dttest::randomImage(Size(45, 19), CV_8UC3, 81);
+        Mat l = dttest::randomImage(Size(45, 19), CV_8UC3, 80),
+            r = dttest::randomImage(Size(45, 19), CV_8UC3, 81);
         Mat fl, fr, gl, gr, gfl, gfr, cl, cr, cfl, cfr, mcl, mcr;
         flip(l, fl, 1);
         flip(r, fr, 1);
@@ -569,8 +589,10 @@ TEST_F(FusedOcl, GrayscaleAndEdgeWeightsIdenticalInEveryPixelWidth)
                 EXPECT_GT(countNonZero(whOne != 0.0f), 71 * 19 / 2) << "weights all 0?";
                 continue;
             }
-            EXPECT_EQ(dttest::maxAbsDiff(whOne, uwh.getMat(ACCESS_READ)), 0) << type << " " << pixvec;
-            EXPECT_EQ(dttest::maxAbsDiff(wvOne, uwv.getMat(ACCESS_READ)), 0) << type << " " << pixvec;
+            EXPECT_EQ(dttest::maxAbsDiff(whOne, uwh.getMat(ACCESS_READ)), 0)
+                << type << " " << pixvec;
+            EXPECT_EQ(dttest::maxAbsDiff(wvOne, uwv.getMat(ACCESS_READ)), 0)
+                << type << " " << pixvec;
         }
         ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
     }
@@ -594,7 +616,8 @@ TEST_F(FusedOcl, MedianIdenticalInEveryPixelWidth)
             ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", pixvec, 1), 0);
             UMat out;
             stages::medianFilter(d.getUMat(ACCESS_READ), ksize, range, out);
-            EXPECT_EQ(dttest::maxAbsDiff(ref, out.getMat(ACCESS_READ)), 0) << ksize << " " << pixvec;
+            EXPECT_EQ(dttest::maxAbsDiff(ref, out.getMat(ACCESS_READ)), 0)
+                << ksize << " " << pixvec;
         }
         ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
     }

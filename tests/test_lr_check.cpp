@@ -32,7 +32,8 @@ Mat randomDisparity(Size size, const stages::DisparityRange& r, uint64_t seed)
 
 }  // namespace
 
-class LrCheckStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase> {};
+class LrCheckStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase>
+{};
 
 TEST_P(LrCheckStage, OpenCLMatchesReferenceExactly)
 {
@@ -45,7 +46,8 @@ TEST_P(LrCheckStage, OpenCLMatchesReferenceExactly)
         {
             float d = dl.at<float>(y, x);
             int xr = x - int(std::lround(d));
-            if (d >= range.minDisparity && xr >= 0 && xr < c.size.width && (x + y) % 3) dr.at<float>(y, xr) = d;
+            if (d >= range.minDisparity && xr >= 0 && xr < c.size.width && (x + y) % 3)
+                dr.at<float>(y, xr) = d;
         }
     for (float maxDiff : { 0.0f, 1.0f })
     {
@@ -54,7 +56,8 @@ TEST_P(LrCheckStage, OpenCLMatchesReferenceExactly)
         stages::fillInvalid(dl, lab, filled);
         stages::medianFilter(filled, 3, range, med3);
         stages::medianFilter(dl, 5, range, med5);  // with invalid pixels inside windows
-        UMat udl = dl.getUMat(ACCESS_READ), udr = dr.getUMat(ACCESS_READ), ulab, ufilled, umed3, umed5;
+        UMat udl = dl.getUMat(ACCESS_READ), udr = dr.getUMat(ACCESS_READ), ulab, ufilled, umed3,
+             umed5;
         stages::lrCheck(udl, udr, range, maxDiff, ulab);
         stages::fillInvalid(udl, ulab, ufilled);
         stages::medianFilter(ufilled, 3, range, umed3);
@@ -73,8 +76,11 @@ TEST_P(LrCheckStage, OpenCLMatchesReferenceExactly)
             UMat uout = ubig(Rect(3, 2, c.size.width, c.size.height));  // ROI output
             stages::toOutput(umed3, range, uout);
             Mat back = ubig.getMat(ACCESS_READ);
-            EXPECT_EQ(dttest::maxAbsDiff(out, back(Rect(3, 2, c.size.width, c.size.height))), 0) << c;
-            EXPECT_EQ(back.at<short>(0, 0) * 0 + (type == CV_16S ? back.at<short>(0, 0) : int(back.at<float>(0, 0))), 77);
+            EXPECT_EQ(dttest::maxAbsDiff(out, back(Rect(3, 2, c.size.width, c.size.height))), 0)
+                << c;
+            EXPECT_EQ(back.at<short>(0, 0) * 0 +
+                          (type == CV_16S ? back.at<short>(0, 0) : int(back.at<float>(0, 0))),
+                      77);
         }
     }
 }
@@ -103,10 +109,13 @@ TEST_F(LrCheckOcl, DegenerateSizesAndTolerancesMatchReference)
                 UMat udl = dl.getUMat(ACCESS_READ), udr = dr.getUMat(ACCESS_READ), ul, uf;
                 stages::lrCheck(udl, udr, range, maxDiff, ul);
                 stages::fillInvalid(udl, ul, uf);
-                EXPECT_EQ(dttest::maxAbsDiff(lab, ul.getMat(ACCESS_READ)), 0) << sz << " " << maxDiff << " " << minDisp;
-                EXPECT_EQ(dttest::maxAbsDiff(filled, uf.getMat(ACCESS_READ)), 0) << sz << " " << maxDiff << " " << minDisp;
+                EXPECT_EQ(dttest::maxAbsDiff(lab, ul.getMat(ACCESS_READ)), 0)
+                    << sz << " " << maxDiff << " " << minDisp;
+                EXPECT_EQ(dttest::maxAbsDiff(filled, uf.getMat(ACCESS_READ)), 0)
+                    << sz << " " << maxDiff << " " << minDisp;
                 if (sz == Size(17, 19) && maxDiff == 1.0f)  // the case exercises every label
-                    for (int l : { stages::LABEL_CORRECT, stages::LABEL_MISMATCH, stages::LABEL_OCCLUSION })
+                    for (int l :
+                         { stages::LABEL_CORRECT, stages::LABEL_MISMATCH, stages::LABEL_OCCLUSION })
                         EXPECT_GT(countNonZero(lab == l), 0) << "label " << l << " min " << minDisp;
             }
 }
@@ -156,7 +165,8 @@ TEST(LrCheckReference, LabelsAndFillRules)
     const double pi = 3.14159265358979;
     for (int i = 0; i < 16; ++i)
     {
-        int xx = 2 + int(std::rint(float(std::cos(i * pi / 8)))), yy = 2 + int(std::rint(float(std::sin(i * pi / 8))));
+        int xx = 2 + int(std::rint(float(std::cos(i * pi / 8)))),
+            yy = 2 + int(std::rint(float(std::sin(i * pi / 8))));
         found.push_back(d2.at<float>(yy, xx));
     }
     std::sort(found.begin(), found.end());
@@ -216,7 +226,8 @@ OcclusionCase occlusionCase(const StageCase& c, uint64_t seed)
     for (int y = 0; y < c.size.height; ++y)
         for (int x = c.size.width - 1; x >= 0; --x)
             for (int ch = 0; ch < c.channels; ++ch)
-                noise.ptr<uchar>(y)[x * c.channels + ch] = noise.ptr<uchar>(y)[(x / 6) * c.channels + ch];
+                noise.ptr<uchar>(y)[x * c.channels + ch] =
+                    noise.ptr<uchar>(y)[(x / 6) * c.channels + ch];
     o.image = noise;
     return o;
 }
@@ -239,8 +250,12 @@ TEST_P(LrCheckStage, RefineOcclusionsMatchesReferenceExactly)
                              o.labels.getUMat(ACCESS_READ), uout);
     EXPECT_EQ(dttest::maxAbsDiff(out, uout.getMat(ACCESS_READ)), 0) << c;
     // only ever more occlusions: a correct pixel stays or becomes an occlusion, a mismatch too
-    EXPECT_EQ(countNonZero((o.labels == stages::LABEL_OCCLUSION) & (out != stages::LABEL_OCCLUSION)), 0) << c;
-    EXPECT_EQ(countNonZero((out == stages::LABEL_MISMATCH) & (o.labels != stages::LABEL_MISMATCH)), 0) << c;
+    EXPECT_EQ(
+        countNonZero((o.labels == stages::LABEL_OCCLUSION) & (out != stages::LABEL_OCCLUSION)), 0)
+        << c;
+    EXPECT_EQ(countNonZero((out == stages::LABEL_MISMATCH) & (o.labels != stages::LABEL_MISMATCH)),
+              0)
+        << c;
     if (c.size.area() > 10000) EXPECT_GT(widened(o.labels, out), 0) << c;
 }
 
@@ -290,8 +305,9 @@ TEST(LrCheckReference, RefineOcclusionsRules)
     Mat out;
     stages::refineOcclusions(d, img, lab, out);
     for (int x = 0; x < 16; ++x)
-        EXPECT_EQ(int(out.at<uchar>(0, x)), x >= 5 && x < 10 ? int(stages::LABEL_OCCLUSION)
-                                                             : int(stages::LABEL_CORRECT)) << x;
+        EXPECT_EQ(int(out.at<uchar>(0, x)),
+                  x >= 5 && x < 10 ? int(stages::LABEL_OCCLUSION) : int(stages::LABEL_CORRECT))
+            << x;
     // An edge beyond the disparity step (7 + ceil(9 - 2) = 14 < 15): nothing widened, the run
     // (it holds an occlusion) all occlusion.
     img.setTo(Scalar(50));

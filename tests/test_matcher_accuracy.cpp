@@ -34,11 +34,15 @@ Mat sgbmDisparity(const dttest::Scene& s)
     return eval::fillInvalidKitti(sgbm.run(s.left, s.right, s.ndisp));
 }
 
-struct Result { double dt, sgbm; };
+struct Result
+{
+    double dt, sgbm;
+};
 
 Result evaluate(const dttest::Scene& s, float t, bool d1)
 {
-    Result r{ dttest::badPercent(dtDisparity(s), s.gt, t, d1), dttest::badPercent(sgbmDisparity(s), s.gt, t, d1) };
+    Result r{ dttest::badPercent(dtDisparity(s), s.gt, t, d1),
+              dttest::badPercent(sgbmDisparity(s), s.gt, t, d1) };
     std::printf("[          ] %-10s %s: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n", s.name.c_str(),
                 d1 ? "D1" : (t == 1 ? "bad-1" : "bad-2"), r.dt, r.sgbm);
     return r;
@@ -49,14 +53,17 @@ Result evaluate(const dttest::Scene& s, float t, bool d1)
 TEST(Accuracy, Middlebury2001MeanBad1)
 {
     double dt = 0, sgbm = 0;
-    const char* names[] = { "tsukuba", "venus", "sawtooth", "bull", "poster", "barn1", "barn2", "map" };
+    const char* names[] = { "tsukuba", "venus", "sawtooth", "bull",
+                            "poster",  "barn1", "barn2",    "map" };
     for (const char* n : names)
     {
         Result r = evaluate(dttest::loadScene("middlebury2001", n), 1.0f, false);
         dt += r.dt / 8;
         sgbm += r.sgbm / 8;
     }
-    std::printf("[          ] Middlebury 2001 mean bad-1: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n", dt, sgbm);
+    std::printf(
+        "[          ] Middlebury 2001 mean bad-1: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n", dt,
+        sgbm);
     EXPECT_LE(dt, 2.3);  // measured 2.05
     EXPECT_LT(dt, sgbm);
 }
@@ -66,7 +73,8 @@ TEST(Accuracy, Middlebury2003TeddyConesMeanBad2)
     Result teddy = evaluate(dttest::loadScene("middlebury2003", "teddy"), 2.0f, false);
     Result cones = evaluate(dttest::loadScene("middlebury2003", "cones"), 2.0f, false);
     const double dt = (teddy.dt + cones.dt) / 2, sgbm = (teddy.sgbm + cones.sgbm) / 2;
-    std::printf("[          ] teddy/cones mean bad-2: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n", dt, sgbm);
+    std::printf("[          ] teddy/cones mean bad-2: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n",
+                dt, sgbm);
     EXPECT_LE(dt, 8.4);  // measured 8.00
     EXPECT_LT(dt, sgbm);
 }
@@ -87,13 +95,17 @@ TEST(Accuracy, BuiltinModelOnHeldOutPairs)
     for (const char* n : { "teddy", "cones" })
     {
         const dttest::Scene s = dttest::loadScene("middlebury2003", n);
-        const double b = dttest::badPercent(dtDisparity(s, StereoDTMatcher::builtinWeights()), s.gt, 2.0f, false);
+        const double b = dttest::badPercent(dtDisparity(s, StereoDTMatcher::builtinWeights()), s.gt,
+                                            2.0f, false);
         std::printf("[          ] %-10s bad-2: built-in model %.2f%%\n", n, b);
         bad2 += b / 2;
     }
     const dttest::Scene k = dttest::loadScene("kitti2015", "000046_10");
-    const double d1 = dttest::badPercent(dtDisparity(k, StereoDTMatcher::builtinWeights()), k.gt, 3.0f, true);
-    std::printf("[          ] teddy/cones mean bad-2 %.2f%%, KITTI 000046 D1 %.2f%% (built-in model)\n", bad2, d1);
-    EXPECT_LE(bad2, 8.8);   // measured 8.42 (classical: 8.00)
-    EXPECT_LE(d1, 3.2);     // measured 3.01 (classical: 3.79)
+    const double d1 =
+        dttest::badPercent(dtDisparity(k, StereoDTMatcher::builtinWeights()), k.gt, 3.0f, true);
+    std::printf(
+        "[          ] teddy/cones mean bad-2 %.2f%%, KITTI 000046 D1 %.2f%% (built-in model)\n",
+        bad2, d1);
+    EXPECT_LE(bad2, 8.8);  // measured 8.42 (classical: 8.00)
+    EXPECT_LE(d1, 3.2);    // measured 3.01 (classical: 3.79)
 }

@@ -115,7 +115,8 @@ TEST(ApiParameters, ReadRejectsBadValuesAndKeepsTheMatcher)
     Ptr<StereoDTMatcher> m = StereoDTMatcher::create();
     expectError([&] { m->read(fs.root()); }, "blockSize");
     EXPECT_EQ(m->getNumDisparities(), 128);  // unchanged: the read is all or nothing
-    FileStorage other("%YAML:1.0\nname: StereoMatcher.SGBM\n", FileStorage::READ | FileStorage::MEMORY);
+    FileStorage other("%YAML:1.0\nname: StereoMatcher.SGBM\n",
+                      FileStorage::READ | FileStorage::MEMORY);
     expectError([&] { m->read(other.root()); }, "expected 'StereoDTMatcher'");
     FileStorage notInt("%YAML:1.0\nnumDisparities: abc\n", FileStorage::READ | FileStorage::MEMORY);
     expectError([&] { m->read(notInt.root()); }, "'numDisparities' must be an integer");
@@ -129,14 +130,18 @@ TEST(ApiBadInput, EveryCaseRaisesWithItsMessage)
     expectError([&] { m->compute(l, Mat(), d); }, "the right image is empty");
     expectError([&] { m->compute(l, Mat(40, 61, CV_8UC3), d); }, "both must have the same size");
     expectError([&] { m->compute(l, Mat(40, 60, CV_8UC1), d); }, "both must have the same type");
-    expectError([&] { m->compute(Mat(40, 60, CV_16UC1), Mat(40, 60, CV_16UC1), d); }, "expected CV_8UC1 or CV_8UC3");
-    expectError([&] { m->compute(Mat(40, 60, CV_8UC4), Mat(40, 60, CV_8UC4), d); }, "expected CV_8UC1 or CV_8UC3");
+    expectError([&] { m->compute(Mat(40, 60, CV_16UC1), Mat(40, 60, CV_16UC1), d); },
+                "expected CV_8UC1 or CV_8UC3");
+    expectError([&] { m->compute(Mat(40, 60, CV_8UC4), Mat(40, 60, CV_8UC4), d); },
+                "expected CV_8UC1 or CV_8UC3");
     Ptr<StereoDTMatcher> wide = StereoDTMatcher::create(60);
-    expectError([&] { wide->compute(l, r, d); }, "numDisparities = 60 must be smaller than the image width 60");
+    expectError([&] { wide->compute(l, r, d); },
+                "numDisparities = 60 must be smaller than the image width 60");
     Ptr<StereoDTMatcher> shifted = StereoDTMatcher::create(16, 50);
     expectError([&] { shifted->compute(l, r, d); }, "the disparity range [50, 65]");
     Mat_<int> wrongOut;
-    expectError([&] { m->compute(l, r, wrongOut); }, "expected CV_16SC1 (disparity*16) or CV_32FC1");
+    expectError([&] { m->compute(l, r, wrongOut); },
+                "expected CV_16SC1 (disparity*16) or CV_32FC1");
 }
 
 TEST(ApiBadInput, CostVolumeLargerThanTheDevice)

@@ -28,7 +28,8 @@ double identicalFraction(const Mat& a, const Mat& b)
 
 TEST(EndToEnd, OpenCLAndReferenceAgreeOnRealPairs)
 {
-    for (const auto& id : { std::make_pair("middlebury2001", "tsukuba"), std::make_pair("middlebury2003", "teddy") })
+    for (const auto& id :
+         { std::make_pair("middlebury2001", "tsukuba"), std::make_pair("middlebury2003", "teddy") })
     {
         dttest::Scene s = dttest::loadScene(id.first, id.second);
         Mat dOcl, dRef;
@@ -45,8 +46,8 @@ TEST(EndToEnd, OpenCLAndReferenceAgreeOnRealPairs)
         const double withinPixel = double(countNonZero(diff <= 16)) / double(diff.total());
         EXPECT_GE(same, 0.98) << id.second;
         EXPECT_GE(withinPixel, 0.995) << id.second;
-        std::cout << "[          ] " << id.second << ": " << 100 * same << "% identical disparities, "
-                  << 100 * withinPixel << "% within 1 px\n";
+        std::cout << "[          ] " << id.second << ": " << 100 * same
+                  << "% identical disparities, " << 100 * withinPixel << "% within 1 px\n";
     }
 }
 
@@ -109,7 +110,6 @@ TEST(EndToEnd, OutputTypesAndInvalidValue)
     Mat ds;
     shifted->compute(s.left, s.right, ds);
     EXPECT_EQ(countNonZero(ds.colRange(0, 4) == 3 * 16), 4 * ds.rows);
-
 }
 
 TEST(EndToEnd, KnownShiftWithNegativeMinDisparityAndOddRange)

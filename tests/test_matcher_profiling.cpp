@@ -14,7 +14,8 @@ namespace {
 
 Ptr<StereoDTMatcher> openclMatcher(int ndisp)
 {
-    Ptr<StereoDTMatcher> m = StereoDTMatcher::create(ndisp, String());  // classical weights: memory without a CNN
+    Ptr<StereoDTMatcher> m =
+        StereoDTMatcher::create(ndisp, String());       // classical weights: memory without a CNN
     m->setExecutionMode(StereoDTMatcher::EXEC_OPENCL);  // throws without a device: never skips
     return m;
 }
@@ -32,7 +33,8 @@ size_t memoryAfterCompute(Size size, int ndisp, const std::vector<uchar>& weight
 
 }  // namespace
 
-class MatcherProfiling : public dttest::OclStageTest {};
+class MatcherProfiling : public dttest::OclStageTest
+{};
 
 TEST_F(MatcherProfiling, KernelTimerCountsTheKernelsItSees)
 {
@@ -112,7 +114,8 @@ TEST_F(MatcherProfiling, DeviceMemoryGrowsWithSizeAndDisparities)
     const dttest::StTensors t = dttest::randomEdgeCnn({ 4, 6 }, { 1, 2 }, 9);
     size_t params = 0;
     for (const auto& kv : t) params += kv.second.values.size();
-    const size_t withCnn = memoryAfterCompute(size, 16, dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()));
+    const size_t withCnn =
+        memoryAfterCompute(size, 16, dttest::safetensorsBytes(t, dttest::edgeCnnMetadata()));
     EXPECT_GE(withCnn, m16 + 4 * params) << m16 << " -> " << withCnn;
     EXPECT_LE(withCnn, m16 + 4 * params + size_t(size.area()) * 16) << m16 << " -> " << withCnn;
 

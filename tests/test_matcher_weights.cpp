@@ -16,7 +16,8 @@ namespace {
 std::string writeModel(const std::string& name, uint64_t seed)
 {
     const std::string path = std::string(OPENCV_DT_BINARY_DIR) + "/" + name;
-    dttest::writeSafetensors(path, dttest::randomEdgeCnn({ 4, 6, 8 }, { 1, 2, 1 }, seed), dttest::edgeCnnMetadata());
+    dttest::writeSafetensors(path, dttest::randomEdgeCnn({ 4, 6, 8 }, { 1, 2, 1 }, seed),
+                             dttest::edgeCnnMetadata());
     return path;
 }
 
@@ -47,8 +48,15 @@ TEST(ApiWeights, FailedLoadsLeaveTheMatcherAsItWas)
     const std::string path = writeModel("matcher_weights2.safetensors", 4);
     Ptr<StereoDTMatcher> m = StereoDTMatcher::create(32, path);
     const String before = m->getWeightsInfo();
-    try { m->setWeights("/nonexistent/model.safetensors"); ADD_FAILURE(); }
-    catch (const cv::Exception& e) { EXPECT_NE(e.msg.find("/nonexistent/model.safetensors"), std::string::npos) << e.msg; }
+    try
+    {
+        m->setWeights("/nonexistent/model.safetensors");
+        ADD_FAILURE();
+    }
+    catch (const cv::Exception& e)
+    {
+        EXPECT_NE(e.msg.find("/nonexistent/model.safetensors"), std::string::npos) << e.msg;
+    }
     std::vector<uchar> corrupt = { 1, 2, 3 };
     EXPECT_THROW(m->setWeights(corrupt), cv::Exception);
     // a file whose own matcher parameters are impossible
@@ -67,7 +75,8 @@ TEST(EndToEndWeights, LearnedWeightsRunOnARealPairOnBothPaths)
     std::ifstream f(path, std::ios::binary);
     std::vector<uchar> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
     dttest::Scene s = dttest::loadScene("middlebury2001", "tsukuba");
-    Ptr<StereoDTMatcher> ocl = StereoDTMatcher::create(s.ndisp), ref = StereoDTMatcher::create(s.ndisp);
+    Ptr<StereoDTMatcher> ocl = StereoDTMatcher::create(s.ndisp),
+                         ref = StereoDTMatcher::create(s.ndisp);
     ocl->setWeights(bytes);
     ref->setWeights(bytes);
     ocl->setExecutionMode(StereoDTMatcher::EXEC_OPENCL);
@@ -103,8 +112,15 @@ TEST(ApiWeights, ImageTooSmallForTheNetwork)
     const std::string path = writeModel("matcher_weights4.safetensors", 7);  // 3 stages: >= 7 px
     Ptr<StereoDTMatcher> m = StereoDTMatcher::create(2, path);
     Mat l(5, 40, CV_8UC3, Scalar::all(9)), d;
-    try { m->compute(l, l, d); ADD_FAILURE(); }
-    catch (const cv::Exception& e) { EXPECT_NE(e.msg.find("needs at least 7 pixels"), std::string::npos) << e.msg; }
+    try
+    {
+        m->compute(l, l, d);
+        ADD_FAILURE();
+    }
+    catch (const cv::Exception& e)
+    {
+        EXPECT_NE(e.msg.find("needs at least 7 pixels"), std::string::npos) << e.msg;
+    }
 }
 
 // The built-in model (embedded at build time from models/) is one call away from the default
@@ -117,11 +133,13 @@ TEST(ApiWeights, BuiltinModelIsOneCallAway)
     EXPECT_EQ(m->getWeightsInfo().rfind("classical", 0), 0u) << m->getWeightsInfo();
     m->setWeights(builtin);
     EXPECT_NE(m->getWeightsInfo().find(builtin), std::string::npos) << m->getWeightsInfo();
-    EXPECT_NE(StereoDTMatcher::create(64, builtin)->getWeightsInfo().find(builtin), std::string::npos);
+    EXPECT_NE(StereoDTMatcher::create(64, builtin)->getWeightsInfo().find(builtin),
+              std::string::npos);
 
     const std::string yml = std::string(OPENCV_DT_BINARY_DIR) + "/matcher_builtin.yml";
     m->save(yml);
-    EXPECT_NE(Algorithm::load<StereoDTMatcher>(yml)->getWeightsInfo().find(builtin), std::string::npos);
+    EXPECT_NE(Algorithm::load<StereoDTMatcher>(yml)->getWeightsInfo().find(builtin),
+              std::string::npos);
     m->setWeights(String());  // classical is recorded as such: a built-in matcher reads it back
     m->save(yml);
     Ptr<StereoDTMatcher> r = StereoDTMatcher::create(64, builtin);
@@ -131,8 +149,15 @@ TEST(ApiWeights, BuiltinModelIsOneCallAway)
 
     // An unknown built-in name says which one exists and changes nothing.
     r->setWeights(builtin);
-    try { r->setWeights("builtin:nonexistent.safetensors"); ADD_FAILURE(); }
-    catch (const cv::Exception& e) { EXPECT_NE(e.msg.find(builtin), std::string::npos) << e.msg; }
+    try
+    {
+        r->setWeights("builtin:nonexistent.safetensors");
+        ADD_FAILURE();
+    }
+    catch (const cv::Exception& e)
+    {
+        EXPECT_NE(e.msg.find(builtin), std::string::npos) << e.msg;
+    }
     EXPECT_NE(r->getWeightsInfo().find(builtin), std::string::npos);
 }
 

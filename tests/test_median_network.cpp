@@ -24,11 +24,13 @@ std::vector<std::pair<int, int>> network(const char* name)
     if (at == std::string::npos) return {};
     // The macro runs until the first line that does not end with a backslash.
     size_t end = at;
-    while ((end = src.find('\n', end + 1)) != std::string::npos && src[end - 1] == '\\') {}
+    while ((end = src.find('\n', end + 1)) != std::string::npos && src[end - 1] == '\\')
+    {}
     const std::string body = src.substr(at, end - at);
     std::vector<std::pair<int, int>> pairs;
     const std::regex cs("CS\\((\\d+),(\\d+)\\)");
-    for (auto it = std::sregex_iterator(body.begin(), body.end(), cs); it != std::sregex_iterator(); ++it)
+    for (auto it = std::sregex_iterator(body.begin(), body.end(), cs); it != std::sregex_iterator();
+         ++it)
         pairs.emplace_back(std::stoi((*it)[1]), std::stoi((*it)[2]));
     return pairs;
 }

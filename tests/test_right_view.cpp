@@ -25,7 +25,8 @@ Ptr<StereoDTMatcher> matcher(int ndisp, int mode)
 // pixel like the left one, 0 = unknown), as positive disparities in pixels.
 Mat rightGroundTruth(const std::string& scene)
 {
-    Mat raw = imread(dttest::dataPath("middlebury2001/" + scene + "/disp_gt_right.pgm"), IMREAD_UNCHANGED);
+    Mat raw = imread(dttest::dataPath("middlebury2001/" + scene + "/disp_gt_right.pgm"),
+                     IMREAD_UNCHANGED);
     CV_Assert(!raw.empty());
     Mat gt;
     raw.convertTo(gt, CV_32F, 1.0 / 8);
@@ -103,8 +104,10 @@ TEST(RightView, WlsFilterWithBothViewsIsValidAndNotWorse)
     const double inRange =
         double(countNonZero((out32 >= 0.0f) & (out32 <= float(s.ndisp)))) / double(out32.total());
     const Mat gt = s.gt(roi);
-    const double before = dttest::badPercent(in32, gt, 2.0f), after = dttest::badPercent(out32, gt, 2.0f);
-    std::printf("[          ] venus: WLS trusts %.1f%% of the ROI, %.3f%% of its values in range; bad-2 %.2f%% -> %.2f%%\n",
+    const double before = dttest::badPercent(in32, gt, 2.0f),
+                 after = dttest::badPercent(out32, gt, 2.0f);
+    std::printf("[          ] venus: WLS trusts %.1f%% of the ROI, %.3f%% of its values in range; "
+                "bad-2 %.2f%% -> %.2f%%\n",
                 100 * trusted, 100 * inRange, before, after);
     EXPECT_GE(trusted, 0.7);
     EXPECT_GE(inRange, 0.999);

@@ -16,8 +16,7 @@ using namespace cv::dt;
 
 namespace {
 
-template <class F>
-void expectError(F f, const std::vector<std::string>& parts)
+template <class F> void expectError(F f, const std::vector<std::string>& parts)
 {
     try
     {
@@ -61,8 +60,9 @@ TEST(RobustSizes, ImagesOfMoreThanIntMaxOverFourPixelsAreRefusedOnBothPaths)
         Ptr<StereoDTMatcher> m = StereoDTMatcher::create(8);
         m->setExecutionMode(mode);
         Mat disp;
-        expectError([&] { m->compute(img, img, disp); },
-                    { "the images are 23200x23200 = 538240000 pixels", "at most 536870911 pixels" });
+        expectError(
+            [&] { m->compute(img, img, disp); },
+            { "the images are 23200x23200 = 538240000 pixels", "at most 536870911 pixels" });
     }
 }
 
@@ -82,7 +82,8 @@ TEST(RobustParameters, SpeckleRangeAndSigmasKeepTheirArithmeticFinite)
 {
     Ptr<StereoDTMatcher> m = StereoDTMatcher::create();
     // 16 * speckleRange overflowed an int from 134217728 on: every pixel became invalid.
-    expectError([&] { m->setSpeckleRange(134217728); }, { "speckleRange = 134217728", "0..134217727" });
+    expectError([&] { m->setSpeckleRange(134217728); },
+                { "speckleRange = 134217728", "0..134217727" });
     EXPECT_NO_THROW(m->setSpeckleRange(134217727));
     // sigma 1e-300 became a float 0 and compute() failed an internal assert.
     expectError([&] { m->setSigmaSpatial(1e-300); }, { "sigmaSpatial = 1e-300", "[1e-06, 1e+06]" });
@@ -127,16 +128,18 @@ TEST(RobustParameters, SetWeightsOnADirectoryIsACvException)
 // Weights that misbehave anyway (the loader foresees what it can): NaN edge weights become 0 on
 // both paths, bitwise alike, and any disparity outside the range (NaN included) is written as
 // invalid, not as minDisparity + numDisparities.
-class RobustOutput : public dttest::OclStageTest {};
+class RobustOutput : public dttest::OclStageTest
+{};
 
 TEST_F(RobustOutput, NaNWeightsBecomeNoLink)
 {
     const int cin = 2, cout = 2, rows = 5, cols = 37;
-    Mat in(cin * rows, cols, CV_32F), w(cout, cin, CV_32F, Scalar(0.5)), b(1, cout, CV_32F, Scalar(0.1));
+    Mat in(cin * rows, cols, CV_32F), w(cout, cin, CV_32F, Scalar(0.5)),
+        b(1, cout, CV_32F, Scalar(0.1));
     randu(in, -2, 2);
     const float inf = std::numeric_limits<float>::infinity();
-    in.at<float>(3, 7) = kNaN;       // both maps NaN at (7, 3)
-    in.at<float>(1, 36) = inf;       // both channels inf at (36, 1): the second map is inf - inf
+    in.at<float>(3, 7) = kNaN;  // both maps NaN at (7, 3)
+    in.at<float>(1, 36) = inf;  // both channels inf at (36, 1): the second map is inf - inf
     in.at<float>(rows + 1, 36) = inf;
     w.at<float>(1, 0) = -0.5f;
     Mat ref;
@@ -216,7 +219,8 @@ TEST(RobustThreads, SharedMatcherGivesTheSingleThreadedResult)
     {
         Ptr<StereoDTMatcher> m = StereoDTMatcher::create(32);
         m->setExecutionMode(mode);
-        const Mat expected[2] = { computeOnce(*m, left[0], right[0]), computeOnce(*m, left[1], right[1]) };
+        const Mat expected[2] = { computeOnce(*m, left[0], right[0]),
+                                  computeOnce(*m, left[1], right[1]) };
         std::vector<double> diff(2, -1);
         std::vector<std::string> errors(2);
         runThreads(2, [&](int t) {
@@ -226,13 +230,17 @@ TEST(RobustThreads, SharedMatcherGivesTheSingleThreadedResult)
                 for (int i = 0; i < 6; ++i)
                 {
                     const int k = (i + t) % 2;
-                    worst = std::max(worst, norm(computeOnce(*m, left[k], right[k]), expected[k], NORM_INF));
+                    worst = std::max(
+                        worst, norm(computeOnce(*m, left[k], right[k]), expected[k], NORM_INF));
                     m->setSpeckleWindowSize(0);  // setters and getters from both threads too
                     (void)m->getDeviceInfo();
                 }
                 diff[size_t(t)] = worst;
             }
-            catch (const std::exception& e) { errors[size_t(t)] = e.what(); }
+            catch (const std::exception& e)
+            {
+                errors[size_t(t)] = e.what();
+            }
         });
         for (int t = 0; t < 2; ++t)
         {
@@ -247,7 +255,9 @@ TEST(RobustThreads, SeparateMatchersInSeparateThreadsAreCorrect)
     const int kThreads = 3;
     Mat left, right;
     dttest::shiftedPair(Size(96, 48), CV_8UC3, 7, 23, left, right);
-    auto modeOf = [](int t) { return t == 2 ? StereoDTMatcher::EXEC_REFERENCE : StereoDTMatcher::EXEC_OPENCL; };
+    auto modeOf = [](int t) {
+        return t == 2 ? StereoDTMatcher::EXEC_REFERENCE : StereoDTMatcher::EXEC_OPENCL;
+    };
     Mat expected[2];  // per path, single-threaded
     for (int t : { 0, 2 })
     {
@@ -267,10 +277,14 @@ TEST(RobustThreads, SeparateMatchersInSeparateThreadsAreCorrect)
             m->setExecutionMode(modeOf(t));
             double worst = 0;
             for (int i = 0; i < 4; ++i)
-                worst = std::max(worst, norm(computeOnce(*m, left, right), expected[t / 2], NORM_INF));
+                worst =
+                    std::max(worst, norm(computeOnce(*m, left, right), expected[t / 2], NORM_INF));
             diff[size_t(t)] = worst;
         }
-        catch (const std::exception& e) { errors[size_t(t)] = e.what(); }
+        catch (const std::exception& e)
+        {
+            errors[size_t(t)] = e.what();
+        }
     });
     for (int t = 0; t < kThreads; ++t)
     {

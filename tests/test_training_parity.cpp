@@ -23,7 +23,10 @@ namespace {
 const std::string kGoldenDir = std::string(OPENCV_DT_TESTS_DIR) + "/data/golden";
 const std::string kModel = kGoldenDir + "/golden_model.safetensors";
 
-std::string modelFile(const std::string& set) { return kGoldenDir + "/" + set + "_model.safetensors"; }
+std::string modelFile(const std::string& set)
+{
+    return kGoldenDir + "/" + set + "_model.safetensors";
+}
 
 struct Golden
 {
@@ -76,7 +79,8 @@ void runStages(const Golden& g, const EdgeCnn& cnn, Mat& wh, Mat& wv, Mat& raw, 
 }
 
 class TrainingParity : public dttest::OclStageTest,
-                       public ::testing::WithParamInterface<std::tuple<std::string, bool>> {};
+                       public ::testing::WithParamInterface<std::tuple<std::string, bool>>
+{};
 
 TEST_P(TrainingParity, LibraryComputesWhatTheTrainerComputed)
 {
@@ -84,10 +88,13 @@ TEST_P(TrainingParity, LibraryComputesWhatTheTrainerComputed)
     const Golden g(std::get<0>(GetParam()));
     ASSERT_EQ(g.left.type(), CV_8UC3);
     std::shared_ptr<const EdgeCnn> cnn = EdgeCnn::load(modelFile(g.set));
-    EXPECT_EQ(cnn->info().find("refining the classical weights") != std::string::npos, g.set == "golden_prior");
+    EXPECT_EQ(cnn->info().find("refining the classical weights") != std::string::npos,
+              g.set == "golden_prior");
     Mat wh, wv, raw, agg, disp;
-    if (opencl) runStages<UMat>(g, *cnn, wh, wv, raw, agg, disp);
-    else runStages<Mat>(g, *cnn, wh, wv, raw, agg, disp);
+    if (opencl)
+        runStages<UMat>(g, *cnn, wh, wv, raw, agg, disp);
+    else
+        runStages<Mat>(g, *cnn, wh, wv, raw, agg, disp);
 
     // Column 0 of W_hor and row 0 of W_vert are never read by the domain transform.
     const Rect hor(1, 0, wh.cols - 1, wh.rows), vert(0, 1, wv.cols, wv.rows - 1);
@@ -96,9 +103,12 @@ TEST_P(TrainingParity, LibraryComputesWhatTheTrainerComputed)
     for (int i = 0; i < int(g.slices.total()); ++i)
     {
         const int k = g.slices.at<int>(i);
-        EXPECT_LE(dttest::maxRelDiff(volumeSlice(raw, g.ndisp, k), g.f.at("cost_slices").plane(i)), 1e-4)
+        EXPECT_LE(dttest::maxRelDiff(volumeSlice(raw, g.ndisp, k), g.f.at("cost_slices").plane(i)),
+                  1e-4)
             << "raw cost, d = " << k;
-        EXPECT_LE(dttest::maxRelDiff(volumeSlice(agg, g.ndisp, k), g.f.at("aggregated_slices").plane(i)), 1e-4)
+        EXPECT_LE(
+            dttest::maxRelDiff(volumeSlice(agg, g.ndisp, k), g.f.at("aggregated_slices").plane(i)),
+            1e-4)
             << "aggregated cost, d = " << k;
     }
     EXPECT_GE(identicalFraction(disp, g.f.at("disparity").plane()), 0.995);
@@ -108,7 +118,8 @@ INSTANTIATE_TEST_SUITE_P(Paths, TrainingParity,
                          ::testing::Combine(::testing::Values("golden", "golden_prior"),
                                             ::testing::Values(false, true)),
                          [](const ::testing::TestParamInfo<std::tuple<std::string, bool>>& i) {
-                             return std::get<0>(i.param) + (std::get<1>(i.param) ? "_OpenCL" : "_Cpp");
+                             return std::get<0>(i.param) +
+                                    (std::get<1>(i.param) ? "_OpenCL" : "_Cpp");
                          });
 
 // The same through the public API: the matcher with the file, checks and filters off, returns

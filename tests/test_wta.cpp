@@ -11,7 +11,8 @@ using namespace cv;
 using namespace cv::dt;
 using dttest::StageCase;
 
-class WtaStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase> {};
+class WtaStage : public dttest::OclStageTest, public ::testing::WithParamInterface<StageCase>
+{};
 
 TEST_P(WtaStage, OpenCLMatchesReferenceExactly)
 {
@@ -26,7 +27,8 @@ TEST_P(WtaStage, OpenCLMatchesReferenceExactly)
         stages::wta(vol, c.size, range, subpixel, d);
         UMat ud;
         stages::wta(vol.getUMat(ACCESS_READ), c.size, range, subpixel, ud);
-        EXPECT_EQ(dttest::maxAbsDiff(d, ud.getMat(ACCESS_READ)), 0) << c << " subpixel " << subpixel;
+        EXPECT_EQ(dttest::maxAbsDiff(d, ud.getMat(ACCESS_READ)), 0)
+            << c << " subpixel " << subpixel;
     }
 }
 
@@ -40,10 +42,16 @@ TEST(WtaReference, ValidRangeTiesAndParabola)
     Mat vol(1, size.width * D, CV_32F, Scalar(1.0f));
     // x = 5: costs (k=0..3) 0.5, 0.2, 0.3, 0.9: minimum at 1, parabola offset
     float* c = vol.ptr<float>(0) + 5 * D;
-    c[0] = 0.5f; c[1] = 0.2f; c[2] = 0.3f; c[3] = 0.9f;
+    c[0] = 0.5f;
+    c[1] = 0.2f;
+    c[2] = 0.3f;
+    c[3] = 0.9f;
     // x = 1: only d = 0, 1 are inside; d = 3 would be cheaper but its match is outside.
     c = vol.ptr<float>(0) + 1 * D;
-    c[0] = 0.4f; c[1] = 0.4f; c[2] = 0.8f; c[3] = 0.0f;
+    c[0] = 0.4f;
+    c[1] = 0.4f;
+    c[2] = 0.8f;
+    c[3] = 0.0f;
     Mat d;
     stages::wta(vol, size, range, false, d);
     EXPECT_EQ(d.at<float>(0, 5), 1.0f);
@@ -98,7 +106,8 @@ TEST(WtaReference, PeakRatioAgainstTheRunnerUpTwoAway)
     std::copy(costs, costs + D, c);
     // x = 1: only k = 0, 1 are inside: no runner-up two away, confidence 0
     c = vol.ptr<float>(0) + 1 * D;
-    c[0] = 0.1f; c[1] = 0.5f;
+    c[0] = 0.1f;
+    c[1] = 0.5f;
     Mat d, ratio;
     stages::wta(vol, size, stages::DisparityRange{ 0, D }, false, d, &ratio);
     EXPECT_EQ(d.at<float>(0, 5), 2.0f);

@@ -21,7 +21,10 @@ namespace dttest {
 class CountingAllocator : public cv::MatAllocator
 {
 public:
-    CountingAllocator() : base_(cv::Mat::getDefaultAllocator()) { cv::Mat::setDefaultAllocator(this); }
+    CountingAllocator() : base_(cv::Mat::getDefaultAllocator())
+    {
+        cv::Mat::setDefaultAllocator(this);
+    }
     ~CountingAllocator() override { cv::Mat::setDefaultAllocator(base_); }
 
     cv::UMatData* allocate(int dims, const int* sizes, int type, void* data, size_t* step,

@@ -5,13 +5,12 @@
 #ifndef OPENCV_DT_STEREO_DT_MATCHER_HPP
 #define OPENCV_DT_STEREO_DT_MATCHER_HPP
 
-#include <opencv2/core.hpp>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
 
 #include "opencv_dt/export.hpp"
 
-namespace cv {
-namespace dt {
+namespace cv { namespace dt {
 
 /** @brief Dense stereo matcher: census+SAD cost volume, domain-transform aggregation, WTA,
 left-right check and MC-CNN style filling.
@@ -228,7 +227,7 @@ public:
     /** @brief With profiling on: the wall time of each stage of the last compute().
     @return (stage, milliseconds) in the order they ran, as "left view: cost volume" etc.
     */
-    virtual std::vector<std::pair<String, double> > getStageTimes() const = 0;
+    virtual std::vector<std::pair<String, double>> getStageTimes() const = 0;
     /** @brief With profiling on and OpenCL in use: the device time of each stage of the last
     compute(), the sum of its kernels' OpenCL profiling events (end - start). The kernels then
     run one at a time, so profiling costs more speed on the device. Copies and OpenCV's own
@@ -236,7 +235,7 @@ public:
     @return (stage, milliseconds) with the names and order of getStageTimes(); empty after a
     compute() on the C++ reference path or without profiling
     */
-    virtual std::vector<std::pair<String, double> > getStageDeviceTimes() const = 0;
+    virtual std::vector<std::pair<String, double>> getStageDeviceTimes() const = 0;
 
     /** @brief Device memory the matcher holds now: the buffers kept for the last size (cost
     volume, weights, disparities, images, ...) and, with learned weights, the CNN's weights on
@@ -293,7 +292,6 @@ public:
     CV_WRAP virtual void getRightDisparity(OutputArray disparity) const = 0;
 };
 
-}  // namespace dt
-}  // namespace cv
+}}  // namespace cv::dt
 
 #endif

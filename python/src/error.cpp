@@ -32,7 +32,8 @@ void raise(const cv::Exception& e)
 
 void registerErrorType(py::module_& m)
 {
-    errorType = PyErr_NewExceptionWithDoc("opencv_dt.error", kErrorDoc, PyExc_RuntimeError, nullptr);
+    errorType =
+        PyErr_NewExceptionWithDoc("opencv_dt.error", kErrorDoc, PyExc_RuntimeError, nullptr);
     if (!errorType) throw py::error_already_set();
     m.attr("error") = py::handle(errorType);
     py::register_exception_translator([](std::exception_ptr p) {

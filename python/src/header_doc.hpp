@@ -18,7 +18,8 @@ inline const char* headerDoc(const char* name, int overload = 0)
     for (const HeaderDoc& d : kHeaderDocs)
         if (std::strcmp(d.name, name) == 0 && overload-- == 0) return d.text;
     throw std::logic_error(std::string("opencv_dt: stereo_dt_matcher.hpp has no doxygen comment "
-                                       "for ") + name);
+                                       "for ") +
+                           name);
 }
 
 }  // namespace opencv_dt_python

@@ -13,8 +13,7 @@ namespace {
 std::string shapeOf(const py::array& a)
 {
     std::string s = "(";
-    for (py::ssize_t i = 0; i < a.ndim(); ++i)
-        s += (i ? ", " : "") + std::to_string(a.shape(i));
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
     return s + (a.ndim() == 1 ? ",)" : ")");
 }
 
@@ -36,12 +35,14 @@ void checkImage(const py::array& a, const char* what)
         const bool bgra = a.ndim() == 3 && a.shape(2) == 4;
         throw py::value_error(cv::format(
             "StereoDTMatcher.compute: the %s image has shape %s; expected HxW (grey) or HxWx3 "
-            "(BGR)%s", what, shapeOf(a).c_str(),
+            "(BGR)%s",
+            what, shapeOf(a).c_str(),
             bgra ? "; convert BGRA with cv2.cvtColor(image, cv2.COLOR_BGRA2BGR)" : ""));
     }
     if (a.size() == 0)
         throw py::value_error(cv::format("StereoDTMatcher.compute: the %s image is empty "
-                                         "(shape %s)", what, shapeOf(a).c_str()));
+                                         "(shape %s)",
+                                         what, shapeOf(a).c_str()));
     if (a.shape(0) > INT_MAX || a.shape(1) > INT_MAX)
         throw py::value_error(cv::format("StereoDTMatcher.compute: the %s image has shape %s; "
                                          "OpenCV images have at most %d rows and columns",
@@ -65,11 +66,13 @@ InputImage toInputImage(const py::handle& image, const char* what)
     if (image.is_none())
         throw py::type_error(cv::format("StereoDTMatcher.compute: the %s image is None; expected "
                                         "a numpy.ndarray (cv2.imread returns None when it cannot "
-                                        "read the file)", what));
+                                        "read the file)",
+                                        what));
     if (!py::isinstance<py::array>(image))
         throw py::type_error(cv::format("StereoDTMatcher.compute: the %s image is a %s; expected "
                                         "a numpy.ndarray of dtype uint8, HxW or HxWx3 (BGR), as "
-                                        "cv2.imread returns", what, typeNameOf(image).c_str()));
+                                        "cv2.imread returns",
+                                        what, typeNameOf(image).c_str()));
     InputImage in;
     in.owner = py::reinterpret_borrow<py::array>(image);
     checkImage(in.owner, what);
@@ -102,7 +105,8 @@ int outputDepth(const py::handle& dtype)
     if (d.equal(py::dtype::of<float>())) return CV_32F;
     throw py::value_error(cv::format("StereoDTMatcher.compute: dtype=%s; expected numpy.int16 "
                                      "(disparity * 16, like cv2.StereoSGBM) or numpy.float32 "
-                                     "(disparity in pixels)", std::string(py::str(d)).c_str()));
+                                     "(disparity in pixels)",
+                                     std::string(py::str(d)).c_str()));
 }
 
 py::array toArray(const cv::Mat& mat)
@@ -111,7 +115,8 @@ py::array toArray(const cv::Mat& mat)
     std::unique_ptr<cv::Mat> held(new cv::Mat(mat));  // shares the pixels; freed with the array
     py::capsule owner(held.get(), [](void* p) { delete static_cast<cv::Mat*>(p); });
     cv::Mat* m = held.release();
-    const py::dtype dtype = m->depth() == CV_16S ? py::dtype::of<int16_t>() : py::dtype::of<float>();
+    const py::dtype dtype =
+        m->depth() == CV_16S ? py::dtype::of<int16_t>() : py::dtype::of<float>();
     return py::array(dtype, { py::ssize_t(m->rows), py::ssize_t(m->cols) },
                      { py::ssize_t(m->step[0]), py::ssize_t(m->elemSize()) }, m->data, owner);
 }

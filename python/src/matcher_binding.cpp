@@ -33,8 +33,7 @@ public:
     explicit Matcher(cv::Ptr<StereoDTMatcher> impl) : impl_(std::move(impl)) {}
 
     /** f(matcher) without the GIL; f must not touch Python objects. */
-    template <class F>
-    auto call(F f) -> decltype(f(std::declval<StereoDTMatcher&>()))
+    template <class F> auto call(F f) -> decltype(f(std::declval<StereoDTMatcher&>()))
     {
         py::gil_scoped_release release;
         return f(*impl_);
@@ -47,14 +46,14 @@ private:
 using MatcherClass = py::class_<Matcher>;
 
 // create() and load() read files (weights, parameters): without the GIL too.
-template <class F>
-std::unique_ptr<Matcher> released(F make)
+template <class F> std::unique_ptr<Matcher> released(F make)
 {
     py::gil_scoped_release release;
     return std::unique_ptr<Matcher>(new Matcher(make()));
 }
 
-const char* const kPythonIntro = R"doc(Python binding of cv::dt::StereoDTMatcher, a drop-in for cv2.StereoSGBM:
+const char* const kPythonIntro =
+    R"doc(Python binding of cv::dt::StereoDTMatcher, a drop-in for cv2.StereoSGBM:
 
     matcher = opencv_dt.StereoDTMatcher_create(numDisparities=128)
     disparity = matcher.compute(left, right)                    # int16, disparity * 16
@@ -85,7 +84,8 @@ Raises TypeError (not a uint8 ndarray, a bad dtype), ValueError (shape, empty, a
 opencv_dt.error (the library's checks: sizes or types that differ, numDisparities not smaller
 than the width, ...). The GIL is released while the matcher works.)doc";
 
-const char* const kSaveDoc = R"doc(Writes every parameter and the weights' name to a FileStorage file
+const char* const kSaveDoc =
+    R"doc(Writes every parameter and the weights' name to a FileStorage file
 (.yml, .xml or .json), as cv::Algorithm::save does; StereoDTMatcher.load() reads it back.
 Weights given as bytes are not recorded (the file says classical weights).)doc";
 
@@ -107,7 +107,9 @@ void defParameter(MatcherClass& cls, const std::string& name, const char* arg,
                   const std::string& setDoc)
 {
     cls.def(("get" + name).c_str(),
-            [get](Matcher& self) { return self.call([get](StereoDTMatcher& m) { return (m.*get)(); }); },
+            [get](Matcher& self) {
+                return self.call([get](StereoDTMatcher& m) { return (m.*get)(); });
+            },
             getDoc.c_str());
     cls.def(("set" + name).c_str(),
             [set](Matcher& self, T value) {
@@ -140,7 +142,8 @@ void defParameters(MatcherClass& cls)
     defInherited(cls, "BlockSize", "blockSize", &cv::StereoMatcher::getBlockSize,
                  &cv::StereoMatcher::setBlockSize);
     defInherited(cls, "SpeckleWindowSize", "speckleWindowSize",
-                 &cv::StereoMatcher::getSpeckleWindowSize, &cv::StereoMatcher::setSpeckleWindowSize);
+                 &cv::StereoMatcher::getSpeckleWindowSize,
+                 &cv::StereoMatcher::setSpeckleWindowSize);
     defInherited(cls, "SpeckleRange", "speckleRange", &cv::StereoMatcher::getSpeckleRange,
                  &cv::StereoMatcher::setSpeckleRange);
     defInherited(cls, "Disp12MaxDiff", "disp12MaxDiff", &cv::StereoMatcher::getDisp12MaxDiff,
@@ -152,11 +155,14 @@ void defParameters(MatcherClass& cls)
            &StereoDTMatcher::setSigmaColor);
     defOwn(cls, "DTIterations", "iterations", &StereoDTMatcher::getDTIterations,
            &StereoDTMatcher::setDTIterations);
-    defOwn(cls, "MedianSize", "size", &StereoDTMatcher::getMedianSize, &StereoDTMatcher::setMedianSize);
-    defOwn(cls, "Subpixel", "subpixel", &StereoDTMatcher::getSubpixel, &StereoDTMatcher::setSubpixel);
+    defOwn(cls, "MedianSize", "size", &StereoDTMatcher::getMedianSize,
+           &StereoDTMatcher::setMedianSize);
+    defOwn(cls, "Subpixel", "subpixel", &StereoDTMatcher::getSubpixel,
+           &StereoDTMatcher::setSubpixel);
     defOwn(cls, "ExecutionMode", "mode", &StereoDTMatcher::getExecutionMode,
            &StereoDTMatcher::setExecutionMode);
-    defOwn(cls, "Profiling", "profiling", &StereoDTMatcher::getProfiling, &StereoDTMatcher::setProfiling);
+    defOwn(cls, "Profiling", "profiling", &StereoDTMatcher::getProfiling,
+           &StereoDTMatcher::setProfiling);
     defOwn(cls, "ConfidenceEnabled", "enabled", &StereoDTMatcher::getConfidenceEnabled,
            &StereoDTMatcher::setConfidenceEnabled);
 }
@@ -165,8 +171,12 @@ void defParameters(MatcherClass& cls)
 template <class R, class Base>
 void defReport(MatcherClass& cls, const char* name, R (Base::*get)() const, const char* doc)
 {
-    cls.def(name, [get](Matcher& self) { return self.call([get](StereoDTMatcher& m) { return (m.*get)(); }); },
-            doc);
+    cls.def(
+        name,
+        [get](Matcher& self) {
+            return self.call([get](StereoDTMatcher& m) { return (m.*get)(); });
+        },
+        doc);
 }
 
 void defReports(MatcherClass& cls)
@@ -185,41 +195,43 @@ void defReports(MatcherClass& cls)
 void defWeights(MatcherClass& cls)
 {
     // Bytes first: a str or a path is no buffer, while the path caster would take bytes too.
-    cls.def("setWeights",
-            [](Matcher& self, const py::buffer& weightsFileBytes) {
-                const py::bytes copy =
-                    py::reinterpret_steal<py::bytes>(PyBytes_FromObject(weightsFileBytes.ptr()));
-                if (!copy) throw py::error_already_set();
-                const std::string s = copy;
-                const std::vector<uchar> bytes(s.begin(), s.end());
-                self.call([&bytes](StereoDTMatcher& m) { m.setWeights(bytes); });
-            },
-            py::arg("weightsFileBytes"), headerDoc("setWeights", 1));
-    cls.def("setWeights",
-            [](Matcher& self, const fs::path& weightsFile) {
-                self.call([&weightsFile](StereoDTMatcher& m) { m.setWeights(weightsFile.string()); });
-            },
-            py::arg("weightsFile"), headerDoc("setWeights", 0));
+    cls.def(
+        "setWeights",
+        [](Matcher& self, const py::buffer& weightsFileBytes) {
+            const py::bytes copy =
+                py::reinterpret_steal<py::bytes>(PyBytes_FromObject(weightsFileBytes.ptr()));
+            if (!copy) throw py::error_already_set();
+            const std::string s = copy;
+            const std::vector<uchar> bytes(s.begin(), s.end());
+            self.call([&bytes](StereoDTMatcher& m) { m.setWeights(bytes); });
+        },
+        py::arg("weightsFileBytes"), headerDoc("setWeights", 1));
+    cls.def(
+        "setWeights",
+        [](Matcher& self, const fs::path& weightsFile) {
+            self.call([&weightsFile](StereoDTMatcher& m) { m.setWeights(weightsFile.string()); });
+        },
+        py::arg("weightsFile"), headerDoc("setWeights", 0));
     cls.def_static("builtinWeights", &StereoDTMatcher::builtinWeights, headerDoc("builtinWeights"));
 }
 
 void defCreate(MatcherClass& cls)
 {
-    cls.def_static("create",
-                   [](int numDisparities, int minDisparity, int blockSize) {
-                       return released([=] {
-                           return StereoDTMatcher::create(numDisparities, minDisparity, blockSize);
-                       });
-                   },
-                   py::arg("numDisparities") = 128, py::arg("minDisparity") = 0,
-                   py::arg("blockSize") = 7, headerDoc("create", 0));
-    cls.def_static("create",
-                   [](int numDisparities, const fs::path& weightsFile) {
-                       return released([&] {
-                           return StereoDTMatcher::create(numDisparities, weightsFile.string());
-                       });
-                   },
-                   py::arg("numDisparities"), py::arg("weightsFile"), headerDoc("create", 1));
+    cls.def_static(
+        "create",
+        [](int numDisparities, int minDisparity, int blockSize) {
+            return released(
+                [=] { return StereoDTMatcher::create(numDisparities, minDisparity, blockSize); });
+        },
+        py::arg("numDisparities") = 128, py::arg("minDisparity") = 0, py::arg("blockSize") = 7,
+        headerDoc("create", 0));
+    cls.def_static(
+        "create",
+        [](int numDisparities, const fs::path& weightsFile) {
+            return released(
+                [&] { return StereoDTMatcher::create(numDisparities, weightsFile.string()); });
+        },
+        py::arg("numDisparities"), py::arg("weightsFile"), headerDoc("create", 1));
 }
 
 // cv::Algorithm::save() and load() with the failures raised: save() only logs a file it cannot
@@ -228,7 +240,8 @@ void saveMatcher(const StereoDTMatcher& m, const std::string& path)
 {
     const cv::Ptr<cv::FileStorage> fs = cv::makePtr<cv::FileStorage>(path, cv::FileStorage::WRITE);
     if (!fs->isOpened())
-        CV_Error(cv::Error::StsError, "StereoDTMatcher.save: cannot open '" + path + "' for writing");
+        CV_Error(cv::Error::StsError,
+                 "StereoDTMatcher.save: cannot open '" + path + "' for writing");
     m.write(fs, m.getDefaultName());
     fs->release();
 }
@@ -237,7 +250,8 @@ cv::Ptr<StereoDTMatcher> loadMatcher(const std::string& path)
 {
     const cv::FileStorage fs(path, cv::FileStorage::READ);
     if (!fs.isOpened())
-        CV_Error(cv::Error::StsError, "StereoDTMatcher.load: cannot open '" + path + "' for reading");
+        CV_Error(cv::Error::StsError,
+                 "StereoDTMatcher.load: cannot open '" + path + "' for reading");
     const cv::FileNode node = fs.getFirstTopLevelNode();
     if (node.empty())
         CV_Error(cv::Error::StsParseError, "StereoDTMatcher.load: '" + path + "' holds no matcher");
@@ -246,78 +260,84 @@ cv::Ptr<StereoDTMatcher> loadMatcher(const std::string& path)
 
 void defPersistence(MatcherClass& cls)
 {
-    cls.def("save",
-            [](Matcher& self, const fs::path& path) {
-                self.call([&path](StereoDTMatcher& m) { saveMatcher(m, path.string()); });
-            },
-            py::arg("path"), kSaveDoc);
-    cls.def_static("load",
-                   [](const fs::path& path) { return released([&] { return loadMatcher(path.string()); }); },
-                   py::arg("path"), kLoadDoc);
+    cls.def(
+        "save",
+        [](Matcher& self, const fs::path& path) {
+            self.call([&path](StereoDTMatcher& m) { saveMatcher(m, path.string()); });
+        },
+        py::arg("path"), kSaveDoc);
+    cls.def_static(
+        "load",
+        [](const fs::path& path) { return released([&] { return loadMatcher(path.string()); }); },
+        py::arg("path"), kLoadDoc);
 }
 
 // The maps the last compute() left: the confidence (float32) and the right view's disparity
 // (compute()'s dtype and convention, negated as OpenCV's right matchers give it).
 void defLastFrameMaps(MatcherClass& cls)
 {
-    cls.def("getConfidenceMap",
-            [](Matcher& self) {
-                const cv::Mat confidence = self.call([](StereoDTMatcher& m) {
-                    cv::Mat c;
-                    m.getConfidenceMap(c);
-                    return c;
-                });
-                return toArray(confidence);
-            },
-            headerDoc("getConfidenceMap"));
-    cls.def("getRightDisparity",
-            [](Matcher& self, const py::object& dtype) {
-                const int depth = outputDepth(dtype);
-                const cv::Mat disparity = self.call([depth](StereoDTMatcher& m) {
-                    if (depth == CV_32F)
-                    {
-                        cv::Mat_<float> d;
-                        m.getRightDisparity(d);
-                        return cv::Mat(d);
-                    }
-                    cv::Mat d;
+    cls.def(
+        "getConfidenceMap",
+        [](Matcher& self) {
+            const cv::Mat confidence = self.call([](StereoDTMatcher& m) {
+                cv::Mat c;
+                m.getConfidenceMap(c);
+                return c;
+            });
+            return toArray(confidence);
+        },
+        headerDoc("getConfidenceMap"));
+    cls.def(
+        "getRightDisparity",
+        [](Matcher& self, const py::object& dtype) {
+            const int depth = outputDepth(dtype);
+            const cv::Mat disparity = self.call([depth](StereoDTMatcher& m) {
+                if (depth == CV_32F)
+                {
+                    cv::Mat_<float> d;
                     m.getRightDisparity(d);
-                    return d;
-                });
-                return toArray(disparity);
-            },
-            py::kw_only(), py::arg("dtype") = py::module_::import("numpy").attr("int16"),
-            headerDoc("getRightDisparity"));
+                    return cv::Mat(d);
+                }
+                cv::Mat d;
+                m.getRightDisparity(d);
+                return d;
+            });
+            return toArray(disparity);
+        },
+        py::kw_only(), py::arg("dtype") = py::module_::import("numpy").attr("int16"),
+        headerDoc("getRightDisparity"));
 }
 
 void defCompute(MatcherClass& cls)
 {
-    cls.def("compute",
-            [](Matcher& self, const py::object& left, const py::object& right, const py::object& dtype) {
-                const int depth = outputDepth(dtype);
-                // Checked and viewed with the GIL; the arrays stay alive (l, r) until the end.
-                const InputImage l = toInputImage(left, "left"), r = toInputImage(right, "right");
-                const cv::Mat disparity = self.call([&](StereoDTMatcher& m) {
-                    if (depth == CV_32F)
-                    {
-                        cv::Mat_<float> d;  // a fixed CV_32F output: pixels
-                        m.compute(l.mat, r.mat, d);
-                        return cv::Mat(d);
-                    }
-                    cv::Mat d;  // the default CV_16S output: disparity * 16
+    cls.def(
+        "compute",
+        [](Matcher& self, const py::object& left, const py::object& right,
+           const py::object& dtype) {
+            const int depth = outputDepth(dtype);
+            // Checked and viewed with the GIL; the arrays stay alive (l, r) until the end.
+            const InputImage l = toInputImage(left, "left"), r = toInputImage(right, "right");
+            const cv::Mat disparity = self.call([&](StereoDTMatcher& m) {
+                if (depth == CV_32F)
+                {
+                    cv::Mat_<float> d;  // a fixed CV_32F output: pixels
                     m.compute(l.mat, r.mat, d);
-                    return d;
-                });
-                return toArray(disparity);
-            },
-            py::arg("left"), py::arg("right"), py::kw_only(),
-            py::arg("dtype") = py::module_::import("numpy").attr("int16"), kComputeDoc);
+                    return cv::Mat(d);
+                }
+                cv::Mat d;  // the default CV_16S output: disparity * 16
+                m.compute(l.mat, r.mat, d);
+                return d;
+            });
+            return toArray(disparity);
+        },
+        py::arg("left"), py::arg("right"), py::kw_only(),
+        py::arg("dtype") = py::module_::import("numpy").attr("int16"), kComputeDoc);
 }
 
 std::string classDoc()
 {
-    std::string doc = std::string(kPythonIntro) + headerDoc("StereoDTMatcher") + "\n\nExecutionMode (" +
-                      headerDoc("ExecutionMode") + "):";
+    std::string doc = std::string(kPythonIntro) + headerDoc("StereoDTMatcher") +
+                      "\n\nExecutionMode (" + headerDoc("ExecutionMode") + "):";
     for (const char* mode : { "EXEC_AUTO", "EXEC_REFERENCE", "EXEC_OPENCL" })
         doc += std::string("\n    ") + mode + ": " + headerDoc(mode);
     return doc;
@@ -326,12 +346,14 @@ std::string classDoc()
 void defExecutionModes(py::module_& m, MatcherClass& cls)
 {
     const std::pair<const char*, int> modes[] = { { "EXEC_AUTO", StereoDTMatcher::EXEC_AUTO },
-                                                  { "EXEC_REFERENCE", StereoDTMatcher::EXEC_REFERENCE },
+                                                  { "EXEC_REFERENCE",
+                                                    StereoDTMatcher::EXEC_REFERENCE },
                                                   { "EXEC_OPENCL", StereoDTMatcher::EXEC_OPENCL } };
     for (const auto& mode : modes)
     {
         cls.attr(mode.first) = mode.second;
-        m.attr(("StereoDTMatcher_" + std::string(mode.first)).c_str()) = mode.second;  // cv2's naming
+        m.attr(("StereoDTMatcher_" + std::string(mode.first)).c_str()) =
+            mode.second;  // cv2's naming
     }
 }
 
@@ -352,8 +374,9 @@ void bindStereoDTMatcher(py::module_& m)
     cls.def("__repr__", [](Matcher& self) {
         return self.call([](StereoDTMatcher& s) {
             return cv::format("<opencv_dt.StereoDTMatcher numDisparities=%d minDisparity=%d "
-                              "blockSize=%d weights=%s>", s.getNumDisparities(), s.getMinDisparity(),
-                              s.getBlockSize(), s.getWeightsInfo().c_str());
+                              "blockSize=%d weights=%s>",
+                              s.getNumDisparities(), s.getMinDisparity(), s.getBlockSize(),
+                              s.getWeightsInfo().c_str());
         });
     });
     // cv2's spelling of the factory: the same function object, both overloads.

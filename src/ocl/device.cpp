@@ -19,7 +19,14 @@ const cv::ocl::OpenCLExecutionContext& ownContext()
     std::call_once(once, [] {
         if (!cv::ocl::haveOpenCL()) return;
         std::vector<cv::ocl::PlatformInfo> platforms;
-        try { cv::ocl::getPlatfomsInfo(platforms); } catch (const cv::Exception&) { return; }
+        try
+        {
+            cv::ocl::getPlatfomsInfo(platforms);
+        }
+        catch (const cv::Exception&)
+        {
+            return;
+        }
         for (int wanted : { cv::ocl::Device::TYPE_GPU, cv::ocl::Device::TYPE_ACCELERATOR,
                             cv::ocl::Device::TYPE_CPU })
             for (const cv::ocl::PlatformInfo& p : platforms)
@@ -36,7 +43,9 @@ const cv::ocl::OpenCLExecutionContext& ownContext()
                         ctx = cv::ocl::OpenCLExecutionContext::create(c, c.device(0));
                         return;
                     }
-                    catch (const cv::Exception&) { /* try the next device */ }
+                    catch (const cv::Exception&)
+                    { /* try the next device */
+                    }
                 }
     });
     return ctx;
@@ -52,7 +61,10 @@ bool opencvHasDevice()
         const cv::ocl::Device& d = cv::ocl::Device::getDefault();
         return d.ptr() != nullptr && d.available();
     }
-    catch (const cv::Exception&) { return false; }
+    catch (const cv::Exception&)
+    {
+        return false;
+    }
 }
 
 // EXEC_OPENCL never falls back to the reference path: the reason it would is the error.

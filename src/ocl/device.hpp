@@ -10,7 +10,12 @@ namespace cv { namespace dt { namespace ocl {
 
 struct Target
 {
-    enum Kind { REFERENCE, OPENCV_CONTEXT, OWN_CONTEXT };
+    enum Kind
+    {
+        REFERENCE,
+        OPENCV_CONTEXT,
+        OWN_CONTEXT
+    };
     Kind kind = REFERENCE;
     cv::ocl::OpenCLExecutionContext own;  //!< set when kind == OWN_CONTEXT
     std::string info;                     //!< human-readable, for getDeviceInfo()

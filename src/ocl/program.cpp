@@ -31,7 +31,8 @@ const cv::ocl::ProgramSource& programSource(const char* file)
 thread_local KernelTimer* currentTimer = nullptr;
 
 std::mutex builtMutex;
-std::set<std::tuple<const void*, std::string, std::string>> builtPrograms;  // context, file, options
+std::set<std::tuple<const void*, std::string, std::string>>
+    builtPrograms;  // context, file, options
 
 // Counts the first request of (context, file, options); a context freed and replaced at the
 // same address may count too few, never too many. getKernel runs per launch: each thread first
@@ -49,8 +50,14 @@ void countProgram(const char* file, const std::string& options)
 
 }  // namespace
 
-KernelTimer::KernelTimer() : previous_(currentTimer) { currentTimer = this; }
-KernelTimer::~KernelTimer() { currentTimer = previous_; }
+KernelTimer::KernelTimer() : previous_(currentTimer)
+{
+    currentTimer = this;
+}
+KernelTimer::~KernelTimer()
+{
+    currentTimer = previous_;
+}
 
 double KernelTimer::take()
 {
@@ -114,7 +121,8 @@ void launch(cv::ocl::Kernel& k, const char* name, int dims, const size_t* global
         if (ns < 0)
             CV_Error(Error::OpenCLApiCallError,
                      cv::format("opencv_dt: launching kernel '%s' over %zux%zux%zu work-items with "
-                                "profiling failed", name, g[0], g[1], g[2]));
+                                "profiling failed",
+                                name, g[0], g[1], g[2]));
         timer->ns_ += ns;
         ++timer->kernels_;
         return;

@@ -48,8 +48,7 @@ private:
 
 /** k.args(a..., PtrWriteOnly(*out)) when `out` is set, else k.args(a...): for kernels whose
 last parameter, an extra output, exists only under a -D option. */
-template <class... A>
-void argsWithOptionalOutput(cv::ocl::Kernel& k, cv::UMat* out, const A&... a)
+template <class... A> void argsWithOptionalOutput(cv::ocl::Kernel& k, cv::UMat* out, const A&... a)
 {
     if (out)
         k.args(a..., cv::ocl::KernelArg::PtrWriteOnly(*out));

@@ -107,7 +107,8 @@ void checkTuning(const FusedTuning& t)
         if (v != 1 && v != 2 && v != 4 && v != 8 && v != 16)
             CV_Error(Error::StsOutOfRange,
                      cv::format("opencv_dt: kernel vector width %d (vec %d, pixvec %d); expected "
-                                "1, 2, 4, 8 or 16", v, t.vec, t.pixelVec));
+                                "1, 2, 4, 8 or 16",
+                                v, t.vec, t.pixelVec));
     if (t.prefetchRows < 0 || t.prefetchRows > 1024)
         CV_Error(Error::StsOutOfRange,
                  cv::format("opencv_dt: prefetch distance %d rows; expected 0 (none) to 1024",
@@ -115,7 +116,8 @@ void checkTuning(const FusedTuning& t)
     if (t.localWidth < 0 || t.localWidth > 1024)
         CV_Error(Error::StsOutOfRange,
                  cv::format("opencv_dt: work-group width %d; expected 0 (the driver's choice) to "
-                            "1024", t.localWidth));
+                            "1024",
+                            t.localWidth));
     if (t.vpopcntw && !hostHasBitalg())
         CV_Error(Error::StsNotImplemented,
                  "opencv_dt: the vpopcntw cost path needs a CPU with AVX512_BITALG, which this "
@@ -123,7 +125,8 @@ void checkTuning(const FusedTuning& t)
     if (t.lwsK < 1 || t.lwsK > 256 || (t.lwsK & (t.lwsK - 1)) != 0)
         CV_Error(Error::StsOutOfRange,
                  cv::format("opencv_dt: fused-kernel work-group size %d; expected a power of two "
-                            "in 1..256", t.lwsK));
+                            "in 1..256",
+                            t.lwsK));
 }
 
 int paddedDisparities(const FusedTuning& t, int numDisparities)
@@ -151,17 +154,18 @@ bool pipelinedColumns(const FusedTuning& t, const cv::ocl::Device& dev, int rows
            2 * columnBytes(t, rows, numDisparities) <= dev.localMemSize();
 }
 
-int packVec(const FusedTuning& t) { return t.pixelVec == 16 ? 16 : 1; }
+int packVec(const FusedTuning& t)
+{
+    return t.pixelVec == 16 ? 16 : 1;
+}
 
 std::string tuningOptions(const FusedTuning& t, int numDisparities, bool columnLocal)
 {
     return define("NUM_DISP", numDisparities) + define("VEC", t.vec) + define("LWS_K", t.lwsK) +
            define("HALF_STORAGE", t.halfStorage ? 1 : 0) +
-           define("COLUMN_LOCAL", columnLocal ? 1 : 0) +
-           define("PREFETCH_ROWS", t.prefetchRows) +
-           define("HALF_CONVERT", t.halfConvert ? 1 : 0) +
-           define("WIDE_COST", t.wideCost ? 1 : 0) + define("VPOPCNTW", t.vpopcntw ? 1 : 0) +
-           define("PACK_VEC", packVec(t));
+           define("COLUMN_LOCAL", columnLocal ? 1 : 0) + define("PREFETCH_ROWS", t.prefetchRows) +
+           define("HALF_CONVERT", t.halfConvert ? 1 : 0) + define("WIDE_COST", t.wideCost ? 1 : 0) +
+           define("VPOPCNTW", t.vpopcntw ? 1 : 0) + define("PACK_VEC", packVec(t));
 }
 
 }}}  // namespace cv::dt::ocl

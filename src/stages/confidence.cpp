@@ -9,10 +9,10 @@ namespace cv { namespace dt { namespace stages {
 
 namespace {
 
-template <class M>
-void checkConfidenceInputs(const M& peakRatio, const M* labels, const M& disp)
+template <class M> void checkConfidenceInputs(const M& peakRatio, const M* labels, const M& disp)
 {
-    CV_Assert(peakRatio.type() == CV_32F && disp.type() == CV_32F && peakRatio.size() == disp.size());
+    CV_Assert(peakRatio.type() == CV_32F && disp.type() == CV_32F &&
+              peakRatio.size() == disp.size());
     CV_Assert(!labels || (labels->type() == CV_8UC1 && labels->size() == disp.size()));
 }
 
@@ -27,8 +27,8 @@ void confidence(const Mat& peakRatio, const Mat* labels, const Mat& disp,
     for (int y = 0; y < disp.rows; ++y)
         for (int x = 0; x < disp.cols; ++x)
         {
-            const bool matched = disp.at<float>(y, x) >= lo &&
-                                 (!labels || labels->at<uchar>(y, x) == LABEL_CORRECT);
+            const bool matched =
+                disp.at<float>(y, x) >= lo && (!labels || labels->at<uchar>(y, x) == LABEL_CORRECT);
             conf.at<float>(y, x) = matched ? peakRatio.at<float>(y, x) : 0.0f;
         }
 }
@@ -38,8 +38,8 @@ void confidence(const UMat& peakRatio, const UMat* labels, const UMat& disp,
 {
     checkConfidenceInputs(peakRatio, labels, disp);
     conf.create(disp.size(), CV_32F);
-    cv::ocl::Kernel k = ocl::getKernel("confidence", "confidence",
-                                       ocl::define("LR_CHECK", labels ? 1 : 0));
+    cv::ocl::Kernel k =
+        ocl::getKernel("confidence", "confidence", ocl::define("LR_CHECK", labels ? 1 : 0));
     using cv::ocl::KernelArg;
     int i = k.set(0, KernelArg::PtrReadOnly(peakRatio));
     i = k.set(i, KernelArg::PtrReadOnly(disp));

@@ -25,7 +25,11 @@ void grayscale(const Mat& src, Mat& gray)
 {
     CV_Assert(src.depth() == CV_8U && (src.channels() == 1 || src.channels() == 3));
     gray.create(src.size(), CV_8UC1);
-    if (src.channels() == 1) { src.copyTo(gray); return; }
+    if (src.channels() == 1)
+    {
+        src.copyTo(gray);
+        return;
+    }
     for (int y = 0; y < src.rows; ++y)
     {
         const uchar* p = src.ptr<uchar>(y);
@@ -41,8 +45,9 @@ void grayscale(const UMat& src, UMat& gray)
     gray.create(src.size(), CV_8UC1);
     // PIX_VEC pixels of a row per work-item (the device's tuning, see ocl/tuning.hpp).
     const int pixVec = ocl::pixelVec(cv::ocl::Device::getDefault());
-    cv::ocl::Kernel k = ocl::getKernel("cost_volume", "grayscale",
-                                       costOptions(src.channels(), 7) + ocl::define("PIX_VEC", pixVec));
+    cv::ocl::Kernel k =
+        ocl::getKernel("cost_volume", "grayscale",
+                       costOptions(src.channels(), 7) + ocl::define("PIX_VEC", pixVec));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(src), cv::ocl::KernelArg::PtrWriteOnly(gray),
            src.rows, src.cols);
     size_t global[2] = { size_t((src.cols + pixVec - 1) / pixVec), size_t(src.rows) };
@@ -86,8 +91,8 @@ void census(const UMat& gray, int window, UMat& bits)
     const int pixVec = ocl::pixelVec(cv::ocl::Device::getDefault());
     cv::ocl::Kernel k = ocl::getKernel("cost_volume", "census",
                                        costOptions(1, window) + ocl::define("PIX_VEC", pixVec));
-    k.args(cv::ocl::KernelArg::PtrReadOnly(gray), cv::ocl::KernelArg::PtrWriteOnly(bits),
-           gray.rows, gray.cols);
+    k.args(cv::ocl::KernelArg::PtrReadOnly(gray), cv::ocl::KernelArg::PtrWriteOnly(bits), gray.rows,
+           gray.cols);
     size_t global[2] = { size_t((gray.cols + pixVec - 1) / pixVec), size_t(gray.rows) };
     ocl::launch(k, "census", 2, global);
 }
@@ -118,11 +123,13 @@ void costVolume(const Mat& left, const Mat& right, const Mat& censusLeft, const 
                     // The nearest column whose match is inside; slices with no match at all
                     // (|d| >= cols, never valid in the WTA) read clamped pixels, as the fused
                     // kernels' lane_cost does, instead of reading outside the rows.
-                    const int xl = std::clamp(std::min(std::max(x, std::max(d, 0)), std::min(cols - 1, cols - 1 + d)),
-                                              0, cols - 1);
+                    const int xl = std::clamp(
+                        std::min(std::max(x, std::max(d, 0)), std::min(cols - 1, cols - 1 + d)), 0,
+                        cols - 1);
                     const int xr = std::clamp(xl - d, 0, cols - 1);
                     int sad = 0;
-                    for (int c = 0; c < cn; ++c) sad += std::abs(int(pl[xl * cn + c]) - int(pr[xr * cn + c]));
+                    for (int c = 0; c < cn; ++c)
+                        sad += std::abs(int(pl[xl * cn + c]) - int(pr[xr * cn + c]));
                     const int ham = __builtin_popcountll(cl[xl] ^ cr[xr]);
                     v[x * D + k] = float(sad) * sadWeight + float(ham) * hamWeight;
                 }
@@ -131,17 +138,18 @@ void costVolume(const Mat& left, const Mat& right, const Mat& censusLeft, const 
 }
 
 void costVolume(const UMat& left, const UMat& right, const UMat& censusLeft,
-                   const UMat& censusRight, int window, const DisparityRange& range, float alpha,
-                   UMat& volume)
+                const UMat& censusRight, int window, const DisparityRange& range, float alpha,
+                UMat& volume)
 {
     const int rows = left.rows, cols = left.cols, D = range.numDisparities;
     CV_Assert(left.type() == right.type() && left.size() == right.size());
     volume.create(rows, cols * D, CV_32F);
-    cv::ocl::Kernel k = ocl::getKernel("cost_volume", "cost_volume",
-                                       costOptions(left.channels(), window));
+    cv::ocl::Kernel k =
+        ocl::getKernel("cost_volume", "cost_volume", costOptions(left.channels(), window));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(left), cv::ocl::KernelArg::ReadOnlyNoSize(right),
-           cv::ocl::KernelArg::PtrReadOnly(censusLeft), cv::ocl::KernelArg::PtrReadOnly(censusRight),
-           cv::ocl::KernelArg::PtrWriteOnly(volume), rows, cols, range.minDisparity, D, alpha);
+           cv::ocl::KernelArg::PtrReadOnly(censusLeft),
+           cv::ocl::KernelArg::PtrReadOnly(censusRight), cv::ocl::KernelArg::PtrWriteOnly(volume),
+           rows, cols, range.minDisparity, D, alpha);
     size_t global[3] = { size_t(D), size_t(cols), size_t(rows) };
     ocl::launch(k, "cost_volume", 3, global);
 }

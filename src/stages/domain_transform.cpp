@@ -13,7 +13,10 @@ namespace cv { namespace dt { namespace stages {
 namespace {
 
 // The recursion of cl/dt_recursion.h: cell `cur` linked to its neighbour's result `prev` by w.
-inline float dtStep(float cur, float w, float prev) { return cur + w * (prev - cur); }
+inline float dtStep(float cur, float w, float prev)
+{
+    return cur + w * (prev - cur);
+}
 
 // One step for the n cells of a pixel at v (its disparities), from the neighbour's at prev.
 inline void stepCells(float* v, const float* prev, float w, int n)
@@ -63,7 +66,7 @@ void domainTransform(Mat& volume, const Mat& wHor, const Mat& wVert, int numDisp
 }
 
 void domainTransform(UMat& volume, const UMat& wHor, const UMat& wVert, int numDisparities,
-                        int iterations)
+                     int iterations)
 {
     const int D = numDisparities, rows = wHor.rows, cols = wHor.cols;
     CV_Assert(volume.type() == CV_32F && volume.rows == rows && volume.cols == cols * D);

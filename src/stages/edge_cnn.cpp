@@ -37,7 +37,8 @@ constexpr int kMaxStages = 5;
     CV_Error(Error::StsParseError, "opencv_dt: edge CNN weights '" + source + "': " + msg);
 }
 
-[[noreturn]] void failTensor(const std::string& source, const std::string& tensor, const std::string& msg)
+[[noreturn]] void failTensor(const std::string& source, const std::string& tensor,
+                             const std::string& msg)
 {
     fail(source, "tensor '" + tensor + "': " + msg);
 }
@@ -75,23 +76,27 @@ nlohmann::json parseHeader(const uchar* begin, uint64_t n, const std::string& sr
         fail(src, "the header starts with a UTF-8 byte-order mark: expected plain JSON (pad "
                   "with spaces at the end only)");
     if (const void* nul = std::memchr(begin, 0, size_t(n)))
-        fail(src, cv::format("byte %lld of the header is NUL: expected JSON padded with spaces only",
-                             (long long)(static_cast<const uchar*>(nul) - begin)));
+        fail(src,
+             cv::format("byte %lld of the header is NUL: expected JSON padded with spaces only",
+                        (long long)(static_cast<const uchar*>(nul) - begin)));
     std::vector<std::set<std::string>> keys;  // per open object, its keys so far
     std::string duplicate;
     json::parser_callback_t noDuplicates = [&](int, json::parse_event_t event, json& parsed) {
-        if (event == json::parse_event_t::object_start) keys.emplace_back();
-        else if (event == json::parse_event_t::object_end) keys.pop_back();
-        else if (event == json::parse_event_t::key && !keys.back().insert(parsed.get<std::string>()).second &&
-                 duplicate.empty())
+        if (event == json::parse_event_t::object_start)
+            keys.emplace_back();
+        else if (event == json::parse_event_t::object_end)
+            keys.pop_back();
+        else if (event == json::parse_event_t::key &&
+                 !keys.back().insert(parsed.get<std::string>()).second && duplicate.empty())
             duplicate = parsed.get<std::string>();
         return true;
     };
     json header = json::parse(begin, begin + n, noDuplicates, false);
     if (header.is_discarded()) fail(src, "the header is not valid JSON");
     if (!duplicate.empty())
-        fail(src, "key '" + duplicate + "' appears twice in one JSON object of the header: "
-                  "expected each key once");
+        fail(src, "key '" + duplicate +
+                      "' appears twice in one JSON object of the header: "
+                      "expected each key once");
     return header;
 }
 
@@ -120,16 +125,21 @@ resampling also keeps constants, so the side's bias folds in too). The result is
 float rounding (the trainer computes it unfolded; the golden tests bound the difference).
 - `sides`: (F_s W_s, F_s b_s), 2 maps, at the side's resolution;
 - `fuse`: the sum of the sides' 2-map shares ([I I ... I], 2 x 2S) plus the fuse's bias. */
-template <class M>
-struct NetWeights
+template <class M> struct NetWeights
 {
     std::vector<std::vector<std::pair<M, M>>> convs;  //!< per stage, per layer: weight, bias
     std::vector<std::pair<M, M>> sides;
     std::pair<M, M> fuse;
 };
 
-inline void assignWeight(const Mat& src, Mat& dst) { dst = src; }         // a header, no copy
-inline void assignWeight(const Mat& src, UMat& dst) { src.copyTo(dst); }  // the one upload
+inline void assignWeight(const Mat& src, Mat& dst)
+{
+    dst = src;
+}  // a header, no copy
+inline void assignWeight(const Mat& src, UMat& dst)
+{
+    src.copyTo(dst);
+}  // the one upload
 
 /** a * b in double precision, rounded once to float. */
 Mat productF32(const Mat& a, const Mat& b)
@@ -172,7 +182,8 @@ void collectWeights(const std::vector<EdgeCnn::Stage>& stages, const EdgeCnn::La
 
 }  // namespace
 
-struct EdgeCnn::HostWeights : NetWeights<Mat> {};
+struct EdgeCnn::HostWeights : NetWeights<Mat>
+{};
 
 struct EdgeCnn::DeviceWeights : NetWeights<UMat>
 {
@@ -181,7 +192,8 @@ struct EdgeCnn::DeviceWeights : NetWeights<UMat>
 
 struct EdgeCnnLoader
 {
-    static std::shared_ptr<const EdgeCnn> parse(const uchar* data, size_t size, const std::string& src);
+    static std::shared_ptr<const EdgeCnn> parse(const uchar* data, size_t size,
+                                                const std::string& src);
     static void checkActivationBound(const EdgeCnn& net);
 
 private:
@@ -215,10 +227,11 @@ void EdgeCnnLoader::checkActivationBound(const EdgeCnn& net)
 {
     auto check = [&](double bound, const std::string& layer) {
         if (!(bound <= kMaxActivation))
-            fail(net.source_, cv::format("the weights can drive the outputs of %s to %g, beyond the "
-                                         "%g that float arithmetic carries: input_scale, mean or "
-                                         "the tensors' magnitudes are too large", layer.c_str(),
-                                         bound, kMaxActivation));
+            fail(net.source_,
+                 cv::format("the weights can drive the outputs of %s to %g, beyond the "
+                            "%g that float arithmetic carries: input_scale, mean or "
+                            "the tensors' magnitudes are too large",
+                            layer.c_str(), bound, kMaxActivation));
         return bound;
     };
     double x = 0;
@@ -232,15 +245,16 @@ void EdgeCnnLoader::checkActivationBound(const EdgeCnn& net)
         for (size_t l = 0; l < st.convs.size(); ++l)
             x = check(linearBound(st.convs[l].weight, st.convs[l].bias, x),
                       cv::format("stage%d.conv%d", int(s) + 1, int(l) + 1));
-        sides.push_back(check(linearBound(st.side.weight, st.side.bias, x),
-                              cv::format("side%d", int(s) + 1)));
+        sides.push_back(
+            check(linearBound(st.side.weight, st.side.bias, x), cv::format("side%d", int(s) + 1)));
     }
     // The fuse: each column block s of its weight reads side s.
     const Mat& F = net.fuse_.weight;
     for (int i = 0; i < F.rows; ++i)
     {
         double sum = std::fabs(double(net.fuse_.bias.at<float>(i)));
-        for (int j = 0; j < F.cols; ++j) sum += std::fabs(double(F.at<float>(i, j))) * sides[size_t(j / kSideMaps)];
+        for (int j = 0; j < F.cols; ++j)
+            sum += std::fabs(double(F.at<float>(i, j))) * sides[size_t(j / kSideMaps)];
         check(sum, "fuse");
     }
 }
@@ -260,7 +274,8 @@ Framing readFraming(const uchar* data, size_t size, const std::string& src)
 {
     if (size < 8)
         fail(src, cv::format("file too short (%zu bytes): expected an 8-byte little-endian header "
-                             "length, a JSON header and the tensor data", size));
+                             "length, a JSON header and the tensor data",
+                             size));
     uint64_t n = 0;
     for (int i = 7; i >= 0; --i) n = (n << 8) | data[i];
     if (n > kMaxHeader)
@@ -268,7 +283,8 @@ Framing readFraming(const uchar* data, size_t size, const std::string& src)
                              (unsigned long long)n));
     if (n > size - 8)
         fail(src, cv::format("header length %llu exceeds the file (%zu bytes): the file is shorter "
-                             "than its header (truncated?)", (unsigned long long)n, size));
+                             "than its header (truncated?)",
+                             (unsigned long long)n, size));
     Framing f;
     f.header = parseHeader(data + 8, n, src);
     if (!f.header.is_object())
@@ -279,7 +295,8 @@ Framing readFraming(const uchar* data, size_t size, const std::string& src)
 }
 
 /** __metadata__ as strings (empty when the header has none). */
-std::map<std::string, std::string> metadataStrings(const nlohmann::json& header, const std::string& src)
+std::map<std::string, std::string> metadataStrings(const nlohmann::json& header,
+                                                   const std::string& src)
 {
     std::map<std::string, std::string> meta;
     if (!header.contains("__metadata__")) return meta;
@@ -288,8 +305,9 @@ std::map<std::string, std::string> metadataStrings(const nlohmann::json& header,
     for (auto it = m.begin(); it != m.end(); ++it)
     {
         if (!it.value().is_string())
-            fail(src, "metadata '" + it.key() + "' is not a string (safetensors metadata maps "
-                      "strings to strings)");
+            fail(src, "metadata '" + it.key() +
+                          "' is not a string (safetensors metadata maps "
+                          "strings to strings)");
         meta[it.key()] = it.value().get<std::string>();
     }
     return meta;
@@ -300,7 +318,8 @@ class MetadataReader
 {
 public:
     MetadataReader(const std::map<std::string, std::string>& meta, const std::string& src)
-        : meta_(meta), src_(src) {}
+        : meta_(meta), src_(src)
+    {}
 
     const std::string& required(const char* key, const char* expected) const
     {
@@ -315,7 +334,8 @@ public:
         const std::string& t = required(key, "a positive number");
         double v;
         if (!parseNumber(t, v) || !(v > 0))
-            fail(src_, std::string("metadata '") + key + "' = '" + t + "' is not a positive number");
+            fail(src_,
+                 std::string("metadata '") + key + "' = '" + t + "' is not a positive number");
         return v;
     }
 
@@ -327,15 +347,17 @@ public:
     {
         const double v = positiveDouble(key);
         if (!(v >= stages::kMinSigma && v <= stages::kMaxSigma))
-            fail(src_, cv::format("metadata '%s' = '%s' is outside [%g, %g] (the classical weights' "
-                                  "sigmas)", key, meta_.at(key).c_str(), stages::kMinSigma,
-                                  stages::kMaxSigma));
+            fail(src_,
+                 cv::format("metadata '%s' = '%s' is outside [%g, %g] (the classical weights' "
+                            "sigmas)",
+                            key, meta_.at(key).c_str(), stages::kMinSigma, stages::kMaxSigma));
         return float(v);
     }
 
     void mean(float out[3]) const
     {
-        const std::string& t = required("mean", "3 comma-separated numbers, e.g. \"123.68,116.78,103.94\"");
+        const std::string& t =
+            required("mean", "3 comma-separated numbers, e.g. \"123.68,116.78,103.94\"");
         std::vector<std::string> parts;
         std::stringstream ss(t);
         std::string p;
@@ -366,7 +388,8 @@ public:
         if (const std::string* t = optionalNumber("census_window", v))
         {
             if (!integerIn(*t, 1, INT_MAX, v))
-                fail(src_, "optional metadata 'census_window' = '" + *t + "' is not a positive integer");
+                fail(src_,
+                     "optional metadata 'census_window' = '" + *t + "' is not a positive integer");
             censusWindow = int(v);
         }
     }
@@ -378,7 +401,8 @@ private:
         auto it = meta_.find(key);
         if (it == meta_.end()) return nullptr;
         if (!parseNumber(it->second, v))
-            fail(src_, std::string("optional metadata '") + key + "' = '" + it->second + "' is not a number");
+            fail(src_, std::string("optional metadata '") + key + "' = '" + it->second +
+                           "' is not a number");
         return &it->second;
     }
 
@@ -392,18 +416,24 @@ TensorEntry readTensorEntry(const std::string& name, const nlohmann::json& t, ui
     using nlohmann::json;
     TensorEntry e;
     e.name = name;
-    if (!t.is_object() || !t.contains("dtype") || !t.contains("shape") || !t.contains("data_offsets"))
+    if (!t.is_object() || !t.contains("dtype") || !t.contains("shape") ||
+        !t.contains("data_offsets"))
         failTensor(src, name, "expected an object with 'dtype', 'shape' and 'data_offsets'");
     for (auto field = t.begin(); field != t.end(); ++field)
         if (field.key() != "dtype" && field.key() != "shape" && field.key() != "data_offsets")
-            failTensor(src, name, "unknown field '" + field.key() + "': expected only 'dtype', "
-                                  "'shape' and 'data_offsets'");
-    if (!t["dtype"].is_string()) failTensor(src, name, "'dtype' is not a string (expected F32 or F16)");
+            failTensor(src, name,
+                       "unknown field '" + field.key() +
+                           "': expected only 'dtype', "
+                           "'shape' and 'data_offsets'");
+    if (!t["dtype"].is_string())
+        failTensor(src, name, "'dtype' is not a string (expected F32 or F16)");
     e.dtype = t["dtype"].get<std::string>();
     if (e.dtype != "F32" && e.dtype != "F16")
-        failTensor(src, name, "unknown or unsupported dtype '" + e.dtype + "' (expected F32 or F16)");
+        failTensor(src, name,
+                   "unknown or unsupported dtype '" + e.dtype + "' (expected F32 or F16)");
     const json& shape = t["shape"];
-    if (!shape.is_array()) failTensor(src, name, "'shape' is not an array of non-negative integers");
+    if (!shape.is_array())
+        failTensor(src, name, "'shape' is not an array of non-negative integers");
     for (const json& d : shape)
     {
         if (!d.is_number_integer() || d.get<int64_t>() < 0 || d.get<int64_t>() > (int64_t(1) << 31))
@@ -415,7 +445,8 @@ TensorEntry readTensorEntry(const std::string& name, const nlohmann::json& t, ui
         e.numel *= e.shape.back();
     }
     const json& off = t["data_offsets"];
-    if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() || !off[1].is_number_unsigned())
+    if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() ||
+        !off[1].is_number_unsigned())
         failTensor(src, name, "'data_offsets' is not [begin, end] (two non-negative integers)");
     e.begin = off[0].get<uint64_t>();
     e.end = off[1].get<uint64_t>();
@@ -423,14 +454,16 @@ TensorEntry readTensorEntry(const std::string& name, const nlohmann::json& t, ui
                                         (unsigned long long)e.end);
     if (e.begin > e.end) failTensor(src, name, offs + " not ordered: expected begin <= end");
     if (e.end > areaSize)
-        failTensor(src, name, offs + cv::format(" outside the data area of %llu bytes",
-                                                (unsigned long long)areaSize));
+        failTensor(src, name,
+                   offs + cv::format(" outside the data area of %llu bytes",
+                                     (unsigned long long)areaSize));
     const uint64_t expected = uint64_t(e.numel) * (e.dtype == "F32" ? 4u : 2u);
     if (e.end - e.begin != expected)
-        failTensor(src, name, cv::format("data size %llu bytes does not match shape ",
-                                         (unsigned long long)(e.end - e.begin)) +
-                                  shapeStr(e.shape) + " x " + e.dtype +
-                                  cv::format(" (expected %llu bytes)", (unsigned long long)expected));
+        failTensor(src, name,
+                   cv::format("data size %llu bytes does not match shape ",
+                              (unsigned long long)(e.end - e.begin)) +
+                       shapeStr(e.shape) + " x " + e.dtype +
+                       cv::format(" (expected %llu bytes)", (unsigned long long)expected));
     return e;
 }
 
@@ -443,8 +476,9 @@ void checkNoOverlap(const TensorTable& tensors, const std::string& src)
     });
     for (size_t i = 1; i < byOffset.size(); ++i)
         if (byOffset[i]->begin < byOffset[i - 1]->end)
-            failTensor(src, byOffset[i]->name, "data overlaps the data of tensor '" + byOffset[i - 1]->name +
-                                                   "' (data_offsets must not overlap)");
+            failTensor(src, byOffset[i]->name,
+                       "data overlaps the data of tensor '" + byOffset[i - 1]->name +
+                           "' (data_offsets must not overlap)");
 }
 
 /** Every entry of the header but __metadata__, each checked against the data area. */
@@ -464,7 +498,8 @@ class StructureReader
 {
 public:
     StructureReader(const TensorTable& tensors, const uchar* area, const std::string& src)
-        : tensors_(tensors), area_(area), src_(src) {}
+        : tensors_(tensors), area_(area), src_(src)
+    {}
 
     bool has(const std::string& k) const { return tensors_.count(k) != 0; }
 
@@ -473,7 +508,8 @@ public:
         int S = 0;
         while (has(cv::format("stage%d.conv1.weight", S + 1))) ++S;
         if (S == 0)
-            fail(src_, "tensor 'stage1.conv1.weight' missing: expected 1 to 5 stages stage{s}.conv{l}.weight");
+            fail(src_, "tensor 'stage1.conv1.weight' missing: expected 1 to 5 stages "
+                       "stage{s}.conv{l}.weight");
         if (S > kMaxStages)
             failTensor(src_, cv::format("stage%d.conv1.weight", S),
                        cv::format("%d stages: expected 1 to 5", S));
@@ -505,8 +541,9 @@ public:
             prevName = "'" + wn + "'";
         }
         const std::string sn = cv::format("side%d.weight", s);
-        const TensorEntry& w = take(sn, { kSideMaps, channels, 1, 1 }, -1,
-                                    cv::format(" (8 maps from the %d channels of stage %d)", channels, s));
+        const TensorEntry& w =
+            take(sn, { kSideMaps, channels, 1, 1 }, -1,
+                 cv::format(" (8 maps from the %d channels of stage %d)", channels, s));
         const TensorEntry& b = take(cv::format("side%d.bias", s), { kSideMaps }, -1, "");
         stage.side.cin = channels;
         stage.side.cout = kSideMaps;
@@ -533,17 +570,20 @@ public:
     {
         for (const auto& kv : tensors_)
             if (!taken_.count(kv.first))
-                failTensor(src_, kv.first, cv::format("unexpected tensor (a network of %d stages has stage{s}.conv{l}"
-                                                      ".weight/bias, side{s}.weight/bias, fuse.weight/bias only)", S));
+                failTensor(
+                    src_, kv.first,
+                    cv::format("unexpected tensor (a network of %d stages has stage{s}.conv{l}"
+                               ".weight/bias, side{s}.weight/bias, fuse.weight/bias only)",
+                               S));
     }
 
 private:
     EdgeCnn::Layer conv3x3(int s, int l, int channels, const std::string& prevName)
     {
         const std::string wn = cv::format("stage%d.conv%d.weight", s, l);
-        const TensorEntry& w = take(wn, { 0, channels, 3, 3 }, 0,
-                                    cv::format(" (input channels %d = outputs of %s)", channels,
-                                               prevName.c_str()));
+        const TensorEntry& w =
+            take(wn, { 0, channels, 3, 3 }, 0,
+                 cv::format(" (input channels %d = outputs of %s)", channels, prevName.c_str()));
         const int cout = int(w.shape[0]);
         const TensorEntry& b = take(cv::format("stage%d.conv%d.bias", s, l), { cout }, -1,
                                     " (one per output channel of '" + wn + "')");
@@ -562,17 +602,20 @@ private:
         taken_.insert(name);
         std::string expectedStr = "[";
         for (size_t i = 0; i < shape.size(); ++i)
-            expectedStr += (i ? ", " : "") + (int(i) == wildcardDim ? std::string("out") : std::to_string(shape[i]));
+            expectedStr += (i ? ", " : "") +
+                           (int(i) == wildcardDim ? std::string("out") : std::to_string(shape[i]));
         expectedStr += "]";
         auto it = tensors_.find(name);
-        if (it == tensors_.end()) failTensor(src_, name, "missing: expected shape " + expectedStr + why);
+        if (it == tensors_.end())
+            failTensor(src_, name, "missing: expected shape " + expectedStr + why);
         const TensorEntry& e = it->second;
         bool ok = e.shape.size() == shape.size();
         for (size_t i = 0; ok && i < shape.size(); ++i)
             ok = int(i) == wildcardDim ? e.shape[i] > 0 : e.shape[i] == shape[i];
         if (!ok)
-            failTensor(src_, name, "shape " + shapeStr(e.shape) + " does not chain: expected " +
-                                       expectedStr + why);
+            failTensor(src_, name,
+                       "shape " + shapeStr(e.shape) + " does not chain: expected " + expectedStr +
+                           why);
         return e;
     }
 
@@ -593,8 +636,9 @@ private:
         const float* v = m.ptr<float>();
         for (int64_t i = 0; i < e.numel; ++i)
             if (!std::isfinite(v[i]))
-                failTensor(src_, e.name, cv::format("element %lld is %s: expected finite values",
-                                                    (long long)i, std::isnan(v[i]) ? "NaN" : "Inf"));
+                failTensor(src_, e.name,
+                           cv::format("element %lld is %s: expected finite values", (long long)i,
+                                      std::isnan(v[i]) ? "NaN" : "Inf"));
         return m;
     }
 
@@ -611,10 +655,12 @@ void EdgeCnnLoader::readMetadata(const std::map<std::string, std::string>& meta,
     const MetadataReader r(meta, net.source_);
     const std::string& format = r.required("format", "\"opencv_dt.edge_cnn\"");
     if (format != "opencv_dt.edge_cnn")
-        fail(net.source_, "wrong format tag '" + format + "': expected metadata format = \"opencv_dt.edge_cnn\"");
+        fail(net.source_, "wrong format tag '" + format +
+                              "': expected metadata format = \"opencv_dt.edge_cnn\"");
     const std::string& version = r.required("format_version", "\"1\"");
     if (version != "1")
-        fail(net.source_, "unsupported format_version '" + version + "': this library reads version \"1\"");
+        fail(net.source_,
+             "unsupported format_version '" + version + "': this library reads version \"1\"");
     r.required("architecture", "a string naming the architecture");
     r.mean(net.mean_);
     net.rgb_ = r.rgb();
@@ -624,7 +670,8 @@ void EdgeCnnLoader::readMetadata(const std::map<std::string, std::string>& meta,
     {
         const std::string& t = meta.at("prior");
         if (t != "classical")
-            fail(net.source_, "metadata 'prior' = '" + t + "': expected \"classical\" (or no 'prior' key)");
+            fail(net.source_,
+                 "metadata 'prior' = '" + t + "': expected \"classical\" (or no 'prior' key)");
         net.prior_ = true;
         const float sigmaSpatial = r.priorSigma("prior_sigma_spatial");
         stages::edgeWeightCoefficients(sigmaSpatial, r.priorSigma("prior_sigma_color"), net.priorA_,
@@ -661,7 +708,8 @@ std::shared_ptr<const EdgeCnn> EdgeCnnLoader::parse(const uchar* data, size_t si
     for (size_t s = 0; s < host->sides.size(); ++s)
         if (!cv::checkRange(host->sides[s].first) || !cv::checkRange(host->sides[s].second))
             fail(src, cv::format("side%d folded with its share of the fuse (fuse.weight x side%d) "
-                                 "overflows float: the weights are too large", int(s) + 1, int(s) + 1));
+                                 "overflows float: the weights are too large",
+                                 int(s) + 1, int(s) + 1));
     net->hostWeights_ = host;
     return net;
 }
@@ -693,10 +741,22 @@ std::shared_ptr<const EdgeCnn> EdgeCnn::loadFromMemory(const std::vector<uchar>&
     return EdgeCnnLoader::parse(bytes.data(), bytes.size(), sourceName);
 }
 
-std::string EdgeCnn::architecture() const { return metadata_.at("architecture"); }
-std::string EdgeCnn::source() const { return source_; }
-const std::map<std::string, std::string>& EdgeCnn::metadata() const { return metadata_; }
-int EdgeCnn::minImageSize() const { return (1 << numStages()) - 1; }
+std::string EdgeCnn::architecture() const
+{
+    return metadata_.at("architecture");
+}
+std::string EdgeCnn::source() const
+{
+    return source_;
+}
+const std::map<std::string, std::string>& EdgeCnn::metadata() const
+{
+    return metadata_;
+}
+int EdgeCnn::minImageSize() const
+{
+    return (1 << numStages()) - 1;
+}
 
 std::string EdgeCnn::info() const
 {
@@ -709,8 +769,9 @@ std::string EdgeCnn::info() const
     std::string up = "bilinear side upsampling";
     if (prior_) up += ", refining the classical weights";
     return cv::format("edge CNN '%s': %d stages, widths %s, layers %s, %lld parameters, %s, %s, "
-                      "from '%s'", architecture().c_str(), numStages(), widths.c_str(),
-                      layers.c_str(), (long long)parameterCount_, rgb_ ? "RGB" : "BGR", up.c_str(),
+                      "from '%s'",
+                      architecture().c_str(), numStages(), widths.c_str(), layers.c_str(),
+                      (long long)parameterCount_, rgb_ ? "RGB" : "BGR", up.c_str(),
                       source_.c_str());
 }
 
@@ -739,7 +800,10 @@ namespace {
 // A buffer for the next layer's output. On the device a fresh one: the previous buffer may still
 // be read by a queued kernel. On the host the old one is reused.
 inline void freshBuffer(Mat&) {}
-inline void freshBuffer(UMat& m) { m = UMat(); }
+inline void freshBuffer(UMat& m)
+{
+    m = UMat();
+}
 
 // The layers with a batch of `n` images (edge_cnn.hpp): the device layers take it, the host
 // path runs one image at a time (n == 1).
@@ -857,8 +921,8 @@ void EdgeCnn::edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const
     const Mat* imgs[] = { &img };
     Mat* hor[] = { &wHor };
     Mat* vert[] = { &wVert };
-    forward(stages_, *hostWeights_, 1, imgs, map, mean_, inputScale_, sigma_, Prior{ prior_, priorA_, priorB_ }, cnn::CONV3X3_AUTO,
-            hor, vert);
+    forward(stages_, *hostWeights_, 1, imgs, map, mean_, inputScale_, sigma_,
+            Prior{ prior_, priorA_, priorB_ }, cnn::CONV3X3_AUTO, hor, vert);
 }
 
 void EdgeCnn::edgeWeightsPair(const Mat& a, const Mat& b, Mat& wHorA, Mat& wVertA, Mat& wHorB,
@@ -914,24 +978,27 @@ void EdgeCnn::edgeWeights(const UMat& img, UMat& wHor, UMat& wVert, int conv3x3K
     const UMat* imgs[] = { &img };
     UMat* hor[] = { &wHor };
     UMat* vert[] = { &wVert };
-    forward(stages_, *dw, 1, imgs, map, mean_, inputScale_, sigma_, Prior{ prior_, priorA_, priorB_ }, conv3x3Kernel, hor, vert);
+    forward(stages_, *dw, 1, imgs, map, mean_, inputScale_, sigma_,
+            Prior{ prior_, priorA_, priorB_ }, conv3x3Kernel, hor, vert);
 }
 
-void EdgeCnn::edgeWeightsPair(const UMat& a, const UMat& b, UMat& wHorA, UMat& wVertA,
-                              UMat& wHorB, UMat& wVertB, int conv3x3Kernel) const
+void EdgeCnn::edgeWeightsPair(const UMat& a, const UMat& b, UMat& wHorA, UMat& wVertA, UMat& wHorB,
+                              UMat& wVertB, int conv3x3Kernel) const
 {
     checkImage(*this, a.type(), a.size());
     if (b.type() != a.type() || b.size() != a.size())
         CV_Error(Error::StsUnmatchedSizes,
                  cv::format("opencv_dt: the edge CNN's batch of two needs images of one size and "
-                            "type, got %dx%d and %dx%d", a.cols, a.rows, b.cols, b.rows));
+                            "type, got %dx%d and %dx%d",
+                            a.cols, a.rows, b.cols, b.rows));
     const std::shared_ptr<DeviceWeights> dw = deviceWeights();
     int map[3];
     srcChannels(a.channels(), map);
     const UMat* imgs[] = { &a, &b };
     UMat* hor[] = { &wHorA, &wHorB };
     UMat* vert[] = { &wVertA, &wVertB };
-    forward(stages_, *dw, 2, imgs, map, mean_, inputScale_, sigma_, Prior{ prior_, priorA_, priorB_ }, conv3x3Kernel, hor, vert);
+    forward(stages_, *dw, 2, imgs, map, mean_, inputScale_, sigma_,
+            Prior{ prior_, priorA_, priorB_ }, conv3x3Kernel, hor, vert);
 }
 
 }}  // namespace cv::dt

@@ -33,17 +33,19 @@ namespace cnn {
 /** 8UC1/8UC3 (BGR) image -> 3-plane half-resolution network input ((w+1)/2 x (h+1)/2): channel
 c of the model is image channel `srcChannel[c]` (8UC1: always 0), x = (pixel - mean[c]) * scale
 per pixel, then bilinear downsampling on the floats. */
-void inputLayer(const Mat& img, const int srcChannel[3], const float mean[3], float scale, Mat& out);
-void inputLayer(const UMat& img, const int srcChannel[3], const float mean[3], float scale, UMat& out);
+void inputLayer(const Mat& img, const int srcChannel[3], const float mean[3], float scale,
+                Mat& out);
+void inputLayer(const UMat& img, const int srcChannel[3], const float mean[3], float scale,
+                UMat& out);
 
 /** 3x3 convolution, zero padding 1, + bias, ReLU. `weight`: CV_32F, cout x (cin*9) (PyTorch's
 [out, in, 3, 3] flattened); `bias`: CV_32F, 1 x cout. */
 void conv3x3Relu(const Mat& in, int cin, const Mat& weight, const Mat& bias, Mat& out);
 enum Conv3x3Kernel
 {
-    CONV3X3_AUTO = 0,    //!< the device's choice: CONV3X3_VECTOR on CPUs, else CONV3X3_TILED
-    CONV3X3_TILED = 1,   //!< work-groups share an input tile in local memory (GPUs)
-    CONV3X3_VECTOR = 2   //!< vector of pixels per work-item, no local memory (CPUs)
+    CONV3X3_AUTO = 0,   //!< the device's choice: CONV3X3_VECTOR on CPUs, else CONV3X3_TILED
+    CONV3X3_TILED = 1,  //!< work-groups share an input tile in local memory (GPUs)
+    CONV3X3_VECTOR = 2  //!< vector of pixels per work-item, no local memory (CPUs)
 };
 void conv3x3Relu(const UMat& in, int cin, const UMat& weight, const UMat& bias, UMat& out,
                  int kernel = CONV3X3_AUTO, int batch = 1);
@@ -55,11 +57,17 @@ void maxPool2(const UMat& in, int channels, UMat& out);
 
 /** ACT_SIGMOID_EXP: exp(-sigma * sigmoid(z)); ACT_SIGMOID_SCALE: sigma * sigmoid(z) (a prior
 model's exponent, see priorWeights). */
-enum Activation { ACT_NONE = 0, ACT_SIGMOID_EXP = 1, ACT_SIGMOID_SCALE = 2 };
+enum Activation
+{
+    ACT_NONE = 0,
+    ACT_SIGMOID_EXP = 1,
+    ACT_SIGMOID_SCALE = 2
+};
 
 /** 1x1 convolution + bias (+ activation). `weight`: cout x cin; `bias`: 1 x cout. `out` may be
 a preallocated view (rows = cout * H) into a larger map, e.g. the concatenation of side maps. */
-void conv1x1(const Mat& in, int cin, const Mat& weight, const Mat& bias, int act, float sigma, Mat& out);
+void conv1x1(const Mat& in, int cin, const Mat& weight, const Mat& bias, int act, float sigma,
+             Mat& out);
 void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int act, float sigma,
              UMat& out, int batch = 1, int outImageRows = 0);
 
@@ -90,7 +98,7 @@ public:
 
     std::string architecture() const;  //!< metadata "architecture"
     std::string source() const;        //!< path or sourceName
-    std::string info() const;          //!< one line: architecture, stages/widths, parameters, source
+    std::string info() const;  //!< one line: architecture, stages/widths, parameters, source
     const std::map<std::string, std::string>& metadata() const;  //!< all of __metadata__
     /** The matcher parameters the model was trained with (metadata alpha, census_window),
     empty where the file does not give them. */
@@ -106,8 +114,8 @@ public:
 
     /** Full-resolution W_hor, W_vert (CV_32F, the size of `img`, 8UC1 or 8UC3 BGR).
     `conv3x3Kernel`: a cnn::Conv3x3Kernel (tests and benchmarks; the default is the device's). */
-    void edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const;     // C++ reference (Eigen)
-    void edgeWeights(const UMat& img, UMat& wHor, UMat& wVert,         // OpenCL, no host sync
+    void edgeWeights(const Mat& img, Mat& wHor, Mat& wVert) const;  // C++ reference (Eigen)
+    void edgeWeights(const UMat& img, UMat& wHor, UMat& wVert,      // OpenCL, no host sync
                      int conv3x3Kernel = cnn::CONV3X3_AUTO) const;
 
     /** The weights of two images of the same size (both views of a frame): on the device one
@@ -145,12 +153,12 @@ private:
     float mean_[3] = { 0, 0, 0 };
     float inputScale_ = 1.0f, sigma_ = 1.0f;
     bool rgb_ = true;
-    bool prior_ = false;              //!< metadata prior = "classical": the fuse layer gives
-                                      //!< exponents s = sigma * sigmoid(z), W = W_classical^s
-    float priorA_ = 0, priorB_ = 0;   //!< the classical weights' coefficients (priorWeights)
+    bool prior_ = false;             //!< metadata prior = "classical": the fuse layer gives
+                                     //!< exponents s = sigma * sigmoid(z), W = W_classical^s
+    float priorA_ = 0, priorB_ = 0;  //!< the classical weights' coefficients (priorWeights)
     std::optional<double> trainedAlpha_;
     std::optional<int> trainedCensusWindow_;
-    int64_t parameterCount_ = 0;      //!< reported by info()
+    int64_t parameterCount_ = 0;                      //!< reported by info()
     std::shared_ptr<const HostWeights> hostWeights_;  //!< the layers' Mats, grouped for forward()
 
     mutable std::mutex mutex_;

@@ -26,7 +26,10 @@ using ConstStridedMap = Eigen::Map<const RowMat, 0, Eigen::OuterStride<>>;
 // The kernels' tile and channels per work-item (cl/cnn.cl defaults).
 constexpr int TW = 16, TH = 8, KO = 16;
 
-size_t roundUp(size_t v, size_t m) { return (v + m - 1) / m * m; }
+size_t roundUp(size_t v, size_t m)
+{
+    return (v + m - 1) / m * m;
+}
 
 // How the 3x3 convolution runs on a device: the one place for its per-device tuning.
 struct Conv3x3Plan
@@ -89,7 +92,8 @@ int planeRows(int rows, int channels, const char* what)
     CV_Assert(channels > 0);
     if (rows % channels != 0)
         CV_Error(Error::StsBadSize, cv::format("opencv_dt: edge CNN %s: %d rows are not a multiple "
-                                               "of %d channels", what, rows, channels));
+                                               "of %d channels",
+                                               what, rows, channels));
     return rows / channels;
 }
 
@@ -107,7 +111,10 @@ void checkLayer(const UMat& weight, const UMat& bias, int cin, int k)
     CV_Assert(bias.type() == CV_32F && bias.total() == size_t(weight.rows) && bias.isContinuous());
 }
 
-Mat continuous(const Mat& m) { return m.isContinuous() ? m : m.clone(); }
+Mat continuous(const Mat& m)
+{
+    return m.isContinuous() ? m : m.clone();
+}
 
 // Batched device layers: rows of one image of the input (its `channels` planes of a batch of
 // `batch`, rows = batch * channels * H), checked.
@@ -130,8 +137,7 @@ int createBatchOutput(UMat& out, int rowsPerImage, int cols, int batch, int imag
 
 /** Checks inputLayer's arguments and creates its output: 3 planes at half resolution (their
 size returned). */
-template <class M>
-Size createInputOutput(const M& img, const int srcChannel[3], M& out)
+template <class M> Size createInputOutput(const M& img, const int srcChannel[3], M& out)
 {
     CV_Assert(img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3) && !img.empty());
     for (int c = 0; c < 3; ++c) CV_Assert(srcChannel[c] >= 0 && srcChannel[c] < img.channels());
@@ -171,7 +177,8 @@ void inputLayer(const Mat& img, const int srcChannel[3], const float mean[3], fl
     }
 }
 
-void inputLayer(const UMat& img, const int srcChannel[3], const float mean[3], float scale, UMat& out)
+void inputLayer(const UMat& img, const int srcChannel[3], const float mean[3], float scale,
+                UMat& out)
 {
     const int cn = img.channels();
     const Size half = createInputOutput(img, srcChannel, out);
@@ -246,7 +253,8 @@ void conv3x3Relu(const UMat& in, int cin, const UMat& weight, const UMat& bias, 
 {
     CV_Assert(in.type() == CV_32F);
     checkLayer(weight, bias, cin, 3);
-    const int H = imagePlaneRows(in.rows, cin, batch, "conv3x3 input"), W = in.cols, cout = weight.rows;
+    const int H = imagePlaneRows(in.rows, cin, batch, "conv3x3 input"), W = in.cols,
+              cout = weight.rows;
     out.create(batch * cout * H, W, CV_32F);
     CV_Assert(kernel == CONV3X3_AUTO || kernel == CONV3X3_TILED || kernel == CONV3X3_VECTOR);
     const Conv3x3Plan plan = conv3x3Plan(cv::ocl::Device::getDefault(), kernel);
@@ -262,7 +270,8 @@ void conv3x3Relu(const UMat& in, int cin, const UMat& weight, const UMat& bias, 
         ocl::launch(k, name, 3, global);
         return;
     }
-    size_t global[3] = { roundUp(size_t(W), size_t(plan.tw)), roundUp(size_t(H), size_t(plan.th)), groups };
+    size_t global[3] = { roundUp(size_t(W), size_t(plan.tw)), roundUp(size_t(H), size_t(plan.th)),
+                         groups };
     size_t local[3] = { size_t(plan.tw), size_t(plan.th), 1 };
     ocl::launch(k, name, 3, global, local);
 }
@@ -280,7 +289,8 @@ void maxPool2(const Mat& in, int channels, Mat& out)
             const float* r1 = in.ptr<float>(c * H + 2 * y + 1);
             float* o = out.ptr<float>(c * oh + y);
             for (int x = 0; x < ow; ++x)
-                o[x] = std::fmax(std::fmax(r0[2 * x], r0[2 * x + 1]), std::fmax(r1[2 * x], r1[2 * x + 1]));
+                o[x] = std::fmax(std::fmax(r0[2 * x], r0[2 * x + 1]),
+                                 std::fmax(r1[2 * x], r1[2 * x + 1]));
         }
 }
 
@@ -291,14 +301,15 @@ void maxPool2(const UMat& in, int channels, UMat& out)
     out.create(channels * oh, ow, CV_32F);
     const int px = ocl::pixelVec(cv::ocl::Device::getDefault());  // pixels per work-item
     cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_maxpool2", ocl::define("PXR", px));
-    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), H, cv::ocl::KernelArg::WriteOnlyNoSize(out), oh, ow,
-           channels);
+    k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), H, cv::ocl::KernelArg::WriteOnlyNoSize(out), oh,
+           ow, channels);
     size_t global[3] = { size_t((ow + px - 1) / px), size_t(oh), size_t(channels) };
     ocl::launch(k, "cnn_maxpool2", 3, global);
 }
 
 // ---- 1x1 convolution ---------------------------------------------------------------------------
-void conv1x1(const Mat& in_, int cin, const Mat& weight, const Mat& bias, int act, float sigma, Mat& out)
+void conv1x1(const Mat& in_, int cin, const Mat& weight, const Mat& bias, int act, float sigma,
+             Mat& out)
 {
     CV_Assert(in_.type() == CV_32F && act >= ACT_NONE && act <= ACT_SIGMOID_SCALE);
     checkLayer(weight, bias, cin, 1);
@@ -346,7 +357,8 @@ void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int 
 {
     CV_Assert(in.type() == CV_32F && act >= ACT_NONE && act <= ACT_SIGMOID_SCALE);
     checkLayer(weight, bias, cin, 1);
-    const int H = imagePlaneRows(in.rows, cin, batch, "conv1x1 input"), W = in.cols, cout = weight.rows;
+    const int H = imagePlaneRows(in.rows, cin, batch, "conv1x1 input"), W = in.cols,
+              cout = weight.rows;
     const int imageRows = createBatchOutput(out, cout * H, W, batch, outImageRows);
     // Output channels per work-item: at most the layer's (the side layers have 8, the fuse 2),
     // so that no work-item computes clamped duplicates.
@@ -354,8 +366,8 @@ void conv1x1(const UMat& in, int cin, const UMat& weight, const UMat& bias, int 
     while (ko > 1 && ko / 2 >= cout) ko /= 2;
     // Pixels per work-item: the device's vector width (ocl/tuning.hpp; 1 on GPUs).
     const int px = ocl::pixelVec(cv::ocl::Device::getDefault());
-    cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_conv1x1",
-                                       ocl::define("KO", ko) + ocl::define("PX1", px));
+    cv::ocl::Kernel k =
+        ocl::getKernel("cnn", "cnn_conv1x1", ocl::define("KO", ko) + ocl::define("PX1", px));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), cv::ocl::KernelArg::WriteOnlyNoSize(out),
            cv::ocl::KernelArg::PtrReadOnly(weight), cv::ocl::KernelArg::PtrReadOnly(bias), cin,
            cout, H, W, act, sigma, batch, imageRows);
@@ -432,7 +444,8 @@ void resizeBilinear(const UMat& in, int channels, Size size, UMat& out, int batc
     CV_Assert(in.type() == CV_32F && size.width > 0 && size.height > 0 && in.cols > 0);
     const int H = imagePlaneRows(in.rows, channels, batch, "resize input");
     CV_Assert(H > 0);
-    const int imageRows = createBatchOutput(out, channels * size.height, size.width, batch, outImageRows);
+    const int imageRows =
+        createBatchOutput(out, channels * size.height, size.width, batch, outImageRows);
     const int px = ocl::pixelVec(cv::ocl::Device::getDefault());  // pixels per work-item
     cv::ocl::Kernel k = ocl::getKernel("cnn", "cnn_resize", ocl::define("PXR", px));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(in), H, in.cols,

@@ -63,8 +63,8 @@ void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor
         }
 }
 
-void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wHor,
-                    UMat& wVert, StageScratch<UMat>* scratch)
+void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wHor, UMat& wVert,
+                 StageScratch<UMat>* scratch)
 {
     CV_Assert(img.depth() == CV_8U && (img.channels() == 1 || img.channels() == 3));
     float a, b;
@@ -82,8 +82,8 @@ void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wH
     ocl::launch(kt, "edge_weight_table", 1, entries);
     // PIX_VEC pixels of a row per work-item (the device's tuning, see ocl/tuning.hpp).
     const int pixVec = ocl::pixelVec(cv::ocl::Device::getDefault());
-    cv::ocl::Kernel k = ocl::getKernel("edge_weights", "edge_weights",
-                                       opts + ocl::define("PIX_VEC", pixVec));
+    cv::ocl::Kernel k =
+        ocl::getKernel("edge_weights", "edge_weights", opts + ocl::define("PIX_VEC", pixVec));
     k.args(cv::ocl::KernelArg::ReadOnlyNoSize(img), cv::ocl::KernelArg::PtrWriteOnly(wHor),
            cv::ocl::KernelArg::PtrWriteOnly(wVert), img.rows, img.cols,
            cv::ocl::KernelArg::PtrReadOnly(table));

@@ -37,10 +37,10 @@ struct Groups
     size_t perRow[2], perCol[2], local[2];
     explicit Groups(const FusedPlan& plan)
         : perRow{ size_t(plan.tuning.lwsK), size_t(plan.size.height) },
-          perCol{ size_t(plan.tuning.lwsK), size_t(plan.size.width) },
-          local{ size_t(plan.tuning.lwsK), 1 }
-    {
-    }
+          perCol{ size_t(plan.tuning.lwsK), size_t(plan.size.width) }, local{
+              size_t(plan.tuning.lwsK), 1
+          }
+    {}
 };
 
 // The costs with the horizontal passes of the first iteration. The volume is write-only for
@@ -78,8 +78,8 @@ void storedIterations(const FusedPlan& plan, const std::string& opts, const UMat
 
 // The last vertical passes fused with the WTA: on CPUs (lwsK 1, the column in local memory)
 // the pipelined kernel when two columns fit.
-void verticalWta(const FusedPlan& plan, const std::string& opts, const UMat& wVert,
-                 UMat& volume, UMat& disp, UMat* peakRatio)
+void verticalWta(const FusedPlan& plan, const std::string& opts, const UMat& wVert, UMat& volume,
+                 UMat& disp, UMat* peakRatio)
 {
     using cv::ocl::KernelArg;
     const int rows = plan.size.height, cols = plan.size.width, minD = plan.range.minDisparity;
@@ -134,8 +134,8 @@ void aggregate(const UMat& reference, const UMat& match, const UMat& wHor, const
 
 // One view into its packed rows (pack_view): the channels, then the census in three 16-bit
 // words; `mirror`: the right view, mirrored.
-void packView(const UMat& src, const UMat& census, const FusedPlan& plan,
-              const std::string& opts, bool mirror, UMat& packed)
+void packView(const UMat& src, const UMat& census, const FusedPlan& plan, const std::string& opts,
+              bool mirror, UMat& packed)
 {
     const int rows = plan.size.height;
     packed.create((src.channels() + 3) * rows, plan.packStride, CV_16U);
@@ -209,8 +209,8 @@ void costAggregateWta(const Mat& left, const Mat& right, const Mat& censusLeft,
 
 void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
                       const UMat& censusRight, const UMat& wHor, const UMat& wVert,
-                      const PipelineParams& p, const FusedPlan& plan,
-                      FusedScratch<UMat>& scratch, UMat& disp, UMat* peakRatio)
+                      const PipelineParams& p, const FusedPlan& plan, FusedScratch<UMat>& scratch,
+                      UMat& disp, UMat* peakRatio)
 {
     checkInputs(left.size(), left.type(), right.size(), right.type(), censusLeft.size(),
                 censusRight.size(), wHor.size(), wVert.size(), p.dtIterations);
@@ -224,8 +224,8 @@ void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLef
     // (costAggregateWtaMirrored).
     packView(left, censusLeft, plan, opts, false, scratch.packedLeft);
     packView(right, censusRight, plan, opts, true, scratch.packedRight);
-    aggregate(scratch.packedLeft, scratch.packedRight, wHor, wVert, p, plan, opts,
-              scratch.volume, disp, peakRatio);
+    aggregate(scratch.packedLeft, scratch.packedRight, wHor, wVert, p, plan, opts, scratch.volume,
+              disp, peakRatio);
 }
 
 void costAggregateWtaMirrored(int channels, const UMat& wHor, const UMat& wVert,
@@ -243,16 +243,16 @@ void costAggregateWtaMirrored(int channels, const UMat& wHor, const UMat& wVert,
                             scratch.packedLeft.cols, scratch.packedLeft.rows,
                             scratch.packedRight.cols, scratch.packedRight.rows, pstride, planes));
     const std::string opts = fusedOptions(plan, channels, p, false);
-    aggregate(scratch.packedRight, scratch.packedLeft, wHor, wVert, p, plan, opts,
-              scratch.volume, disp, nullptr);
+    aggregate(scratch.packedRight, scratch.packedLeft, wHor, wVert, p, plan, opts, scratch.volume,
+              disp, nullptr);
 }
 
 Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations,
                      const ocl::FusedTuning& tuning, bool columnLocal)
 {
     const double px = double(size.area());
-    const double V = px * ocl::paddedDisparities(tuning, numDisparities) *
-                     (tuning.halfStorage ? 2.0 : 4.0);
+    const double V =
+        px * ocl::paddedDisparities(tuning, numDisparities) * (tuning.halfStorage ? 2.0 : 4.0);
     const double img = 2.0 * px * channels, census = 2.0 * px * 8, w = px * 4, disp = px * 4;
     const double packed = 2.0 * px * 2 * (channels + 3);
     Traffic t;

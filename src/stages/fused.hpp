@@ -19,8 +19,7 @@ namespace stages {
 volume) and, on the device, both views packed for the cost kernel: the channels and the census
 code in 16-bit planes, the right view mirrored, both in padded rows (pack_view in
 dt_fused.cl). */
-template <class M>
-struct FusedScratch
+template <class M> struct FusedScratch
 {
     M volume, packedLeft, packedRight;
 };
@@ -61,8 +60,8 @@ void costAggregateWta(const Mat& left, const Mat& right, const Mat& censusLeft,
                       Mat* peakRatio = nullptr);
 void costAggregateWta(const UMat& left, const UMat& right, const UMat& censusLeft,
                       const UMat& censusRight, const UMat& wHor, const UMat& wVert,
-                      const PipelineParams& p, const FusedPlan& plan,
-                      FusedScratch<UMat>& scratch, UMat& disp, UMat* peakRatio = nullptr);
+                      const PipelineParams& p, const FusedPlan& plan, FusedScratch<UMat>& scratch,
+                      UMat& disp, UMat* peakRatio = nullptr);
 
 /** The right view's disparity after a costAggregateWta call on UMats (left, right): the same
 as costAggregateWta(flip(right), flip(left), their census, ...) (frameDisparity's mirrored pair)
@@ -88,6 +87,7 @@ Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations
 /** The simple kernels: costVolume + domainTransform + wta. */
 Traffic simpleTraffic(Size size, int channels, int numDisparities, int iterations);
 
-}}}  // namespace cv::dt::stages
+}  // namespace stages
+}}  // namespace cv::dt
 
 #endif

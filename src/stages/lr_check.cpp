@@ -19,14 +19,19 @@ namespace {
 constexpr int kLabelOutside = 3;  // LABEL_OUTSIDE of lr_check.cl: the fill's label border
 
 // The 16 search directions of the mismatch fill; the same float literals as the kernel.
-const float kDirX[16] = { 1.0f, 0.9238795f, 0.7071068f, 0.3826834f, 0.0f, -0.3826834f,
-                          -0.7071068f, -0.9238795f, -1.0f, -0.9238795f, -0.7071068f,
-                          -0.3826834f, 0.0f, 0.3826834f, 0.7071068f, 0.9238795f };
-const float kDirY[16] = { 0.0f, 0.3826834f, 0.7071068f, 0.9238795f, 1.0f, 0.9238795f,
-                          0.7071068f, 0.3826834f, 0.0f, -0.3826834f, -0.7071068f,
-                          -0.9238795f, -1.0f, -0.9238795f, -0.7071068f, -0.3826834f };
+const float kDirX[16] = { 1.0f,  0.9238795f,  0.7071068f,  0.3826834f,
+                          0.0f,  -0.3826834f, -0.7071068f, -0.9238795f,
+                          -1.0f, -0.9238795f, -0.7071068f, -0.3826834f,
+                          0.0f,  0.3826834f,  0.7071068f,  0.9238795f };
+const float kDirY[16] = { 0.0f,  0.3826834f,  0.7071068f,  0.9238795f,
+                          1.0f,  0.9238795f,  0.7071068f,  0.3826834f,
+                          0.0f,  -0.3826834f, -0.7071068f, -0.9238795f,
+                          -1.0f, -0.9238795f, -0.7071068f, -0.3826834f };
 
-inline float invalidBelow(const DisparityRange& range) { return float(range.minDisparity) - 0.5f; }
+inline float invalidBelow(const DisparityRange& range)
+{
+    return float(range.minDisparity) - 0.5f;
+}
 // The output's guard: no stage gives more than the range's last disparity (subpixel offsets stay
 // within it), so a larger value or NaN (weights gone wrong) is written as invalid, on both paths.
 inline float validAtMost(const DisparityRange& range)
@@ -37,7 +42,11 @@ inline float validAtMost(const DisparityRange& range)
 inline void insertSorted(float* v, int& n, float val)
 {
     int j = n++;
-    while (j > 0 && v[j - 1] > val) { v[j] = v[j - 1]; --j; }
+    while (j > 0 && v[j - 1] > val)
+    {
+        v[j] = v[j - 1];
+        --j;
+    }
     v[j] = val;
 }
 
@@ -50,8 +59,8 @@ size_t* globalSize2D(Size s, size_t (&g)[2])
 
 }  // namespace
 
-void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& range,
-             float maxDiff, Mat& labels, StageScratch<Mat>*)
+void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& range, float maxDiff,
+             Mat& labels, StageScratch<Mat>*)
 {
     CV_Assert(dispLeft.type() == CV_32F && dispRight.type() == CV_32F &&
               dispLeft.size() == dispRight.size());
@@ -92,7 +101,7 @@ void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& ra
 }
 
 void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& range,
-                float maxDiff, UMat& labels, StageScratch<UMat>* scratch)
+             float maxDiff, UMat& labels, StageScratch<UMat>* scratch)
 {
     CV_Assert(dispLeft.type() == CV_32F && dispRight.type() == CV_32F &&
               dispLeft.size() == dispRight.size());
@@ -137,7 +146,8 @@ int occlusionEnd(const float* d, const uchar* lab, const uchar* im, int cn, int 
     for (int k = b + 1; k <= hi && lab[k] == LABEL_CORRECT && e == b; ++k)
         if (colourDiff(im + k * cn, im + (k - 1) * cn, cn) >= kOcclusionEdgeMin) e = k;
     for (int k = b; k < e; ++k)
-        if (colourDiff(im + k * cn, im + (a - 1) * cn, cn) >= colourDiff(im + k * cn, im + e * cn, cn))
+        if (colourDiff(im + k * cn, im + (a - 1) * cn, cn) >=
+            colourDiff(im + k * cn, im + e * cn, cn))
             return b;
     return e;
 }
@@ -173,10 +183,15 @@ void refineOcclusions(const Mat& disp, const Mat& image, const Mat& labels, Mat&
             std::copy(lab, lab + cols, o);
             for (int x = 0; x < cols;)
             {
-                if (lab[x] == LABEL_CORRECT) { ++x; continue; }
+                if (lab[x] == LABEL_CORRECT)
+                {
+                    ++x;
+                    continue;
+                }
                 const int a = x;
                 bool occluded = false;
-                for (; x < cols && lab[x] != LABEL_CORRECT; ++x) occluded |= lab[x] == LABEL_OCCLUSION;
+                for (; x < cols && lab[x] != LABEL_CORRECT; ++x)
+                    occluded |= lab[x] == LABEL_OCCLUSION;
                 const int e = occlusionEnd(d, lab, im, cn, a, x, cols);
                 if (occluded || e > x) std::fill(o + a, o + std::max(e, x), uchar(LABEL_OCCLUSION));
                 x = std::max(e, x);
@@ -219,9 +234,12 @@ bool leftEdgeValue(const Mat& disp, const Mat& labels, int x, int y, float& valu
     const float diag = std::min(nearestCorrect(disp, labels, x, y, 1, 1),
                                 nearestCorrect(disp, labels, x, y, 1, -1));
     const float inf = std::numeric_limits<float>::infinity();
-    if (right < inf) value = diag < inf && diag > right ? diag : right;
-    else if (diag < inf) value = diag;
-    else return false;
+    if (right < inf)
+        value = diag < inf && diag > right ? diag : right;
+    else if (diag < inf)
+        value = diag;
+    else
+        return false;
     return true;
 }
 
@@ -238,7 +256,11 @@ void fillInvalid(const Mat& disp, const Mat& labels, Mat& out, StageScratch<Mat>
             for (int x = 0; x < cols; ++x)
             {
                 const uchar l = labels.at<uchar>(y, x);
-                if (l == LABEL_CORRECT) { out.at<float>(y, x) = disp.at<float>(y, x); continue; }
+                if (l == LABEL_CORRECT)
+                {
+                    out.at<float>(y, x) = disp.at<float>(y, x);
+                    continue;
+                }
                 float result = disp.at<float>(y, x);  // kept when nothing correct is found
                 bool found = leftEdgeValue(disp, labels, x, y, result);
                 if (l == LABEL_MISMATCH && !found)
@@ -257,13 +279,25 @@ void fillInvalid(const Mat& disp, const Mat& labels, Mat& out, StageScratch<Mat>
                                 break;
                             }
                         }
-                    if (n > 0) { result = v[(n - 1) / 2]; found = true; }
+                    if (n > 0)
+                    {
+                        result = v[(n - 1) / 2];
+                        found = true;
+                    }
                 }
                 const uchar* lab = labels.ptr<uchar>(y);
                 for (int xx = x - 1; xx >= 0 && !found; --xx)
-                    if (lab[xx] == LABEL_CORRECT) { result = disp.at<float>(y, xx); found = true; }
+                    if (lab[xx] == LABEL_CORRECT)
+                    {
+                        result = disp.at<float>(y, xx);
+                        found = true;
+                    }
                 for (int xx = x + 1; xx < cols && !found; ++xx)
-                    if (lab[xx] == LABEL_CORRECT) { result = disp.at<float>(y, xx); found = true; }
+                    if (lab[xx] == LABEL_CORRECT)
+                    {
+                        result = disp.at<float>(y, xx);
+                        found = true;
+                    }
                 out.at<float>(y, x) = result;
             }
     });
@@ -292,8 +326,8 @@ void fillInvalid(const UMat& disp, const UMat& labels, UMat& out, StageScratch<U
     steps.create(16, maxR, CV_32SC2);
     lsteps.create(16, maxR, CV_32S);
     cv::ocl::Kernel ks = ocl::getKernel("lr_check", "fill_steps");
-    ks.args(cv::ocl::KernelArg::PtrWriteOnly(steps), cv::ocl::KernelArg::PtrWriteOnly(lsteps),
-            maxR, lstride);
+    ks.args(cv::ocl::KernelArg::PtrWriteOnly(steps), cv::ocl::KernelArg::PtrWriteOnly(lsteps), maxR,
+            lstride);
     const size_t gs[2] = { size_t(maxR), 16 };
     ocl::launch(ks, "fill_steps", 2, gs);
     // The nearest correct pixel along the 8 lattice directions, by scans of the rows, columns
@@ -301,7 +335,8 @@ void fillInvalid(const UMat& disp, const UMat& labels, UMat& out, StageScratch<U
     if (disp.rows >= 65536 || disp.cols >= 65536)
         CV_Error(Error::StsOutOfRange,
                  cv::format("opencv_dt: fill of a %dx%d disparity map; expected fewer than 65536 "
-                            "rows and columns", disp.cols, disp.rows));
+                            "rows and columns",
+                            disp.cols, disp.rows));
     UMat& dist = buf.fillDist;
     dist.create(8 * disp.rows, disp.cols, CV_16U);
     cv::ocl::Kernel kr = ocl::getKernel("lr_check", "fill_scan_rows");
@@ -335,7 +370,11 @@ void medianFilter(const Mat& disp, int ksize, const DisparityRange& range, Mat& 
             for (int x = 0; x < cols; ++x)
             {
                 const float c = disp.at<float>(y, x);
-                if (c < lo) { out.at<float>(y, x) = c; continue; }
+                if (c < lo)
+                {
+                    out.at<float>(y, x) = c;
+                    continue;
+                }
                 float v[25];
                 int n = 0;
                 for (int yy = std::max(0, y - R); yy <= std::min(rows - 1, y + R); ++yy)
@@ -355,10 +394,10 @@ void medianFilter(const UMat& disp, int ksize, const DisparityRange& range, UMat
     out.create(disp.size(), CV_32F);
     // PIX_VEC pixels of a row per work-item (the device's tuning, see ocl/tuning.hpp).
     const int pixVec = ocl::pixelVec(cv::ocl::Device::getDefault());
-    cv::ocl::Kernel k = ocl::getKernel("lr_check", "median",
-                                       ocl::define("MEDIAN_R", ksize / 2) + ocl::define("PIX_VEC", pixVec));
-    k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrWriteOnly(out),
-           disp.rows, disp.cols, range.minDisparity);
+    cv::ocl::Kernel k = ocl::getKernel(
+        "lr_check", "median", ocl::define("MEDIAN_R", ksize / 2) + ocl::define("PIX_VEC", pixVec));
+    k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrWriteOnly(out), disp.rows,
+           disp.cols, range.minDisparity);
     size_t g[2] = { size_t((disp.cols + pixVec - 1) / pixVec), size_t(disp.rows) };
     ocl::launch(k, "median", 2, g);
 }
@@ -366,7 +405,10 @@ void medianFilter(const UMat& disp, int ksize, const DisparityRange& range, UMat
 namespace {
 
 // The sign of toOutput's values and its invalid disparity (pixels).
-float outputSign(bool negate) { return negate ? -1.0f : 1.0f; }
+float outputSign(bool negate)
+{
+    return negate ? -1.0f : 1.0f;
+}
 int outputInvalid(const DisparityRange& range, bool negate)
 {
     return negate ? -(range.minDisparity + range.numDisparities) : range.minDisparity - 1;
@@ -387,8 +429,9 @@ void toOutput(const Mat& disp, const DisparityRange& range, Mat& out, bool negat
         {
             short* o = out.ptr<short>(y);
             for (int x = 0; x < disp.cols; ++x)
-                o[x] = !(d[x] >= lo && d[x] <= hi) ? short(invalid * 16)
-                                                   : saturate_cast<short>(std::nearbyint(sign * d[x] * 16.0f));
+                o[x] = !(d[x] >= lo && d[x] <= hi)
+                           ? short(invalid * 16)
+                           : saturate_cast<short>(std::nearbyint(sign * d[x] * 16.0f));
         }
         else
         {

@@ -26,15 +26,14 @@ struct DisparityRange
 /** The stages' intermediate maps, kept by a caller across frames (the pipeline's Buffers), so
 that a frame of an unchanged size allocates nothing; a stage given none allocates its own (on the
 device from OpenCV's buffer pool). */
-template <class M>
-struct StageScratch
+template <class M> struct StageScratch
 {
-    M edgeTable;                 //!< edgeWeights on UMats: exp(-(a + b s)) for every channel sum s
-    M diffHor, diffVert;         //!< edgeWeights on Mats: channelDifferences
-    M lrHits;                    //!< lrCheck on UMats: lr_hits
+    M edgeTable;          //!< edgeWeights on UMats: exp(-(a + b s)) for every channel sum s
+    M diffHor, diffVert;  //!< edgeWeights on Mats: channelDifferences
+    M lrHits;             //!< lrCheck on UMats: lr_hits
     M fillLabels, fillSteps, fillLineSteps, fillDist;  //!< fillInvalid on UMats: the bordered
                                                        //!< labels, fill_steps, the scans' steps
-    M occlusionLabels;           //!< the pipeline's labels after refineOcclusions, for the fill
+    M occlusionLabels;  //!< the pipeline's labels after refineOcclusions, for the fill
 };
 
 // ---- stage 1: grayscale, census, cost volume (cl/cost_volume.cl) --------------------------
@@ -54,8 +53,8 @@ the nearest column whose match is inside (x clamped to [d, w-1+d]). */
 void costVolume(const Mat& left, const Mat& right, const Mat& censusLeft, const Mat& censusRight,
                 int window, const DisparityRange& range, float alpha, Mat& volume);
 void costVolume(const UMat& left, const UMat& right, const UMat& censusLeft,
-                   const UMat& censusRight, int window, const DisparityRange& range, float alpha,
-                   UMat& volume);
+                const UMat& censusRight, int window, const DisparityRange& range, float alpha,
+                UMat& volume);
 
 // ---- stage 2: edge weights (cl/edge_weights.cl) --------------------------------------------
 /** Classical weights in [0,1], CV_32F, the size of `img` (8UC1/8UC3). W_hor(x,y) links (x-1,y)
@@ -72,15 +71,15 @@ void edgeWeights(const Mat& img, float sigmaSpatial, float sigmaColor, Mat& wHor
 hor(x, y) = sum_c |I_c(x, y) - I_c(x-1, y)|, vert(x, y) = sum_c |I_c(x, y) - I_c(x, y-1)|, and -1
 where that neighbour is missing (x = 0, y = 0). */
 void channelDifferences(const Mat& img, Mat& hor, Mat& vert);
-void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wHor,
-                    UMat& wVert, StageScratch<UMat>* scratch = nullptr);
+void edgeWeights(const UMat& img, float sigmaSpatial, float sigmaColor, UMat& wHor, UMat& wVert,
+                 StageScratch<UMat>* scratch = nullptr);
 
 // ---- stage 3: domain transform (cl/domain_transform.cl) ------------------------------------
 /** In place: `iterations` times left-right, right-left, top-bottom, bottom-top. */
 void domainTransform(Mat& volume, const Mat& wHor, const Mat& wVert, int numDisparities,
                      int iterations);
 void domainTransform(UMat& volume, const UMat& wHor, const UMat& wVert, int numDisparities,
-                        int iterations);
+                     int iterations);
 
 // ---- stage 4: winner-takes-all (cl/wta.cl) -------------------------------------------------
 /** Disparity (CV_32F, h x w) of minimum cost among d with 0 <= x - d <= w - 1 (ties: smallest
@@ -89,8 +88,8 @@ each pixel's peakRatio(winner's cost, runnerUpCost) (CV_32F, 0 where no disparit
 confidence of the choice (CONFIDENCE in cl/wta.cl). */
 void wta(const Mat& volume, Size size, const DisparityRange& range, bool subpixel, Mat& disp,
          Mat* peakRatio = nullptr);
-void wta(const UMat& volume, Size size, const DisparityRange& range, bool subpixel,
-            UMat& disp, UMat* peakRatio = nullptr);
+void wta(const UMat& volume, Size size, const DisparityRange& range, bool subpixel, UMat& disp,
+         UMat* peakRatio = nullptr);
 /** 1 - c1/c2 for the winner's cost c1 <= the runner-up's c2, in [0, 1]; 0 when c2 is +inf (no
 runner-up) or 0 (flat costs). peak_ratio of cl/matching_cost.h. */
 float peakRatio(float c1, float c2);
@@ -99,15 +98,20 @@ least two disparities from it (its neighbours belong to the winner's own minimum
 float runnerUpCost(const float* c, int k0, int k1, int best);
 
 // ---- stage 5: left-right check, fill, median, output (cl/lr_check.cl) ----------------------
-enum Label { LABEL_CORRECT = 0, LABEL_MISMATCH = 1, LABEL_OCCLUSION = 2 };
+enum Label
+{
+    LABEL_CORRECT = 0,
+    LABEL_MISMATCH = 1,
+    LABEL_OCCLUSION = 2
+};
 
 /** Labels (8UC1) per MC-CNN: correct when |dL(x) - dR(x - dL(x))| <= maxDiff (subpixel values
 as they are); mismatch when another disparity of the range would be
 consistent; occlusion otherwise (or no disparity). */
-void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& range,
-             float maxDiff, Mat& labels, StageScratch<Mat>* scratch = nullptr);
+void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& range, float maxDiff,
+             Mat& labels, StageScratch<Mat>* scratch = nullptr);
 void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& range,
-                float maxDiff, UMat& labels, StageScratch<UMat>* scratch = nullptr);
+             float maxDiff, UMat& labels, StageScratch<UMat>* scratch = nullptr);
 
 /** Widens the occlusions the check found to the object's edge (see cl/lr_check.cl,
 refine_occlusions): on a row, where a run of pixels not labelled correct has a nearer (larger)

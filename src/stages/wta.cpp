@@ -20,8 +20,7 @@ float parabolaOffset(float cm, float c0, float cp)
     return denom > 0.0f ? (cm - cp) / (2.0f * denom) : 0.0f;
 }
 
-float wtaDisparity(int minD, int best, int k0, int k1, float cm, float c0, float cp,
-                   bool subpixel)
+float wtaDisparity(int minD, int best, int k0, int k1, float cm, float c0, float cp, bool subpixel)
 {
     float d = float(minD + best);
     if (subpixel && best > k0 && best < k1) d += parabolaOffset(cm, c0, cp);
@@ -70,7 +69,11 @@ void wta(const Mat& volume, Size size, const DisparityRange& range, bool subpixe
                 int best = k0;
                 float bestCost = c[k0];
                 for (int k = k0 + 1; k <= k1; ++k)
-                    if (c[k] < bestCost) { bestCost = c[k]; best = k; }
+                    if (c[k] < bestCost)
+                    {
+                        bestCost = c[k];
+                        best = k;
+                    }
                 out[x] = wtaDisparity(minD, best, k0, k1, c[std::max(best - 1, k0)], bestCost,
                                       c[std::min(best + 1, k1)], subpixel);
                 if (ratio) ratio[x] = peakRatio(bestCost, runnerUpCost(c, k0, k1, best));
@@ -79,8 +82,8 @@ void wta(const Mat& volume, Size size, const DisparityRange& range, bool subpixe
     });
 }
 
-void wta(const UMat& volume, Size size, const DisparityRange& range, bool subpixel,
-            UMat& disp, UMat* peakRatioOut)
+void wta(const UMat& volume, Size size, const DisparityRange& range, bool subpixel, UMat& disp,
+         UMat* peakRatioOut)
 {
     const int D = range.numDisparities;
     CV_Assert(volume.type() == CV_32F && volume.rows == size.height &&

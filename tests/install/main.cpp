@@ -13,6 +13,7 @@ int main()
     m->compute(l, r, d);
     const int expected = 4 * 16;
     const int good = cv::countNonZero(cv::abs(d.colRange(8, 70) - expected) <= 4);
-    std::cout << m->getDeviceInfo() << ": " << good << " of " << 62 * 40 << " pixels at disparity 4\n";
+    std::cout << m->getDeviceInfo() << ": " << good << " of " << 62 * 40
+              << " pixels at disparity 4\n";
     return good > 0.95 * 62 * 40 ? 0 : 1;
 }

@@ -29,7 +29,8 @@ Mat texture(Size size, uint64_t seed)
 
 TEST(OpenCVContext, UsesOpenCVsContextAndKeepsUMatsOnTheDevice)
 {
-    ASSERT_TRUE(cv::ocl::useOpenCL()) << "this test needs OPENCV_OPENCL_DEVICE=:CPU: (set by ctest)";
+    ASSERT_TRUE(cv::ocl::useOpenCL())
+        << "this test needs OPENCV_OPENCL_DEVICE=:CPU: (set by ctest)";
     Mat big = texture(Size(140, 60), 5);
     Mat l = big(Rect(0, 0, 120, 60)).clone(), r = big(Rect(6, 0, 120, 60)).clone();
     Ptr<StereoDTMatcher> m = StereoDTMatcher::create(16);
@@ -60,7 +61,8 @@ TEST(OpenCVContext, SetUseOpenCLFalseSelectsTheReferencePath)
     Ptr<StereoDTMatcher> m = StereoDTMatcher::create(8);
     cv::ocl::setUseOpenCL(false);
     m->compute(l, r, d);
-    EXPECT_EQ(m->getDeviceInfo(), "C++ reference (OpenCL disabled by cv::ocl::setUseOpenCL(false))");
+    EXPECT_EQ(m->getDeviceInfo(),
+              "C++ reference (OpenCL disabled by cv::ocl::setUseOpenCL(false))");
     EXPECT_FALSE(cv::ocl::useOpenCL());  // the caller's state is untouched
     m->setExecutionMode(StereoDTMatcher::EXEC_OPENCL);
     EXPECT_THROW(m->compute(l, r, d), cv::Exception);

@@ -53,7 +53,7 @@ struct Ply
     int vertices = -1;                //!< "element vertex N"
     std::vector<cv::Vec3f> points;
     std::vector<cv::Vec3b> rgb;
-    size_t trailingBytes = 0;         //!< bytes after the vertices (none in a vertex-only file)
+    size_t trailingBytes = 0;  //!< bytes after the vertices (none in a vertex-only file)
 };
 
 inline Ply readPly(const std::string& path)

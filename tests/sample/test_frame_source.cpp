@@ -8,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-using cv::dt::sample::FrameSource;
 using cv::dt::sample::formatFramePath;
+using cv::dt::sample::FrameSource;
 using sampletest::TempDir;
 
 namespace {
@@ -24,7 +24,8 @@ cv::Mat frameImage(cv::Size size, int seed)
 /** Writes frames first..first+count-1 of a sequence. */
 void writeSequence(const std::string& pattern, int first, int count, cv::Size size, int seed)
 {
-    for (int i = first; i < first + count; ++i) ASSERT_TRUE(cv::imwrite(formatFramePath(pattern, i), frameImage(size, seed + i)));
+    for (int i = first; i < first + count; ++i)
+        ASSERT_TRUE(cv::imwrite(formatFramePath(pattern, i), frameImage(size, seed + i)));
 }
 
 /** Left frames l_%d.png (seeds 100 + number), right r_%d.png (200 + number), from `first`. */
@@ -38,7 +39,15 @@ FrameSource writePair(const TempDir& dir, int first, int leftCount, int rightCou
 std::string errorOf(FrameSource& source)
 {
     cv::Mat l, r;
-    try { while (source.read(l, r)) {} } catch (const cv::Exception& e) { return e.msg; }
+    try
+    {
+        while (source.read(l, r))
+        {}
+    }
+    catch (const cv::Exception& e)
+    {
+        return e.msg;
+    }
     return "";
 }
 
@@ -142,7 +151,8 @@ TEST(SampleFrames, VideoErrors)
     }
     catch (const cv::Exception& e)
     {
-        EXPECT_NE(e.msg.find("not an image or video OpenCV can decode"), std::string::npos) << e.msg;
+        EXPECT_NE(e.msg.find("not an image or video OpenCV can decode"), std::string::npos)
+            << e.msg;
     }
     // A side-by-side image sequence of odd width (VideoCapture reads sequences too).
     writeSequence(dir / "odd_%02d.png", 0, 2, cv::Size(33, 10), 5);
@@ -155,7 +165,7 @@ TEST(SampleFrames, VideoErrors)
 TEST(SampleFrames, LoopCallsComputeAndWriteOnEveryFrameUpToTheLimit)
 {
     TempDir dir;
-    for (int limit : {0, 3})
+    for (int limit : { 0, 3 })
     {
         FrameSource source = writePair(dir, 0, 5, 5, cv::Size(8, 6));
         std::vector<int> written;

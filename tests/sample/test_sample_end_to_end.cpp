@@ -19,8 +19,8 @@ namespace {
 const cv::Size kView(96, 64);
 const int kDisparity = 8;
 // Middlebury 2014 calib.txt: Z = f B / (d + doffs) = 100 * 80 mm / 8 = 1000 mm.
-const char* const kCalib =
-    "cam0=[100 0 47.5; 0 100 31.5; 0 0 1]\ncam1=[100 0 47.5; 0 100 31.5; 0 0 1]\ndoffs=0\nbaseline=80\n";
+const char* const kCalib = "cam0=[100 0 47.5; 0 100 31.5; 0 0 1]\ncam1=[100 0 47.5; 0 100 31.5; 0 "
+                           "0 1]\ndoffs=0\nbaseline=80\n";
 const std::string kSample = OPENCV_DT_SAMPLE;
 // One size and range for every run, so that the OpenCL programs are built once.
 const std::string kRange = " --max-disparity=16";
@@ -81,9 +81,11 @@ TEST(SampleEndToEnd, SideBySideVideoGivesDepthAndPointCloudPerFrame)
     }
     sampletest::writeText(dir / "calib.txt", kCalib);
     std::string out;
-    ASSERT_EQ(runSample(dir, "--video=" + (dir / "sbs.avi") + kRange + " --calib=" + (dir / "calib.txt") +
-                                 " --depth=" + (dir / "depth_%03d.png") + " --pointcloud=" + (dir / "cloud_%03d.ply") +
-                                 " --disparity=" + (dir / "disp_%03d.png"),
+    ASSERT_EQ(runSample(dir,
+                        "--video=" + (dir / "sbs.avi") + kRange + " --calib=" +
+                            (dir / "calib.txt") + " --depth=" + (dir / "depth_%03d.png") +
+                            " --pointcloud=" + (dir / "cloud_%03d.ply") +
+                            " --disparity=" + (dir / "disp_%03d.png"),
                         out),
               0)
         << out;
@@ -94,7 +96,8 @@ TEST(SampleEndToEnd, SideBySideVideoGivesDepthAndPointCloudPerFrame)
         const std::string n = cv::format("%03d", i);
         EXPECT_TRUE(std::filesystem::exists(dir / ("disp_" + n + ".png")));
         // MJPG-compressed texture: most of the plane within 2 % (0.16 px of disparity).
-        EXPECT_GT(planeShare(dir / ("depth_" + n + ".png"), dir / ("cloud_" + n + ".ply")), 0.8) << "frame " << i;
+        EXPECT_GT(planeShare(dir / ("depth_" + n + ".png"), dir / ("cloud_" + n + ".ply")), 0.8)
+            << "frame " << i;
     }
     EXPECT_FALSE(std::filesystem::exists(dir / "depth_003.png"));
 }
@@ -111,15 +114,18 @@ TEST(SampleEndToEnd, ImageSequencesAndMaxFrames)
     }
     sampletest::writeText(dir / "calib.txt", kCalib);
     std::string out;
-    ASSERT_EQ(runSample(dir, (dir / "left_%02d.png") + " " + (dir / "right_%02d.png") + kRange + " --max-frames=2" +
-                                 " --calib=" + (dir / "calib.txt") + " --depth=" + (dir / "depth_%d.png") +
-                                 " --pointcloud=" + (dir / "cloud_%d.ply"),
+    ASSERT_EQ(runSample(dir,
+                        (dir / "left_%02d.png") + " " + (dir / "right_%02d.png") + kRange +
+                            " --max-frames=2" + " --calib=" + (dir / "calib.txt") + " --depth=" +
+                            (dir / "depth_%d.png") + " --pointcloud=" + (dir / "cloud_%d.ply"),
                         out),
               0)
         << out;
     EXPECT_NE(out.find("frames: 2"), std::string::npos) << out;
     for (int i = 0; i < 2; ++i)
-        EXPECT_GT(planeShare(dir / cv::format("depth_%d.png", i), dir / cv::format("cloud_%d.ply", i)), 0.9);
+        EXPECT_GT(
+            planeShare(dir / cv::format("depth_%d.png", i), dir / cv::format("cloud_%d.ply", i)),
+            0.9);
     EXPECT_FALSE(std::filesystem::exists(dir / "depth_2.png"));
 }
 
@@ -129,8 +135,9 @@ TEST(SampleEndToEnd, StillPairWithCalibration)
     const std::string pair = writeStillPair(dir);
     sampletest::writeText(dir / "calib.txt", kCalib);
     std::string out;
-    ASSERT_EQ(runSample(dir, pair + " --calib=" + (dir / "calib.txt") +
-                                 " --depth=" + (dir / "depth.png") + " --pointcloud=" + (dir / "cloud.ply"),
+    ASSERT_EQ(runSample(dir,
+                        pair + " --calib=" + (dir / "calib.txt") + " --depth=" +
+                            (dir / "depth.png") + " --pointcloud=" + (dir / "cloud.ply"),
                         out),
               0)
         << out;
@@ -145,24 +152,34 @@ TEST(SampleEndToEnd, OpenCVFilesRectifyAndReproject)
     // rectified views are the pair itself (a rectified rig of OpenCV's stereo_calib sample).
     TempDir dir;
     const std::string pair = writeStillPair(dir);
-    const cv::Mat m = (cv::Mat_<double>(3, 3) << 100, 0, 47.5, 0, 100, 31.5, 0, 0, 1), d = cv::Mat::zeros(1, 5, CV_64F);
+    const cv::Mat m = (cv::Mat_<double>(3, 3) << 100, 0, 47.5, 0, 100, 31.5, 0, 0, 1),
+                  d = cv::Mat::zeros(1, 5, CV_64F);
     const cv::Mat rotation = cv::Mat::eye(3, 3, CV_64F), t = (cv::Mat_<double>(3, 1) << -80, 0, 0);
     cv::Mat r1, r2, p1, p2, q;
-    cv::stereoRectify(m, d, m, d, kView, rotation, t, r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY, -1);
+    cv::stereoRectify(m, d, m, d, kView, rotation, t, r1, r2, p1, p2, q, cv::CALIB_ZERO_DISPARITY,
+                      -1);
     {
         cv::FileStorage in(dir / "intrinsics.yml", cv::FileStorage::WRITE);
         in << "M1" << m << "D1" << d << "M2" << m << "D2" << d;
         cv::FileStorage ex(dir / "extrinsics.yml", cv::FileStorage::WRITE);
-        ex << "R" << rotation << "T" << t << "R1" << r1 << "R2" << r2 << "P1" << p1 << "P2" << p2 << "Q" << q;
+        ex << "R" << rotation << "T" << t << "R1" << r1 << "R2" << r2 << "P1" << p1 << "P2" << p2
+           << "Q" << q;
     }
     const std::string files = " -i=" + (dir / "intrinsics.yml") + " -e=" + (dir / "extrinsics.yml");
     std::string out;
-    ASSERT_EQ(runSample(dir, pair + files + " --calib-unit=mm --depth=" + (dir / "depth.png") +
-                                 " --pointcloud=" + (dir / "cloud.ply"), out), 0) << out;
+    ASSERT_EQ(runSample(dir,
+                        pair + files + " --calib-unit=mm --depth=" + (dir / "depth.png") +
+                            " --pointcloud=" + (dir / "cloud.ply"),
+                        out),
+              0)
+        << out;
     EXPECT_NE(out.find("rectifying the views"), std::string::npos) << out;
     EXPECT_GT(planeShare(dir / "depth.png", dir / "cloud.ply"), 0.9);
     // OpenCV's files do not say their unit.
-    EXPECT_EQ(runSample(dir, pair + " -e=" + (dir / "extrinsics.yml") + " --depth=" + (dir / "depth.png"), out), 1);
+    EXPECT_EQ(
+        runSample(dir, pair + " -e=" + (dir / "extrinsics.yml") + " --depth=" + (dir / "depth.png"),
+                  out),
+        1);
     EXPECT_NE(out.find("--calib-unit"), std::string::npos) << out;
 }
 
@@ -180,14 +197,15 @@ TEST(SampleEndToEnd, ErrorsExitWithAMessage)
     }
     const std::string seq = (dir / "l_%d.png") + " " + (dir / "r_%d.png") + kRange;
     const std::vector<std::pair<std::string, std::string>> cases = {
-        {seq, "the sequences differ in length"},
-        {"--video=" + (dir / "odd_%d.png") + kRange, "must have an even width"},
-        {"--video=" + (dir / "missing.avi"), "no such file"},
-        {"--video=" + (dir / "calib.txt"), "not an image or video OpenCV can decode"},
-        {seq + " --calib=" + (dir / "calib.txt") + " --depth=" + (dir / "depth.png"), "is not a frame pattern"},
-        {seq + " --depth=" + (dir / "depth_%d.png"), "need the calibration"},
-        {seq + " --calib=" + (dir / "l_0.png"), "unknown calibration format"},
-        {"--video=" + (dir / "odd_%d.png") + " " + seq, "not both"},
+        { seq, "the sequences differ in length" },
+        { "--video=" + (dir / "odd_%d.png") + kRange, "must have an even width" },
+        { "--video=" + (dir / "missing.avi"), "no such file" },
+        { "--video=" + (dir / "calib.txt"), "not an image or video OpenCV can decode" },
+        { seq + " --calib=" + (dir / "calib.txt") + " --depth=" + (dir / "depth.png"),
+          "is not a frame pattern" },
+        { seq + " --depth=" + (dir / "depth_%d.png"), "need the calibration" },
+        { seq + " --calib=" + (dir / "l_0.png"), "unknown calibration format" },
+        { "--video=" + (dir / "odd_%d.png") + " " + seq, "not both" },
     };
     for (const auto& c : cases)
     {

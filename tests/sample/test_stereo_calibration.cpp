@@ -6,9 +6,9 @@
 
 #include <opencv2/calib3d.hpp>
 
-using cv::dt::sample::StereoCalibration;
 using cv::dt::sample::loadCalibration;
 using cv::dt::sample::readCalibration;
+using cv::dt::sample::StereoCalibration;
 using sampletest::TempDir;
 using sampletest::writeText;
 
@@ -25,29 +25,40 @@ const char* const kKittiRaw =
     "1.728540e+02 2.199936e+00 0.000000e+00 0.000000e+00 1.000000e+00 2.729905e-03\n";
 
 // KITTI odometry sequence 00 calib.txt (P0 and P1 are the grey cameras, Tr left out).
-const char* const kKittiOdometry =
-    "P0: 7.188560000000e+02 0.000000000000e+00 6.071928000000e+02 0.000000000000e+00 0.000000000000e+00 "
-    "7.188560000000e+02 1.852157000000e+02 0.000000000000e+00 0.000000000000e+00 0.000000000000e+00 "
-    "1.000000000000e+00 0.000000000000e+00\n"
-    "P2: 7.188560000000e+02 0.000000000000e+00 6.071928000000e+02 4.538225000000e+01 0.000000000000e+00 "
-    "7.188560000000e+02 1.852157000000e+02 -1.130887000000e-01 0.000000000000e+00 0.000000000000e+00 "
-    "1.000000000000e+00 3.779761000000e-03\n"
-    "P3: 7.188560000000e+02 0.000000000000e+00 6.071928000000e+02 -3.372877000000e+02 0.000000000000e+00 "
-    "7.188560000000e+02 1.852157000000e+02 2.369057000000e+00 0.000000000000e+00 0.000000000000e+00 "
-    "1.000000000000e+00 4.915215000000e-03\n";
+const char* const kKittiOdometry = "P0: 7.188560000000e+02 0.000000000000e+00 6.071928000000e+02 "
+                                   "0.000000000000e+00 0.000000000000e+00 "
+                                   "7.188560000000e+02 1.852157000000e+02 0.000000000000e+00 "
+                                   "0.000000000000e+00 0.000000000000e+00 "
+                                   "1.000000000000e+00 0.000000000000e+00\n"
+                                   "P2: 7.188560000000e+02 0.000000000000e+00 6.071928000000e+02 "
+                                   "4.538225000000e+01 0.000000000000e+00 "
+                                   "7.188560000000e+02 1.852157000000e+02 -1.130887000000e-01 "
+                                   "0.000000000000e+00 0.000000000000e+00 "
+                                   "1.000000000000e+00 3.779761000000e-03\n"
+                                   "P3: 7.188560000000e+02 0.000000000000e+00 6.071928000000e+02 "
+                                   "-3.372877000000e+02 0.000000000000e+00 "
+                                   "7.188560000000e+02 1.852157000000e+02 2.369057000000e+00 "
+                                   "0.000000000000e+00 0.000000000000e+00 "
+                                   "1.000000000000e+00 4.915215000000e-03\n";
 
 // Middlebury 2014 Adirondack calib.txt.
-const char* const kMiddlebury =
-    "cam0=[4161.221 0 1445.577; 0 4161.221 984.686; 0 0 1]\n"
-    "cam1=[4161.221 0 1654.636; 0 4161.221 984.686; 0 0 1]\n"
-    "doffs=209.059\nbaseline=176.252\nwidth=2880\nheight=1988\nndisp=290\nisint=0\nvmin=33\nvmax=218\n"
-    "dyavg=0.408\ndymax=1.923\n";
+const char* const kMiddlebury = "cam0=[4161.221 0 1445.577; 0 4161.221 984.686; 0 0 1]\n"
+                                "cam1=[4161.221 0 1654.636; 0 4161.221 984.686; 0 0 1]\n"
+                                "doffs=209.059\nbaseline=176.252\nwidth=2880\nheight=1988\nndisp="
+                                "290\nisint=0\nvmin=33\nvmax=218\n"
+                                "dyavg=0.408\ndymax=1.923\n";
 
 /** The message of the cv::Exception that f throws ("" if none). */
-template <class F>
-std::string errorOf(F f)
+template <class F> std::string errorOf(F f)
 {
-    try { f(); } catch (const cv::Exception& e) { return e.msg; }
+    try
+    {
+        f();
+    }
+    catch (const cv::Exception& e)
+    {
+        return e.msg;
+    }
     return "";
 }
 
@@ -56,8 +67,8 @@ std::string errorOf(F f)
 }  // namespace
 
 /** Checks every field; the baseline within 1e-12 (it is a quotient), the rest exactly. */
-void expectCalibration(const StereoCalibration& c, const char* format, double focal, double cx, double cy,
-                       double doffs, double baseline, double metresPerUnit)
+void expectCalibration(const StereoCalibration& c, const char* format, double focal, double cx,
+                       double cy, double doffs, double baseline, double metresPerUnit)
 {
     EXPECT_EQ(c.format, format);
     EXPECT_DOUBLE_EQ(c.focal, focal);
@@ -72,22 +83,23 @@ TEST(SampleCalibration, KittiRawUsesColourCamerasTwoAndThree)
 {
     TempDir dir;
     // Baseline (P_rect_02(0,3) - P_rect_03(0,3)) / f = 0.5327 m.
-    expectCalibration(readCalibration(writeText(dir / "calib_cam_to_cam.txt", kKittiRaw)), "kitti-raw",
-                      721.5377, 609.5593, 172.854, 0.0, (44.85728 + 339.5242) / 721.5377, 1.0);
+    expectCalibration(readCalibration(writeText(dir / "calib_cam_to_cam.txt", kKittiRaw)),
+                      "kitti-raw", 721.5377, 609.5593, 172.854, 0.0,
+                      (44.85728 + 339.5242) / 721.5377, 1.0);
 }
 
 TEST(SampleCalibration, KittiCalibTxt)
 {
     TempDir dir;
-    expectCalibration(readCalibration(writeText(dir / "calib.txt", kKittiOdometry)), "kitti", 718.856,
-                      607.1928, 185.2157, 0.0, (45.38225 + 337.2877) / 718.856, 1.0);
+    expectCalibration(readCalibration(writeText(dir / "calib.txt", kKittiOdometry)), "kitti",
+                      718.856, 607.1928, 185.2157, 0.0, (45.38225 + 337.2877) / 718.856, 1.0);
 }
 
 TEST(SampleCalibration, Middlebury2014)
 {
     TempDir dir;
-    expectCalibration(readCalibration(writeText(dir / "calib.txt", kMiddlebury)), "middlebury2014", 4161.221,
-                      1445.577, 984.686, 209.059, 176.252, 1e-3);
+    expectCalibration(readCalibration(writeText(dir / "calib.txt", kMiddlebury)), "middlebury2014",
+                      4161.221, 1445.577, 984.686, 209.059, 176.252, 1e-3);
 }
 
 /** Writes intrinsics.yml and extrinsics.yml as OpenCV's stereo_calib sample does, from a rig
@@ -111,11 +123,12 @@ cv::Mat writeOpenCVFiles(const TempDir& dir, bool withProjections)
 
 TEST(SampleCalibration, OpenCVExtrinsicsGiveStereoRectifysQ)
 {
-    for (bool withProjections : {true, false})
+    for (bool withProjections : { true, false })
     {
         TempDir dir;
         const cv::Mat q = writeOpenCVFiles(dir, withProjections);
-        const StereoCalibration c = loadCalibration("", dir / "intrinsics.yml", dir / "extrinsics.yml", "mm");
+        const StereoCalibration c =
+            loadCalibration("", dir / "intrinsics.yml", dir / "extrinsics.yml", "mm");
         EXPECT_EQ(c.format, "opencv");
         EXPECT_NEAR(c.baseline, 62.0, 1e-9);
         EXPECT_DOUBLE_EQ(c.metresPerUnit, 1e-3);
@@ -145,7 +158,8 @@ TEST(SampleCalibration, BrokenTextFilesNameFileLineAndExpectation)
     EXPECT_MESSAGE_HAS(msg, "line 1 (P2)");
     EXPECT_MESSAGE_HAS(msg, "has 11 numbers");
 
-    const std::string word = writeText(dir / "word.txt", kitti.substr(0, kitti.find("P3:")) + "P3: 1 x\n");
+    const std::string word =
+        writeText(dir / "word.txt", kitti.substr(0, kitti.find("P3:")) + "P3: 1 x\n");
     msg = errorOf([&] { readCalibration(word); });
     EXPECT_MESSAGE_HAS(msg, "line 3 (P3)");
     EXPECT_MESSAGE_HAS(msg, "'x' is not a finite number");
@@ -156,7 +170,8 @@ TEST(SampleCalibration, BrokenTextFilesNameFileLineAndExpectation)
     // Left and right swapped: the right camera would be on the left.
     std::string swapped = kKittiOdometry;
     const size_t a = swapped.find("P2:"), b = swapped.find("P3:");
-    swapped = swapped.substr(0, a) + "P2:" + swapped.substr(b + 3) + "P3:" + swapped.substr(a + 3, b - a - 3);
+    swapped = swapped.substr(0, a) + "P2:" + swapped.substr(b + 3) +
+              "P3:" + swapped.substr(a + 3, b - a - 3);
     msg = errorOf([&] { readCalibration(writeText(dir / "swapped.txt", swapped)); });
     EXPECT_MESSAGE_HAS(msg, "not to the right");
 
@@ -180,10 +195,15 @@ TEST(SampleCalibration, OpenCVRectificationIsReadBack)
     writeOpenCVFiles(dir, true);
     const cv::dt::sample::OpenCVRectification r =
         cv::dt::sample::readOpenCVRectification(dir / "intrinsics.yml", dir / "extrinsics.yml");
-    cv::FileStorage in(dir / "intrinsics.yml", cv::FileStorage::READ), ex(dir / "extrinsics.yml", cv::FileStorage::READ);
-    const auto same = [](const cv::Mat& a, const cv::FileNode& b) { return cv::norm(a, b.mat(), cv::NORM_INF) == 0; };
-    EXPECT_TRUE(same(r.m1, in["M1"]) && same(r.d1, in["D1"]) && same(r.m2, in["M2"]) && same(r.d2, in["D2"]));
-    EXPECT_TRUE(same(r.r1, ex["R1"]) && same(r.r2, ex["R2"]) && same(r.p1, ex["P1"]) && same(r.p2, ex["P2"]));
+    cv::FileStorage in(dir / "intrinsics.yml", cv::FileStorage::READ),
+        ex(dir / "extrinsics.yml", cv::FileStorage::READ);
+    const auto same = [](const cv::Mat& a, const cv::FileNode& b) {
+        return cv::norm(a, b.mat(), cv::NORM_INF) == 0;
+    };
+    EXPECT_TRUE(same(r.m1, in["M1"]) && same(r.d1, in["D1"]) && same(r.m2, in["M2"]) &&
+                same(r.d2, in["D2"]));
+    EXPECT_TRUE(same(r.r1, ex["R1"]) && same(r.r2, ex["R2"]) && same(r.p1, ex["P1"]) &&
+                same(r.p2, ex["P2"]));
 }
 
 TEST(SampleCalibration, BrokenOpenCVFilesAndFlags)
@@ -191,9 +211,12 @@ TEST(SampleCalibration, BrokenOpenCVFilesAndFlags)
     TempDir dir;
     writeOpenCVFiles(dir, true);
     // -i and -e swapped: the intrinsics have no P1/P2/Q, the extrinsics no M1/M2.
-    std::string msg = errorOf([&] { loadCalibration("", dir / "extrinsics.yml", dir / "intrinsics.yml", ""); });
+    std::string msg =
+        errorOf([&] { loadCalibration("", dir / "extrinsics.yml", dir / "intrinsics.yml", ""); });
     EXPECT_MESSAGE_HAS(msg, "neither P1 and P2 nor Q");
-    msg = errorOf([&] { cv::dt::sample::readOpenCVRectification(dir / "extrinsics.yml", dir / "intrinsics.yml"); });
+    msg = errorOf([&] {
+        cv::dt::sample::readOpenCVRectification(dir / "extrinsics.yml", dir / "intrinsics.yml");
+    });
     EXPECT_MESSAGE_HAS(msg, "key M1");
     EXPECT_MESSAGE_HAS(msg, "intrinsics file");
     {
@@ -201,7 +224,9 @@ TEST(SampleCalibration, BrokenOpenCVFilesAndFlags)
         fs << "M1" << cv::Mat::eye(3, 3, CV_64F) << "D1" << cv::Mat::zeros(2, 3, CV_64F);
         fs << "M2" << cv::Mat::eye(3, 3, CV_64F) << "D2" << cv::Mat::zeros(1, 5, CV_64F);
     }
-    msg = errorOf([&] { cv::dt::sample::readOpenCVRectification(dir / "bad_d.yml", dir / "extrinsics.yml"); });
+    msg = errorOf([&] {
+        cv::dt::sample::readOpenCVRectification(dir / "bad_d.yml", dir / "extrinsics.yml");
+    });
     EXPECT_MESSAGE_HAS(msg, "key D1");
     EXPECT_MESSAGE_HAS(msg, "distortion coefficients");
     {

@@ -30,7 +30,8 @@ cv::dt::sample::OpenCVRectification testRig()
 
 /** The raw view whose rectification is `rectified`: each raw pixel looks up its rectified
 position, undistortPoints(pixel, M, D, R, P). */
-cv::Mat rawView(const cv::Mat& rectified, const cv::Mat& m, const cv::Mat& d, const cv::Mat& r, const cv::Mat& p)
+cv::Mat rawView(const cv::Mat& rectified, const cv::Mat& m, const cv::Mat& d, const cv::Mat& r,
+                const cv::Mat& p)
 {
     std::vector<cv::Point2f> pixels, positions;
     for (int y = 0; y < kSize.height; ++y)
@@ -43,7 +44,8 @@ cv::Mat rawView(const cv::Mat& rectified, const cv::Mat& m, const cv::Mat& d, co
 
 double centralMeanAbsDiff(const cv::Mat& a, const cv::Mat& b)
 {
-    const cv::Rect centre(kSize.width / 5, kSize.height / 5, 3 * kSize.width / 5, 3 * kSize.height / 5);
+    const cv::Rect centre(kSize.width / 5, kSize.height / 5, 3 * kSize.width / 5,
+                          3 * kSize.height / 5);
     return cv::norm(a(centre), b(centre), cv::NORM_L1) / (centre.area() * a.channels());
 }
 
@@ -72,5 +74,6 @@ TEST(SampleRectifier, RawViewsOfAKnownRigComeBackRectified)
         EXPECT_LT(centralMeanAbsDiff(rectLeft, left), 1.5) << centralMeanAbsDiff(rectLeft, left);
         EXPECT_LT(centralMeanAbsDiff(rectRight, right), 1.5);
     }
-    EXPECT_THROW(rectifier.rectify(rawLeft, rawRight.colRange(0, 100), rectLeft, rectRight), cv::Exception);
+    EXPECT_THROW(rectifier.rectify(rawLeft, rawRight.colRange(0, 100), rectLeft, rectRight),
+                 cv::Exception);
 }

@@ -9,13 +9,12 @@
 
 #include <unistd.h>
 
-namespace cv {
-namespace dt {
-namespace cli {
+namespace cv { namespace dt { namespace cli {
 
 namespace {
 
-[[noreturn]] void badFlag(const std::string& name, const std::string& text, const std::string& expected)
+[[noreturn]] void badFlag(const std::string& name, const std::string& text,
+                          const std::string& expected)
 {
     CV_Error(Error::StsBadArg, "--" + name + "=" + text + ": expected " + expected);
 }
@@ -43,7 +42,8 @@ int intFlag(const CommandLineParser& parser, const std::string& name, int lo, in
 {
     const std::string text = parser.get<std::string>(name);
     int v = 0;
-    if (!parseInt(text, lo, hi, v)) badFlag(name, text, cv::format("an integer in [%d, %d]", lo, hi));
+    if (!parseInt(text, lo, hi, v))
+        badFlag(name, text, cv::format("an integer in [%d, %d]", lo, hi));
     return v;
 }
 
@@ -66,7 +66,8 @@ void checkOutputFile(const std::string& path, const std::string& flag)
     const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
     std::error_code ec;
     if (fs::is_directory(p, ec))
-        CV_Error(Error::StsBadArg, "--" + flag + "=" + path + ": is a folder; expected a file name");
+        CV_Error(Error::StsBadArg,
+                 "--" + flag + "=" + path + ": is a folder; expected a file name");
     if (!writableFolder(dir))
         CV_Error(Error::StsBadArg, "--" + flag + "=" + path + ": the folder " + dir.string() +
                                        " does not exist or is not writable");
@@ -77,10 +78,10 @@ void prepareOutputFolder(const std::string& dir, const std::string& flag)
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (!writableFolder(dir))
-        CV_Error(Error::StsBadArg, "--" + flag + "=" + dir + ": not a writable folder and cannot "
-                                       "be created" + (ec ? " (" + ec.message() + ")" : std::string()));
+        CV_Error(Error::StsBadArg, "--" + flag + "=" + dir +
+                                       ": not a writable folder and cannot "
+                                       "be created" +
+                                       (ec ? " (" + ec.message() + ")" : std::string()));
 }
 
-}  // namespace cli
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::cli

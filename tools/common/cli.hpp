@@ -8,9 +8,7 @@
 
 #include <string>
 
-namespace cv {
-namespace dt {
-namespace cli {
+namespace cv { namespace dt { namespace cli {
 
 /** `text` as an int in [lo, hi], strictly: the whole text must be the number (no sign-only, no
 trailing characters, no overflow). Returns false instead of throwing, so that each caller words
@@ -31,8 +29,6 @@ void checkOutputFile(const std::string& path, const std::string& flag);
 /** Throws unless `dir` is a writable folder or can be created (then creates it). */
 void prepareOutputFolder(const std::string& dir, const std::string& flag);
 
-}  // namespace cli
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::cli
 
 #endif

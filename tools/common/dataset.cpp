@@ -14,9 +14,7 @@
 #include <filesystem>
 #include <fstream>
 
-namespace cv {
-namespace dt {
-namespace eval {
+namespace cv { namespace dt { namespace eval {
 
 namespace {
 
@@ -103,7 +101,12 @@ std::vector<SceneInfo> listKittiScenes(const std::string& dir, int ndisp)
     const std::string occ = k15 ? "disp_occ_0" : "disp_occ", noc = k15 ? "disp_noc_0" : "disp_noc";
     std::string l = k15 ? "image_2" : "colored_0", r = k15 ? "image_3" : "colored_1";
     int channels = 3;
-    if (!k15 && !fs::is_directory(root / l)) { l = "image_0"; r = "image_1"; channels = 1; }
+    if (!k15 && !fs::is_directory(root / l))
+    {
+        l = "image_0";
+        r = "image_1";
+        channels = 1;
+    }
     std::vector<std::string> names;
     for (const auto& e : fs::directory_iterator(root / occ))
     {
@@ -141,8 +144,10 @@ int calibNdisp(const std::string& path)
         std::string text = line.substr(6);
         text.erase(text.find_last_not_of(" \t\r") + 1);  // trailing blanks, CRLF files
         if (!cli::parseInt(text, 1, MAX_NDISP, ndisp))
-            CV_Error(Error::StsParseError, path + ": '" + line + "': expected ndisp=N, a positive "
-                                           "integer (at most " + std::to_string(MAX_NDISP) + ")");
+            CV_Error(Error::StsParseError, path + ": '" + line +
+                                               "': expected ndisp=N, a positive "
+                                               "integer (at most " +
+                                               std::to_string(MAX_NDISP) + ")");
     }
     return ndisp;
 }
@@ -152,7 +157,8 @@ std::vector<SceneInfo> listMiddlebury2014Scenes(const std::string& dir)
     namespace fs = std::filesystem;
     std::vector<fs::path> dirs;
     for (const auto& e : fs::directory_iterator(dir))
-        if (e.is_directory() && fs::exists(e.path() / "im0.png") && fs::exists(e.path() / "disp0GT.pfm"))
+        if (e.is_directory() && fs::exists(e.path() / "im0.png") &&
+            fs::exists(e.path() / "disp0GT.pfm"))
             dirs.push_back(e.path());
     std::sort(dirs.begin(), dirs.end());
     std::vector<SceneInfo> out;
@@ -215,13 +221,12 @@ SceneData loadScene(const SceneInfo& s)
     if (!s.gtRight.empty())
     {
         d.gtRight = readDisparityGT(s.gtRight, gtFormatOf(s.gtRight), s.gtScale);
-        if (d.gtRight.size() != d.left.size()) CV_Error(Error::StsError, "GT size differs: " + s.gtRight);
+        if (d.gtRight.size() != d.left.size())
+            CV_Error(Error::StsError, "GT size differs: " + s.gtRight);
     }
     d.noc = loadNocMask(s);
     if (s.nocMaskIsOcclusion) d.occ = d.noc == 0;
     return d;
 }
 
-}  // namespace eval
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::eval

@@ -19,25 +19,25 @@
 #include <string>
 #include <vector>
 
-namespace cv {
-namespace dt {
-namespace eval {
+namespace cv { namespace dt { namespace eval {
 
 /** One stereo pair with ground truth; images are loaded lazily by loadScene(). */
 struct SceneInfo
 {
     std::string dataset, scene;
-    std::string left, right;   //!< absolute or cwd-relative paths
-    std::string gt;            //!< GT disparity of the left view (all pixels with GT)
-    std::string gtFormat;      //!< "png", "pgm" or "pfm"
-    double gtScale = 1.0;      //!< stored value / gtScale = disparity in px
-    std::string gtNoc;         //!< optional GT restricted to non-occluded pixels (KITTI)
-    std::string gtRight;       //!< optional GT disparity of the right view (same format and scale)
-    std::string nocMask;       //!< optional mask file
-    bool nocMaskIsOcclusion = false;  //!< mask file marks occluded pixels (255) instead of evaluated
-    bool nocMaskStrict255 = false;    //!< only value 255 is "non-occluded" (Middlebury 2014: 128 = occ)
-    int channels = 3;          //!< 1: read the images as grayscale
-    int ndisp = 0;             //!< disparity search range [0, ndisp) that covers the GT
+    std::string left, right;  //!< absolute or cwd-relative paths
+    std::string gt;           //!< GT disparity of the left view (all pixels with GT)
+    std::string gtFormat;     //!< "png", "pgm" or "pfm"
+    double gtScale = 1.0;     //!< stored value / gtScale = disparity in px
+    std::string gtNoc;        //!< optional GT restricted to non-occluded pixels (KITTI)
+    std::string gtRight;      //!< optional GT disparity of the right view (same format and scale)
+    std::string nocMask;      //!< optional mask file
+    bool nocMaskIsOcclusion =
+        false;  //!< mask file marks occluded pixels (255) instead of evaluated
+    bool nocMaskStrict255 =
+        false;         //!< only value 255 is "non-occluded" (Middlebury 2014: 128 = occ)
+    int channels = 3;  //!< 1: read the images as grayscale
+    int ndisp = 0;     //!< disparity search range [0, ndisp) that covers the GT
 };
 
 /** A loaded scene. gt and gtRight are CV_32F (px; non-finite or 0 = no GT; gtRight empty when the
@@ -80,8 +80,6 @@ std::vector<SceneInfo> listScenes(const std::string& path, int kittiNdisp = 192)
 /** Reads a scene's images, GT, its non-occlusion mask and its right-view GT (when listed). */
 SceneData loadScene(const SceneInfo& s);
 
-}  // namespace eval
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::eval
 
 #endif

@@ -9,9 +9,7 @@
 #include <fstream>
 #include <vector>
 
-namespace cv {
-namespace dt {
-namespace eval {
+namespace cv { namespace dt { namespace eval {
 
 namespace {
 
@@ -34,7 +32,8 @@ Mat readPFM(const std::string& path)
     if (!f || (magic != "Pf" && magic != "PF") || w <= 0 || h <= 0 || w > 1 << 20 || h > 1 << 20 ||
         scale == 0)
         CV_Error(Error::StsError, "not a PFM file (expected Pf/PF, width, height, a non-zero "
-                                  "scale): " + path);
+                                  "scale): " +
+                                      path);
     const int cn = magic == "PF" ? 3 : 1;
     std::vector<float> buf(size_t(w) * size_t(h) * cn);
     f.read(reinterpret_cast<char*>(buf.data()), std::streamsize(buf.size() * sizeof(float)));
@@ -63,14 +62,16 @@ void writePFM(const std::string& path, const Mat& map)
     std::ofstream f(path, std::ios::binary | std::ios::trunc);
     f << "Pf\n" << map.cols << " " << map.rows << "\n-1\n";
     for (int y = map.rows - 1; y >= 0; --y)
-        f.write(reinterpret_cast<const char*>(map.ptr<float>(y)), std::streamsize(map.cols * sizeof(float)));
+        f.write(reinterpret_cast<const char*>(map.ptr<float>(y)),
+                std::streamsize(map.cols * sizeof(float)));
     if (!f) CV_Error(Error::StsError, "cannot write " + path);
 }
 
 Mat readDisparityGT(const std::string& path, const std::string& format, double scale)
 {
     if (!(scale > 0))
-        CV_Error(Error::StsBadArg, cv::format("ground truth %s: scale %g; expected > 0", path.c_str(), scale));
+        CV_Error(Error::StsBadArg,
+                 cv::format("ground truth %s: scale %g; expected > 0", path.c_str(), scale));
     Mat gt;
     if (format == "pfm")
         gt = readPFM(path);
@@ -83,19 +84,18 @@ Mat readDisparityGT(const std::string& path, const std::string& format, double s
     }
     if (scale != 1.0) gt.convertTo(gt, CV_32F, 1.0 / scale);  // inf / NaN stay non-finite
     if (countNonZero(gtMask(gt)) == 0)
-        CV_Error(Error::StsError, "the ground truth " + path + " has no pixel with a disparity "
-                                  "(finite and > 0): nothing to evaluate");
+        CV_Error(Error::StsError, "the ground truth " + path +
+                                      " has no pixel with a disparity "
+                                      "(finite and > 0): nothing to evaluate");
     return gt;
 }
 
 std::string gtFormatOf(const std::string& path)
 {
     const std::string ext = ".pfm";
-    const bool pfm = path.size() >= ext.size() &&
-                     path.compare(path.size() - ext.size(), ext.size(), ext) == 0;
+    const bool pfm =
+        path.size() >= ext.size() && path.compare(path.size() - ext.size(), ext.size(), ext) == 0;
     return pfm ? "pfm" : "png";
 }
 
-}  // namespace eval
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::eval

@@ -8,9 +8,7 @@
 
 #include <string>
 
-namespace cv {
-namespace dt {
-namespace eval {
+namespace cv { namespace dt { namespace eval {
 
 /** Reads a PFM (grayscale "Pf"; colour "PF" keeps channel 0) as CV_32FC1, top row first. The
 scale field's sign gives the byte order (< 0: little-endian); its magnitude is ignored, as the
@@ -30,8 +28,6 @@ Mat readDisparityGT(const std::string& path, const std::string& format, double s
 /** "pfm" for a .pfm path, else "png" (any image cv::imread reads). */
 std::string gtFormatOf(const std::string& path);
 
-}  // namespace eval
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::eval
 
 #endif

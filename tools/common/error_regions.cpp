@@ -7,9 +7,7 @@
 
 #include <cmath>
 
-namespace cv {
-namespace dt {
-namespace eval {
+namespace cv { namespace dt { namespace eval {
 
 Mat borderFrameMask(Size size, int width)
 {
@@ -97,6 +95,4 @@ std::vector<ErrorRegion> errorRegions(const Mat& gt, const Mat& occluded, const 
     return out;
 }
 
-}  // namespace eval
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::eval

@@ -11,9 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace cv {
-namespace dt {
-namespace eval {
+namespace cv { namespace dt { namespace eval {
 
 /** The pixels within `width` px of any image edge. */
 Mat borderFrameMask(Size size, int width);
@@ -54,8 +52,6 @@ pixels only. */
 std::vector<ErrorRegion> errorRegions(const Mat& gt, const Mat& occluded, const Mat& leftImage,
                                       int frame = 8);
 
-}  // namespace eval
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::eval
 
 #endif

@@ -18,9 +18,7 @@
 #include <cstdint>
 #include <limits>
 
-namespace cv {
-namespace dt {
-namespace eval {
+namespace cv { namespace dt { namespace eval {
 
 /** How pixels the method left without a disparity enter the error counts. */
 enum InvalidPolicy
@@ -34,16 +32,19 @@ enum InvalidPolicy
 All percentages are of `count`. */
 struct ErrorStats
 {
-    int64_t count = 0;       //!< evaluated pixels (GT present, in mask)
-    int64_t validPred = 0;   //!< of those, pixels with a (non-filled) predicted disparity
+    int64_t count = 0;      //!< evaluated pixels (GT present, in mask)
+    int64_t validPred = 0;  //!< of those, pixels with a (non-filled) predicted disparity
     double bad1 = 0, bad2 = 0, bad3 = 0;  //!< % with |d - gt| > 1, 2, 3 px
-    double d1 = 0;           //!< KITTI D1: % with |d - gt| > 3 px AND |d - gt| > 0.05 * gt
-    double epe = 0;          //!< mean |d - gt| in px (see InvalidPolicy)
-    double density = 0;      //!< 100 * validPred / count (before any filling)
+    double d1 = 0;       //!< KITTI D1: % with |d - gt| > 3 px AND |d - gt| > 0.05 * gt
+    double epe = 0;      //!< mean |d - gt| in px (see InvalidPolicy)
+    double density = 0;  //!< 100 * validPred / count (before any filling)
 };
 
 /** Pixel has ground truth: finite and > 0. */
-inline bool hasGT(float g) { return std::isfinite(g) && g > 0.f; }
+inline bool hasGT(float g)
+{
+    return std::isfinite(g) && g > 0.f;
+}
 
 /** The pixels with ground truth (hasGT) as a CV_8UC1 mask, 255 = has GT. */
 inline Mat gtMask(const Mat& gt)
@@ -143,7 +144,10 @@ inline ErrorStats computeErrorStats(const Mat& pred, const Mat& gt, const Mat& m
             {
                 if (!f)  // INVALID_AS_ERROR
                 {
-                    ++b1; ++b2; ++b3; ++d1;
+                    ++b1;
+                    ++b2;
+                    ++b3;
+                    ++d1;
                     continue;
                 }
                 d = f[x];
@@ -203,10 +207,12 @@ inline Mat kittiErrorImage(const Mat& pred, const Mat& gt, const Mat& nocMask = 
 {
     CV_Assert(pred.type() == CV_32FC1 && gt.type() == CV_32FC1 && pred.size() == gt.size());
     static const float LC[10][5] = {
-        {0.f, 0.0625f, 49, 54, 149},    {0.0625f, 0.125f, 69, 117, 180}, {0.125f, 0.25f, 116, 173, 209},
-        {0.25f, 0.5f, 171, 217, 233},   {0.5f, 1.f, 224, 243, 248},      {1.f, 2.f, 254, 224, 144},
-        {2.f, 4.f, 253, 174, 97},       {4.f, 8.f, 244, 109, 67},        {8.f, 16.f, 215, 48, 39},
-        {16.f, 1e9f, 165, 0, 38}};  // {lo, hi, R, G, B}
+        { 0.f, 0.0625f, 49, 54, 149 },    { 0.0625f, 0.125f, 69, 117, 180 },
+        { 0.125f, 0.25f, 116, 173, 209 }, { 0.25f, 0.5f, 171, 217, 233 },
+        { 0.5f, 1.f, 224, 243, 248 },     { 1.f, 2.f, 254, 224, 144 },
+        { 2.f, 4.f, 253, 174, 97 },       { 4.f, 8.f, 244, 109, 67 },
+        { 8.f, 16.f, 215, 48, 39 },       { 16.f, 1e9f, 165, 0, 38 }
+    };  // {lo, hi, R, G, B}
     const Mat f = fillInvalidKitti(pred);
     Mat img(gt.size(), CV_8UC3, Scalar::all(0));
     for (int y = 0; y < gt.rows; ++y)
@@ -220,17 +226,15 @@ inline Mat kittiErrorImage(const Mat& pred, const Mat& gt, const Mat& nocMask = 
                 if (n >= c[0] && n < c[1])
                 {
                     float k = (!nocMask.empty() && !nocMask.at<uchar>(y, x)) ? 0.5f : 1.f;
-                    img.at<Vec3b>(y, x) = Vec3b(saturate_cast<uchar>(c[4] * k),
-                                                saturate_cast<uchar>(c[3] * k),
-                                                saturate_cast<uchar>(c[2] * k));
+                    img.at<Vec3b>(y, x) =
+                        Vec3b(saturate_cast<uchar>(c[4] * k), saturate_cast<uchar>(c[3] * k),
+                              saturate_cast<uchar>(c[2] * k));
                     break;
                 }
         }
     return img;
 }
 
-}  // namespace eval
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::eval
 
 #endif

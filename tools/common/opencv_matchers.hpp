@@ -8,12 +8,13 @@
 
 #include <algorithm>
 
-namespace cv {
-namespace dt {
-namespace eval {
+namespace cv { namespace dt { namespace eval {
 
 /** OpenCV's matchers need a multiple of 16 disparities. */
-inline int roundUp16(int n) { return std::max(16, (n + 15) / 16 * 16); }
+inline int roundUp16(int n)
+{
+    return std::max(16, (n + 15) / 16 * 16);
+}
 
 /** StereoSGBM (MODE_SGBM_3WAY or MODE_SGBM) with the parameters of OpenCV's
 samples/cpp/stereo_match.cpp except blockSize 5: P1 = 8*cn*25, P2 = 32*cn*25, disp12MaxDiff 1,
@@ -41,8 +42,6 @@ inline Ptr<StereoBM> createBM(int ndisp)
     return s;
 }
 
-}  // namespace eval
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::eval
 
 #endif

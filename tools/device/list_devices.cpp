@@ -21,8 +21,9 @@ int main()
         {
             cv::ocl::Device d;
             p.getDevice(d, i);
-            std::cout << "  device: " << d.name() << " [" << (d.type() & cv::ocl::Device::TYPE_GPU ? "GPU" : "CPU or other")
-                      << ", " << d.version() << ", " << d.maxComputeUnits() << " compute units, "
+            std::cout << "  device: " << d.name() << " ["
+                      << (d.type() & cv::ocl::Device::TYPE_GPU ? "GPU" : "CPU or other") << ", "
+                      << d.version() << ", " << d.maxComputeUnits() << " compute units, "
                       << (d.globalMemSize() >> 20) << " MiB]\n";
             ++devices;
         }
@@ -30,7 +31,9 @@ int main()
     if (devices == 0)
     {
         std::cerr << "opencv_dt_list_devices: no OpenCL device (OPENCV_OPENCL_RUNTIME="
-                  << (std::getenv("OPENCV_OPENCL_RUNTIME") ? std::getenv("OPENCV_OPENCL_RUNTIME") : "unset") << ")\n";
+                  << (std::getenv("OPENCV_OPENCL_RUNTIME") ? std::getenv("OPENCV_OPENCL_RUNTIME")
+                                                           : "unset")
+                  << ")\n";
         return 1;
     }
     return 0;

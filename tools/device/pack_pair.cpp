@@ -15,7 +15,8 @@ int main(int argc, char** argv)
         std::cerr << "usage: opencv_dt_pack_pair LEFT RIGHT OUT.yml.gz\n";
         return 2;
     }
-    const cv::Mat left = cv::imread(argv[1], cv::IMREAD_COLOR), right = cv::imread(argv[2], cv::IMREAD_COLOR);
+    const cv::Mat left = cv::imread(argv[1], cv::IMREAD_COLOR),
+                  right = cv::imread(argv[2], cv::IMREAD_COLOR);
     if (left.empty() || right.empty() || left.size() != right.size())
     {
         std::cerr << "opencv_dt_pack_pair: cannot read two images of one size from '" << argv[1]

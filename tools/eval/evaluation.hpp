@@ -27,15 +27,14 @@
 #include <string>
 #include <vector>
 
-namespace cv {
-namespace dt {
-namespace eval {
+namespace cv { namespace dt { namespace eval {
 
 /** A method under evaluation. run() gets the scene's images (8UC1 or 8UC3 BGR) and the scene's
 disparity range [0, ndisp) and returns a CV_32F disparity map (non-finite = no disparity). */
 struct Method
 {
-    std::string id;      //!< short name used in the tables: dt, dt_builtin, dt_learned, sgbm3way, sgbm, bm
+    std::string
+        id;  //!< short name used in the tables: dt, dt_builtin, dt_learned, sgbm3way, sgbm, bm
     std::string params;  //!< human-readable parameter description
     std::function<Mat(const Mat& left, const Mat& right, int ndisp)> run;
 };
@@ -69,8 +68,8 @@ inline Method makeDTMethod(const std::string& id, const std::string& weights)
     p << "StereoDTMatcher defaults, " << d->getWeightsInfo() << ": blockSize " << d->getBlockSize()
       << ", alpha " << d->getAlpha() << ", DT iterations " << d->getDTIterations() << ", median "
       << d->getMedianSize() << ", subpixel " << d->getSubpixel() << ", disp12MaxDiff "
-      << d->getDisp12MaxDiff() << " (LR check + fill), speckle " << d->getSpeckleWindowSize()
-      << "/" << d->getSpeckleRange() << "; numDisparities = scene ndisp; BGR input";
+      << d->getDisp12MaxDiff() << " (LR check + fill), speckle " << d->getSpeckleWindowSize() << "/"
+      << d->getSpeckleRange() << "; numDisparities = scene ndisp; BGR input";
     m.params = p.str();
     m.run = [weights](const Mat& l, const Mat& r, int ndisp) {
         Ptr<StereoDTMatcher> s = StereoDTMatcher::create(ndisp, weights);
@@ -124,12 +123,17 @@ inline Method makeBMMethod()
 {
     Method m;
     m.id = "bm";
-    m.params = "StereoBM: grayscale input, blockSize 15, preFilter XSOBEL cap 31, textureThreshold 10, "
-               "uniquenessRatio 15, speckleWindowSize 100, speckleRange 32 (= 2 px; BM's range is in "
-               "1/16 px), disp12MaxDiff 1; numDisparities = scene ndisp rounded up to a multiple of 16";
+    m.params =
+        "StereoBM: grayscale input, blockSize 15, preFilter XSOBEL cap 31, textureThreshold 10, "
+        "uniquenessRatio 15, speckleWindowSize 100, speckleRange 32 (= 2 px; BM's range is in "
+        "1/16 px), disp12MaxDiff 1; numDisparities = scene ndisp rounded up to a multiple of 16";
     m.run = [](const Mat& l, const Mat& r, int ndisp) {
         Mat gl = l, gr = r;
-        if (l.channels() == 3) { cvtColor(l, gl, COLOR_BGR2GRAY); cvtColor(r, gr, COLOR_BGR2GRAY); }
+        if (l.channels() == 3)
+        {
+            cvtColor(l, gl, COLOR_BGR2GRAY);
+            cvtColor(r, gr, COLOR_BGR2GRAY);
+        }
         Ptr<StereoBM> s = createBM(ndisp);
         Mat disp;
         s->compute(gl, gr, disp);
@@ -146,29 +150,39 @@ inline std::vector<Method> makeMethods(const std::vector<std::string>& ids,
     std::vector<Method> out;
     for (const auto& id : ids)
     {
-        if (id == "dt") out.push_back(makeDTMethod("dt", ""));
-        else if (id == "dt_builtin") out.push_back(makeDTMethod("dt_builtin", StereoDTMatcher::builtinWeights()));
-        else if (id == "sgbm3way") out.push_back(makeSGBMMethod(StereoSGBM::MODE_SGBM_3WAY));
-        else if (id == "sgbm") out.push_back(makeSGBMMethod(StereoSGBM::MODE_SGBM));
-        else if (id == "bm") out.push_back(makeBMMethod());
+        if (id == "dt")
+            out.push_back(makeDTMethod("dt", ""));
+        else if (id == "dt_builtin")
+            out.push_back(makeDTMethod("dt_builtin", StereoDTMatcher::builtinWeights()));
+        else if (id == "sgbm3way")
+            out.push_back(makeSGBMMethod(StereoSGBM::MODE_SGBM_3WAY));
+        else if (id == "sgbm")
+            out.push_back(makeSGBMMethod(StereoSGBM::MODE_SGBM));
+        else if (id == "bm")
+            out.push_back(makeBMMethod());
         else if (id == "dt_learned")
         {
             std::string why;
             Method m = makeDTLearnedMethod(weightsFile, why);
-            if (m.run) out.push_back(m);
-            else log << "--weights=" << weightsFile << ": cannot load, dt_learned skipped: " << why << "\n";
+            if (m.run)
+                out.push_back(m);
+            else
+                log << "--weights=" << weightsFile << ": cannot load, dt_learned skipped: " << why
+                    << "\n";
         }
-        else CV_Error(Error::StsBadArg, "unknown method: " + id);
+        else
+            CV_Error(Error::StsBadArg, "unknown method: " + id);
     }
     return out;
 }
 
 struct RegionResult
 {
-    std::string region;   //!< "all" (every pixel with GT), "noc" (non-occluded) or an ErrorRegion's name
-    ErrorStats raw;       //!< INVALID_AS_ERROR
-    ErrorStats filled;    //!< INVALID_FILLED
-    int scenes = 1;       //!< scenes averaged (> 1 only in per-dataset means)
+    std::string
+        region;      //!< "all" (every pixel with GT), "noc" (non-occluded) or an ErrorRegion's name
+    ErrorStats raw;  //!< INVALID_AS_ERROR
+    ErrorStats filled;  //!< INVALID_FILLED
+    int scenes = 1;     //!< scenes averaged (> 1 only in per-dataset means)
 };
 
 struct SceneResult
@@ -185,11 +199,11 @@ struct SceneResult
 
 struct EvalOptions
 {
-    int ndispOverride = 0;             //!< > 0: every scene gets this range
+    int ndispOverride = 0;                 //!< > 0: every scene gets this range
     std::vector<std::string> sceneFilter;  //!< non-empty: only these scene names
-    std::string outDir;                //!< non-empty: write colourized disparity + error images
+    std::string outDir;                    //!< non-empty: write colourized disparity + error images
     bool keepDisparities = false;
-    std::ostream* log = nullptr;       //!< progress messages
+    std::ostream* log = nullptr;  //!< progress messages
 };
 
 struct EvalResult
@@ -200,18 +214,29 @@ struct EvalResult
 
 /** Adds `scene`'s regions to the running sums `sum` (matched by name; a region without a pixel,
 such as tsukuba's border frame that has no GT, is left out). */
-inline void accumulateRegions(std::vector<RegionResult>& sum, const std::vector<RegionResult>& scene)
+inline void accumulateRegions(std::vector<RegionResult>& sum,
+                              const std::vector<RegionResult>& scene)
 {
     auto add = [](ErrorStats& a, const ErrorStats& b) {
-        a.count += b.count; a.validPred += b.validPred;
-        a.bad1 += b.bad1; a.bad2 += b.bad2; a.bad3 += b.bad3; a.d1 += b.d1; a.epe += b.epe;
+        a.count += b.count;
+        a.validPred += b.validPred;
+        a.bad1 += b.bad1;
+        a.bad2 += b.bad2;
+        a.bad3 += b.bad3;
+        a.d1 += b.d1;
+        a.epe += b.epe;
         a.density += b.density;
     };
     for (const auto& r : scene)
     {
         if (r.raw.count == 0) continue;
-        auto it = std::find_if(sum.begin(), sum.end(), [&](const RegionResult& x) { return x.region == r.region; });
-        if (it == sum.end()) { sum.push_back(RegionResult{r.region, {}, {}, 0}); it = sum.end() - 1; }
+        auto it = std::find_if(sum.begin(), sum.end(),
+                               [&](const RegionResult& x) { return x.region == r.region; });
+        if (it == sum.end())
+        {
+            sum.push_back(RegionResult{ r.region, {}, {}, 0 });
+            it = sum.end() - 1;
+        }
         add(it->raw, r.raw);
         add(it->filled, r.filled);
         ++it->scenes;
@@ -224,9 +249,14 @@ inline void averageRegions(std::vector<RegionResult>& sum)
     for (auto& r : sum)
     {
         const double k = 1.0 / r.scenes;
-        for (ErrorStats* e : {&r.raw, &r.filled})
+        for (ErrorStats* e : { &r.raw, &r.filled })
         {
-            e->bad1 *= k; e->bad2 *= k; e->bad3 *= k; e->d1 *= k; e->epe *= k; e->density *= k;
+            e->bad1 *= k;
+            e->bad2 *= k;
+            e->bad3 *= k;
+            e->d1 *= k;
+            e->epe *= k;
+            e->density *= k;
         }
     }
 }
@@ -245,11 +275,15 @@ inline std::vector<SceneResult> datasetMeans(const std::vector<SceneResult>& sce
         {
             at[key] = out.size();
             SceneResult m;
-            m.dataset = s.dataset; m.scene = "mean"; m.method = s.method; m.scenes = 0;
+            m.dataset = s.dataset;
+            m.scene = "mean";
+            m.method = s.method;
+            m.scenes = 0;
             out.push_back(m);
         }
         SceneResult& m = out[at[key]];
-        m.occlusionSource = m.scenes == 0 || m.occlusionSource == s.occlusionSource ? s.occlusionSource : "mixed";
+        m.occlusionSource =
+            m.scenes == 0 || m.occlusionSource == s.occlusionSource ? s.occlusionSource : "mixed";
         ++m.scenes;
         m.timeMs += s.timeMs;
         accumulateRegions(m.regions, s.regions);
@@ -270,8 +304,8 @@ inline std::vector<RegionResult> regionStats(const Mat& pred, const Mat& gt,
 {
     std::vector<RegionResult> out;
     for (const ErrorRegion& r : regions)
-        out.push_back({r.name, computeErrorStats(pred, gt, r.mask, INVALID_AS_ERROR),
-                       computeErrorStats(pred, gt, r.mask, INVALID_FILLED)});
+        out.push_back({ r.name, computeErrorStats(pred, gt, r.mask, INVALID_AS_ERROR),
+                        computeErrorStats(pred, gt, r.mask, INVALID_FILLED) });
     return out;
 }
 
@@ -279,8 +313,8 @@ inline std::vector<RegionResult> regionStats(const Mat& pred, const Mat& gt,
 non-occlusion mask / noc GT. */
 inline std::vector<RegionResult> evaluatePrediction(const Mat& pred, const SceneData& d)
 {
-    std::vector<ErrorRegion> regions = {{"all", Mat()}};
-    if (!d.noc.empty()) regions.push_back({"noc", d.noc});
+    std::vector<ErrorRegion> regions = { { "all", Mat() } };
+    if (!d.noc.empty()) regions.push_back({ "noc", d.noc });
     return regionStats(pred, d.gt, regions);
 }
 
@@ -292,27 +326,35 @@ inline EvalResult evaluateDataset(const std::vector<SceneInfo>& scenes,
     if (!opt.outDir.empty()) fs::create_directories(opt.outDir);
     for (const auto& info : scenes)
     {
-        if (!opt.sceneFilter.empty() &&
-            std::find(opt.sceneFilter.begin(), opt.sceneFilter.end(), info.scene) == opt.sceneFilter.end())
+        if (!opt.sceneFilter.empty() && std::find(opt.sceneFilter.begin(), opt.sceneFilter.end(),
+                                                  info.scene) == opt.sceneFilter.end())
             continue;
         const SceneData d = loadScene(info);
         std::string occSource;
-        std::vector<ErrorRegion> breakdown = errorRegions(d.gt, sceneOcclusion(d, occSource), d.left);
-        breakdown.insert(breakdown.begin(), ErrorRegion{"all", Mat()});
-        const int ndisp = opt.ndispOverride > 0 ? opt.ndispOverride : (info.ndisp > 0 ? info.ndisp : 64);
+        std::vector<ErrorRegion> breakdown =
+            errorRegions(d.gt, sceneOcclusion(d, occSource), d.left);
+        breakdown.insert(breakdown.begin(), ErrorRegion{ "all", Mat() });
+        const int ndisp =
+            opt.ndispOverride > 0 ? opt.ndispOverride : (info.ndisp > 0 ? info.ndisp : 64);
         float gtMax = 0;
         for (int y = 0; y < d.gt.rows; ++y)
             for (int x = 0; x < d.gt.cols; ++x)
                 if (hasGT(d.gt.at<float>(y, x))) gtMax = std::max(gtMax, d.gt.at<float>(y, x));
         for (const auto& m : methods)
         {
-            if (opt.log) *opt.log << info.dataset << "/" << info.scene << " " << m.id << " (ndisp " << ndisp << ")... " << std::flush;
+            if (opt.log)
+                *opt.log << info.dataset << "/" << info.scene << " " << m.id << " (ndisp " << ndisp
+                         << ")... " << std::flush;
             const auto t0 = std::chrono::steady_clock::now();
             const Mat pred = m.run(d.left, d.right, ndisp);
             const auto t1 = std::chrono::steady_clock::now();
             SceneResult r;
-            r.dataset = info.dataset; r.scene = info.scene; r.method = m.id;
-            r.width = d.left.cols; r.height = d.left.rows; r.ndisp = ndisp;
+            r.dataset = info.dataset;
+            r.scene = info.scene;
+            r.method = m.id;
+            r.width = d.left.cols;
+            r.height = d.left.rows;
+            r.ndisp = ndisp;
             r.timeMs = std::chrono::duration<double, std::milli>(t1 - t0).count();
             r.regions = evaluatePrediction(pred, d);
             r.breakdown = regionStats(pred, d.gt, breakdown);
@@ -321,7 +363,9 @@ inline EvalResult evaluateDataset(const std::vector<SceneInfo>& scenes,
             if (opt.log) *opt.log << r.timeMs << " ms\n";
             if (!opt.outDir.empty())
             {
-                const std::string base = (fs::path(opt.outDir) / (info.dataset + "_" + info.scene + "_" + m.id)).string();
+                const std::string base =
+                    (fs::path(opt.outDir) / (info.dataset + "_" + info.scene + "_" + m.id))
+                        .string();
                 imwrite(base + "_disp.png", colorizeDisparity(pred, gtMax * 1.1f));
                 imwrite(base + "_err.png", kittiErrorImage(pred, d.gt, d.noc));
             }
@@ -332,14 +376,18 @@ inline EvalResult evaluateDataset(const std::vector<SceneInfo>& scenes,
     return res;
 }
 
-inline std::string fmt2(double v) { return cv::format("%.2f", v); }
+inline std::string fmt2(double v)
+{
+    return cv::format("%.2f", v);
+}
 
 /** One markdown row: | dataset | scene | method | region | density | bad-1 | bad-2 | bad-3 | D1 | EPE | */
 inline std::string markdownRow(const SceneResult& s, const RegionResult& r, InvalidPolicy p)
 {
     const ErrorStats& e = p == INVALID_FILLED ? r.filled : r.raw;
-    return "| " + s.dataset + " | " + (s.scene == "mean" ? "mean of " + std::to_string(r.scenes) : s.scene) +
-           " | " + s.method + " | " + r.region + " | " + fmt2(e.density) + " | " + fmt2(e.bad1) + " | " +
+    return "| " + s.dataset + " | " +
+           (s.scene == "mean" ? "mean of " + std::to_string(r.scenes) : s.scene) + " | " +
+           s.method + " | " + r.region + " | " + fmt2(e.density) + " | " + fmt2(e.bad1) + " | " +
            fmt2(e.bad2) + " | " + fmt2(e.bad3) + " | " + fmt2(e.d1) + " | " + fmt2(e.epe) + " |";
 }
 
@@ -355,7 +403,8 @@ inline std::string breakdownCell(const SceneResult& s, const std::string& region
         if (x.region == region) r = &x;
     }
     if (!r || r->raw.count == 0) return "-";
-    const double errors = r->raw.bad2 * double(r->raw.count), total = all->raw.bad2 * double(all->raw.count);
+    const double errors = r->raw.bad2 * double(r->raw.count),
+                 total = all->raw.bad2 * double(all->raw.count);
     if (s.scene == "mean" || total <= 0) return fmt2(r->raw.bad2);
     return fmt2(r->raw.bad2) + " (" + cv::format("%.0f", 100.0 * errors / total) + ")";
 }
@@ -364,27 +413,34 @@ inline std::string breakdownCell(const SceneResult& s, const std::string& region
 (errorRegions; invalid pixels counted as errors). */
 inline std::string breakdownTable(const EvalResult& res)
 {
-    const char* regions[] = {"all", "interior", "border", "unmatchable", "occluded", "textureless"};
+    const char* regions[] = {
+        "all", "interior", "border", "unmatchable", "occluded", "textureless"
+    };
     std::ostringstream o;
     o << "## Where the errors are\n\n"
          "bad-2 % of each region; in brackets, per scene: the region's share of the scene's bad-2 "
          "pixels (%).\n\n"
-         "| dataset | scene | method | all | interior | border 8 px | x < d | occluded | textureless | occlusion from |\n"
+         "| dataset | scene | method | all | interior | border 8 px | x < d | occluded | "
+         "textureless | occlusion from |\n"
          "|---|---|---|---:|---:|---:|---:|---:|---:|---|\n";
-    for (const auto* rows : {&res.scenes, &res.means})
+    for (const auto* rows : { &res.scenes, &res.means })
         for (const auto& s : *rows)
         {
-            o << "| " << s.dataset << " | " << (s.scene == "mean" ? "mean of " + std::to_string(s.scenes) : s.scene)
-              << " | " << s.method;
+            o << "| " << s.dataset << " | "
+              << (s.scene == "mean" ? "mean of " + std::to_string(s.scenes) : s.scene) << " | "
+              << s.method;
             for (const char* r : regions) o << " | " << breakdownCell(s, r);
             o << " | " << (s.occlusionSource.empty() ? "-" : s.occlusionSource) << " |\n";
         }
-    o << "\nRegions (pixels with GT of the left view): `interior` and `border 8 px` (within 8 px of an "
+    o << "\nRegions (pixels with GT of the left view): `interior` and `border 8 px` (within 8 px "
+         "of an "
          "image edge) split the pixels whose true match x - d lies inside the right image; `x < d` "
          "are the others, which no matcher can match; `occluded` (matchable pixels hidden from the "
          "right camera) comes from the data's occlusion mask (`mask`), else from the two views' GT "
-         "(`lr-gt`: the right GT at x - d differs by more than 1 px), else from a non-occlusion mask "
-         "(`noc-mask`); `textureless`: matchable pixels where the 3x3 mean of the squared horizontal "
+         "(`lr-gt`: the right GT at x - d differs by more than 1 px), else from a non-occlusion "
+         "mask "
+         "(`noc-mask`); `textureless`: matchable pixels where the 3x3 mean of the squared "
+         "horizontal "
          "gradient ((I(x+1) - I(x-1)) / 2)^2 of the gray left image is below 4 (Scharstein & "
          "Szeliski 2002). occluded and textureless overlap interior and border.\n";
     return o.str();
@@ -393,15 +449,20 @@ inline std::string breakdownTable(const EvalResult& res)
 inline std::string markdownTables(const EvalResult& res, const std::vector<Method>& methods)
 {
     std::ostringstream o;
-    const char* head = "| dataset | scene | method | region | density % | bad-1 % | bad-2 % | bad-3 % | D1 % | EPE px |\n"
+    const char* head = "| dataset | scene | method | region | density % | bad-1 % | bad-2 % | "
+                       "bad-3 % | D1 % | EPE px |\n"
                        "|---|---|---|---|---:|---:|---:|---:|---:|---:|\n";
     const char* policyName[2] = {
-        "invalid pixels counted as errors (bad-t and D1 count them as outliers; EPE over valid pixels only)",
-        "invalid pixels filled first (KITTI background interpolation: smaller of the nearest valid disparities left/right on the row)"};
+        "invalid pixels counted as errors (bad-t and D1 count them as outliers; EPE over valid "
+        "pixels only)",
+        "invalid pixels filled first (KITTI background interpolation: smaller of the nearest valid "
+        "disparities left/right on the row)"
+    };
     for (int part = 0; part < 2; ++part)
     {
         const auto& rows = part == 0 ? res.means : res.scenes;
-        o << (part == 0 ? "## Mean per dataset (each scene weighs the same)\n\n" : "## Per scene\n\n");
+        o << (part == 0 ? "## Mean per dataset (each scene weighs the same)\n\n"
+                        : "## Per scene\n\n");
         for (int p = 0; p < 2; ++p)
         {
             o << "### " << policyName[p] << "\n\n" << head;
@@ -430,16 +491,18 @@ inline std::vector<RegionResult> csvRegions(const SceneResult& s)
 inline std::string csvTable(const EvalResult& res)
 {
     std::ostringstream o;
-    o << "dataset,scene,method,region,policy,scenes,width,height,ndisp,count,valid,density,bad1,bad2,bad3,d1,epe,time_ms\n";
-    for (const auto* rows : {&res.scenes, &res.means})
+    o << "dataset,scene,method,region,policy,scenes,width,height,ndisp,count,valid,density,bad1,"
+         "bad2,bad3,d1,epe,time_ms\n";
+    for (const auto* rows : { &res.scenes, &res.means })
         for (const auto& s : *rows)
             for (const auto& r : csvRegions(s))
                 for (int p = 0; p < 2; ++p)
                 {
                     const ErrorStats& e = p ? r.filled : r.raw;
                     o << s.dataset << "," << s.scene << "," << s.method << "," << r.region << ","
-                      << (p ? "filled" : "invalid_as_error") << "," << r.scenes << "," << s.width << ","
-                      << s.height << "," << s.ndisp << "," << e.count << "," << e.validPred << ","
+                      << (p ? "filled" : "invalid_as_error") << "," << r.scenes << "," << s.width
+                      << "," << s.height << "," << s.ndisp << "," << e.count << "," << e.validPred
+                      << ","
                       << cv::format("%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.3f", e.density, e.bad1, e.bad2,
                                     e.bad3, e.d1, e.epe, s.timeMs)
                       << "\n";
@@ -450,33 +513,41 @@ inline std::string csvTable(const EvalResult& res)
 inline nlohmann::json toJson(const EvalResult& res, const std::vector<Method>& methods)
 {
     auto stats = [](const ErrorStats& e) {
-        return nlohmann::json{{"count", e.count}, {"valid", e.validPred}, {"density", e.density},
-                              {"bad1", e.bad1}, {"bad2", e.bad2}, {"bad3", e.bad3},
-                              {"d1", e.d1}, {"epe", e.epe}};
+        return nlohmann::json{ { "count", e.count },     { "valid", e.validPred },
+                               { "density", e.density }, { "bad1", e.bad1 },
+                               { "bad2", e.bad2 },       { "bad3", e.bad3 },
+                               { "d1", e.d1 },           { "epe", e.epe } };
     };
     auto rows = [&](const std::vector<SceneResult>& v) {
         nlohmann::json a = nlohmann::json::array();
         for (const auto& s : v)
         {
-            nlohmann::json j{{"dataset", s.dataset}, {"scene", s.scene}, {"method", s.method},
-                             {"scenes", s.scenes}, {"width", s.width}, {"height", s.height},
-                             {"ndisp", s.ndisp}, {"time_ms", s.timeMs},
-                             {"occlusion_source", s.occlusionSource}};
+            nlohmann::json j{ { "dataset", s.dataset },
+                              { "scene", s.scene },
+                              { "method", s.method },
+                              { "scenes", s.scenes },
+                              { "width", s.width },
+                              { "height", s.height },
+                              { "ndisp", s.ndisp },
+                              { "time_ms", s.timeMs },
+                              { "occlusion_source", s.occlusionSource } };
             for (const auto& r : s.regions)
-                j["regions"][r.region] = {{"scenes", r.scenes}, {"invalid_as_error", stats(r.raw)}, {"filled", stats(r.filled)}};
+                j["regions"][r.region] = { { "scenes", r.scenes },
+                                           { "invalid_as_error", stats(r.raw) },
+                                           { "filled", stats(r.filled) } };
             for (const auto& r : s.breakdown)
-                j["breakdown"][r.region] = {{"scenes", r.scenes}, {"invalid_as_error", stats(r.raw)}, {"filled", stats(r.filled)}};
+                j["breakdown"][r.region] = { { "scenes", r.scenes },
+                                             { "invalid_as_error", stats(r.raw) },
+                                             { "filled", stats(r.filled) } };
             a.push_back(j);
         }
         return a;
     };
     nlohmann::json m = nlohmann::json::array();
-    for (const auto& x : methods) m.push_back({{"id", x.id}, {"params", x.params}});
-    return {{"methods", m}, {"scenes", rows(res.scenes)}, {"means", rows(res.means)}};
+    for (const auto& x : methods) m.push_back({ { "id", x.id }, { "params", x.params } });
+    return { { "methods", m }, { "scenes", rows(res.scenes) }, { "means", rows(res.means) } };
 }
 
-}  // namespace eval
-}  // namespace dt
-}  // namespace cv
+}}}  // namespace cv::dt::eval
 
 #endif

@@ -34,19 +34,28 @@ int main(int argc, char** argv)
 {
     const char* keys =
         "{help h usage ? |      | print this help }"
-        "{@dataset       |      | index.json (or its folder), a KITTI 2015/2012 training folder or a Middlebury 2014 folder; several: comma-separated }"
-        "{methods        | dt,dt_builtin,sgbm3way,sgbm,bm | comma-separated: dt (classical weights), dt_builtin (the model embedded in the library, setWeights(builtinWeights()); create() defaults to the classical weights), sgbm3way, sgbm, bm (dt_learned is added by --weights) }"
-        "{weights        |      | learned edge-weight model for a second StereoDTMatcher row (dt_learned) }"
+        "{@dataset       |      | index.json (or its folder), a KITTI 2015/2012 training folder or "
+        "a Middlebury 2014 folder; several: comma-separated }"
+        "{methods        | dt,dt_builtin,sgbm3way,sgbm,bm | comma-separated: dt (classical "
+        "weights), dt_builtin (the model embedded in the library, setWeights(builtinWeights()); "
+        "create() defaults to the classical weights), sgbm3way, sgbm, bm (dt_learned is added by "
+        "--weights) }"
+        "{weights        |      | learned edge-weight model for a second StereoDTMatcher row "
+        "(dt_learned) }"
         "{scenes         |      | comma-separated scene names to keep (default: all) }"
         "{ndisp          | 0    | > 0: disparity range for every scene (default: from the data) }"
         "{kitti-ndisp    | 192  | disparity range for KITTI-layout scenes }"
         "{csv            |      | write every number as CSV }"
         "{json           |      | write every number as JSON }"
-        "{out-dir        |      | write per scene and method a colourized disparity and a KITTI error image }"
-        "{tables         | main,breakdown | markdown on stdout, comma-separated: main (density, bad-t, D1, EPE per region and policy), breakdown (where the errors are: interior, 8 px border, x < d, occluded, textureless) }"
+        "{out-dir        |      | write per scene and method a colourized disparity and a KITTI "
+        "error image }"
+        "{tables         | main,breakdown | markdown on stdout, comma-separated: main (density, "
+        "bad-t, D1, EPE per region and policy), breakdown (where the errors are: interior, 8 px "
+        "border, x < d, occluded, textureless) }"
         "{quiet q        |      | no progress on stderr }";
     cv::CommandLineParser parser(argc, argv, keys);
-    parser.about("stereo_dt_eval: bad-1/2/3, D1, EPE and density of StereoDTMatcher and OpenCV's matchers");
+    parser.about(
+        "stereo_dt_eval: bad-1/2/3, D1, EPE and density of StereoDTMatcher and OpenCV's matchers");
     if (parser.has("help") || !parser.has("@dataset"))
     {
         parser.printMessage();
@@ -75,8 +84,9 @@ int main(int argc, char** argv)
         for (const std::string& t : splitList(parser.get<std::string>("tables")))
         {
             if (t != "main" && t != "breakdown")
-                CV_Error(cv::Error::StsBadArg, "--tables=" + parser.get<std::string>("tables") +
-                                                   ": expected main and/or breakdown, comma-separated");
+                CV_Error(cv::Error::StsBadArg,
+                         "--tables=" + parser.get<std::string>("tables") +
+                             ": expected main and/or breakdown, comma-separated");
             (t == "main" ? printMain : printBreakdown) = true;
         }
         opt.ndispOverride = cv::dt::cli::intFlag(parser, "ndisp", 0, 4094);
@@ -96,7 +106,8 @@ int main(int argc, char** argv)
         if (printMain && printBreakdown) std::cout << "\n";
         if (printBreakdown) std::cout << breakdownTable(res);
         if (parser.has("csv")) writeText(parser.get<std::string>("csv"), csvTable(res));
-        if (parser.has("json")) writeText(parser.get<std::string>("json"), toJson(res, methods).dump(1) + "\n");
+        if (parser.has("json"))
+            writeText(parser.get<std::string>("json"), toJson(res, methods).dump(1) + "\n");
         if (opt.log)
         {
             cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create();
