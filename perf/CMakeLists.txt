@@ -14,7 +14,7 @@ else()
   set(OPENCV_DT_PERF_CODECS)
 endif()
 
-add_executable(opencv_dt_perf perf_stereo.cpp perf_bandwidth.cpp perf_cnn.cpp)
+add_executable(opencv_dt_perf perf_stereo.cpp perf_bandwidth.cpp perf_cnn.cpp fused_traffic.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(opencv_dt_perf PRIVATE opencv_dt_internal ${OPENCV_DT_PERF_CODECS} opencv_imgproc opencv_calib3d
                                              nlohmann_json::nlohmann_json benchmark::benchmark)
@@ -22,9 +22,8 @@ target_link_libraries(opencv_dt_perf PRIVATE opencv_dt_internal ${OPENCV_DT_PERF
 # header-only): the include folder only, since the library itself needs opencv_imgcodecs.
 target_include_directories(opencv_dt_perf PRIVATE ${PROJECT_SOURCE_DIR}/tools/common)
 target_compile_definitions(opencv_dt_perf PRIVATE OPENCV_DT_PERF_IMGCODECS=$<BOOL:${OPENCV_DT_PERF_IMGCODECS}>)
-# The "_CNN" rows write their random model with the tests' safetensors writer.
-target_include_directories(opencv_dt_perf PRIVATE ${PROJECT_SOURCE_DIR}/tests
-                                                  ${PROJECT_SOURCE_DIR}/src)  # the bandwidth and CNN rows time stages
+# (tools/common also holds the writer of the "_CNN" rows' random model, header-only.)
+target_include_directories(opencv_dt_perf PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the bandwidth and CNN rows time stages
 target_compile_definitions(opencv_dt_perf PRIVATE OPENCV_DT_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 target_compile_options(opencv_dt_perf PRIVATE -Wall -Wextra)
 

@@ -14,6 +14,8 @@
 // kernels does not depend on the content), built once outside the timing.
 #include "perf_bandwidth.hpp"
 
+#include "fused_traffic.hpp"
+
 #include "ocl/device.hpp"
 #include "ocl/tuning.hpp"
 #include "pipeline.hpp"

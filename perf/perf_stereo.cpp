@@ -23,7 +23,7 @@
 // matcher holds ("devmem", bytes).
 #include <opencv_dt/stereo_dt_matcher.hpp>
 
-#include "edge_cnn_cases.hpp"   // tests/: random paper-sized weights
+#include "edge_cnn_cases.hpp"   // tools/common: random paper-sized weights
 #include "opencv_matchers.hpp"  // tools/common
 #include "perf_bandwidth.hpp"   // DeviceCopy, DTStage_* rows
 #include "perf_cnn.hpp"         // Conv3x3_*, EdgeCnn_* rows

@@ -3,8 +3,10 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 file(GLOB OPENCV_DT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(opencv_dt_tests ${OPENCV_DT_TEST_SOURCES})
-target_include_directories(opencv_dt_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+# With the benchmarks' traffic model (perf/fused_traffic.cpp), whose counts test_fused.cpp checks.
+add_executable(opencv_dt_tests ${OPENCV_DT_TEST_SOURCES} ${PROJECT_SOURCE_DIR}/perf/fused_traffic.cpp)
+target_include_directories(opencv_dt_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}
+                                                   ${PROJECT_SOURCE_DIR}/perf)
 # ximgproc (libopencv-contrib-dev): the right view fed to its WLS filter (test_right_view.cpp).
 find_package(OpenCV 4 REQUIRED COMPONENTS ximgproc)
 target_link_libraries(opencv_dt_tests PRIVATE opencv_dt_internal opencv_dt_tools_common opencv_imgcodecs opencv_imgproc

@@ -7,6 +7,7 @@
 // simple kernels in the same order with contraction off, and the WTA picks the same first
 // minimum, so the disparities are bit-identical; any difference is a bug, not rounding.
 // Half storage rounds the stored volume, so it is held to agreement rates instead.
+#include "fused_traffic.hpp"  // perf/
 #include "pipeline_cases.hpp"
 #include "scenes.hpp"
 #include "stage_cases.hpp"

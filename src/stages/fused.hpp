@@ -72,21 +72,6 @@ void costAggregateWtaMirrored(int channels, const UMat& wHor, const UMat& wVert,
                               const PipelineParams& p, const FusedPlan& plan,
                               FusedScratch<UMat>& scratch, UMat& disp);
 
-/** Bytes the kernels of one view read and write, for the benchmarks' bytes/s. Every read and
-write of a volume cell is counted; the images, census, weights and disparities once per kernel
-that touches them (their re-reads by neighbouring work-items hit the cache). */
-struct Traffic
-{
-    double volumeBytes = 0, otherBytes = 0;
-    double total() const { return volumeBytes + otherBytes; }
-};
-/** The fused kernels (costAggregateWta on UMats with `tuning`); `columnLocal`: whether
-dt_vertical_wta kept its columns in local memory (ocl::columnInLocal), reading the volume once. */
-Traffic fusedTraffic(Size size, int channels, int numDisparities, int iterations,
-                     const ocl::FusedTuning& tuning, bool columnLocal = false);
-/** The simple kernels: costVolume + domainTransform + wta. */
-Traffic simpleTraffic(Size size, int channels, int numDisparities, int iterations);
-
 }  // namespace stages
 }}  // namespace cv::dt
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Test helper, header-only: writes safetensors files (8-byte little-endian header length, JSON
+// Header-only helper of the tests and benchmarks: writes safetensors files (8-byte little-endian header length, JSON
 // header, tensor data) from float tensors, as F32 or F16. Tests build their own weights files
 // with it, and may edit the JSON header before framing to produce malformed files.
 #ifndef OPENCV_DT_TEST_SAFETENSORS_WRITER_HPP

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// Random edge-CNN weights for the tests (the tests write their own weights files).
+// Random edge-CNN weights for the tests and the benchmarks, which write their own weights files.
 #ifndef OPENCV_DT_TEST_EDGE_CNN_CASES_HPP
 #define OPENCV_DT_TEST_EDGE_CNN_CASES_HPP
 
