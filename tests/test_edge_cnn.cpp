@@ -416,6 +416,7 @@ TEST_F(EdgeCnnNetwork, OpenCLMatchesReferenceFromFile)
     EXPECT_NE(net->info().find("4/6/8"), std::string::npos) << net->info();
     EXPECT_NE(net->info().find(path), std::string::npos) << net->info();
     EXPECT_NE(net->info().find(std::to_string(params)), std::string::npos) << net->info();
+    EXPECT_NE(net->info().find("sigma 2.5,"), std::string::npos) << net->info();  // the file's
 
     for (dttest::StageCase c : { dttest::StageCase{ { 37, 23 }, 0, 1, 3, false },
                                  dttest::StageCase{ { 38, 21 }, 0, 1, 1, true },

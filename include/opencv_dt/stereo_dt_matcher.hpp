@@ -140,7 +140,7 @@ public:
     virtual void setWeights(const std::vector<uchar>& weightsFileBytes) = 0;
     /** @brief What computes the edge weights.
     @return "classical (sigmaSpatial s, sigmaColor c)" or the model's architecture, size,
-    parameter count and source
+    parameter count, sigma (W = exp(-sigma E)) and source
     */
     CV_WRAP virtual String getWeightsInfo() const = 0;
 

@@ -769,9 +769,9 @@ std::string EdgeCnn::info() const
     std::string up = "bilinear side upsampling";
     if (prior_) up += ", refining the classical weights";
     return cv::format("edge CNN '%s': %d stages, widths %s, layers %s, %lld parameters, %s, %s, "
-                      "from '%s'",
+                      "sigma %g, from '%s'",
                       architecture().c_str(), numStages(), widths.c_str(), layers.c_str(),
-                      (long long)parameterCount_, rgb_ ? "RGB" : "BGR", up.c_str(),
+                      (long long)parameterCount_, rgb_ ? "RGB" : "BGR", up.c_str(), sigma_,
                       source_.c_str());
 }
 
