@@ -28,10 +28,6 @@ const float kDirY[16] = { 0.0f,  0.3826834f,  0.7071068f,  0.9238795f,
                           0.0f,  -0.3826834f, -0.7071068f, -0.9238795f,
                           -1.0f, -0.9238795f, -0.7071068f, -0.3826834f };
 
-inline float invalidBelow(const DisparityRange& range)
-{
-    return float(range.minDisparity) - 0.5f;
-}
 // The output's guard: no stage gives more than the range's last disparity (subpixel offsets stay
 // within it), so a larger value or NaN (weights gone wrong) is written as invalid, on both paths.
 inline float validAtMost(const DisparityRange& range)
@@ -65,7 +61,7 @@ void lrCheck(const Mat& dispLeft, const Mat& dispRight, const DisparityRange& ra
     CV_Assert(dispLeft.type() == CV_32F && dispRight.type() == CV_32F &&
               dispLeft.size() == dispRight.size());
     const int rows = dispLeft.rows, cols = dispLeft.cols;
-    const float lo = invalidBelow(range);
+    const float lo = range.lowestValid();
     labels.create(dispLeft.size(), CV_8UC1);
     parallel_for_(Range(0, rows), [&](const Range& r) {
         for (int y = r.start; y < r.end; ++y)
@@ -363,7 +359,7 @@ void medianFilter(const Mat& disp, int ksize, const DisparityRange& range, Mat& 
     CV_Assert(disp.type() == CV_32F && (ksize == 3 || ksize == 5));
     CV_Assert(out.data != disp.data);
     const int R = ksize / 2, rows = disp.rows, cols = disp.cols;
-    const float lo = invalidBelow(range);
+    const float lo = range.lowestValid();
     out.create(disp.size(), CV_32F);
     parallel_for_(Range(0, rows), [&](const Range& r) {
         for (int y = r.start; y < r.end; ++y)
@@ -420,7 +416,7 @@ void toOutput(const Mat& disp, const DisparityRange& range, Mat& out, bool negat
 {
     CV_Assert(disp.type() == CV_32F && out.size() == disp.size() &&
               (out.type() == CV_16S || out.type() == CV_32F));
-    const float lo = invalidBelow(range), hi = validAtMost(range), sign = outputSign(negate);
+    const float lo = range.lowestValid(), hi = validAtMost(range), sign = outputSign(negate);
     const int invalid = outputInvalid(range, negate);
     for (int y = 0; y < disp.rows; ++y)
     {
