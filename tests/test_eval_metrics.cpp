@@ -453,3 +453,60 @@ TEST(EvalTool, BreakdownMatchesTheRegionMasks)
               std::string::npos)
         << table;
 }
+
+// stereo_dt_eval --dt-params: names and values are parsed strictly (the message names the item
+// and what is expected), the setters' own range checks apply, and the settings reach the matcher
+// the row runs (its params line and its disparity map change).
+TEST(EvalTool, DTParamsAreParsedCheckedAndApplied)
+{
+    const DTParams p = parseDTParams("alpha=0.25,medianSize=3,subpixel=0");
+    ASSERT_EQ(p.size(), 3u);
+    EXPECT_EQ(p[0], std::make_pair(std::string("alpha"), 0.25));
+    EXPECT_EQ(p[1], std::make_pair(std::string("medianSize"), 3.0));
+    EXPECT_EQ(p[2], std::make_pair(std::string("subpixel"), 0.0));
+    EXPECT_EQ(formatDTParams(p), "alpha=0.25,medianSize=3,subpixel=0");
+    const std::pair<const char*, const char*> bad[] = {
+        { "foo=2", "'foo=2': expected name=value, name one of alpha, blockSize, disp12MaxDiff, "
+                   "dtIterations, executionMode, medianSize" },
+        { "alpha", "'alpha': expected name=value" },
+        { "alpha=", "'alpha=': expected a finite number" },
+        { "alpha=0.5x", "'alpha=0.5x': expected a finite number" },
+        { "sigmaColor=nan", "'sigmaColor=nan': expected a finite number" },
+        { "blockSize=7.5", "'blockSize=7.5': expected a finite integer" },
+        { "medianSize=1e12", "'medianSize=1e12': expected a finite integer" },
+    };
+    for (const auto& b : bad)
+    {
+        try
+        {
+            parseDTParams(b.first);
+            ADD_FAILURE() << b.first << " accepted";
+        }
+        catch (const cv::Exception& e)
+        {
+            EXPECT_NE(e.msg.find(b.second), std::string::npos) << e.msg;
+        }
+    }
+    // Parsed but out of the setter's range: the setter's message, when the row is made.
+    EXPECT_THROW(makeDTMethod("dt", "", parseDTParams("alpha=2")), cv::Exception);
+    EXPECT_THROW(makeDTMethod("dt", "", parseDTParams("executionMode=3")), cv::Exception);
+
+    const Method def = makeDTMethod("dt", "");
+    const Method set =
+        makeDTMethod("dt", "", parseDTParams("medianSize=0,blockSize=3,executionMode=1"));
+    EXPECT_NE(def.params.find("StereoDTMatcher defaults"), std::string::npos) << def.params;
+    EXPECT_NE(set.params.find("blockSize 3"), std::string::npos) << set.params;
+    EXPECT_NE(set.params.find("median 0"), std::string::npos) << set.params;
+    const std::vector<SceneInfo> scenes = listScenes(indexPath());
+    auto tsukuba = std::find_if(scenes.begin(), scenes.end(),
+                                [](const SceneInfo& s) { return s.scene == "tsukuba"; });
+    ASSERT_NE(tsukuba, scenes.end());
+    const SceneData d = loadScene(*tsukuba);
+    cv::Mat a = def.run(d.left, d.right, tsukuba->ndisp);
+    cv::Mat b = set.run(d.left, d.right, tsukuba->ndisp);
+    cv::Mat again = def.run(d.left, d.right, tsukuba->ndisp);
+    for (cv::Mat* m : { &a, &b, &again }) cv::patchNaNs(*m, -1.0);  // invalid pixels compare
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(cv::norm(a, again, cv::NORM_INF), 0.0);  // deterministic, so the change is real
+    EXPECT_GT(cv::countNonZero(a != b), a.total() / 100);
+}

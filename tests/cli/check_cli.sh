@@ -84,6 +84,11 @@ expect_fail "has no pixel with a disparity" "$EVAL" "$TMP/index.json" --methods=
 sed 's/"ndisp_suggested": 16/"ndisp_suggested": -16/' "$TMP/index.json" > "$TMP/neg.json"
 expect_fail "t/zero: ndisp_suggested -16: expected an integer in [1, 4094]" "$EVAL" "$TMP/neg.json" --methods=bm -q
 expect_fail "--tables=all: expected main and/or breakdown" "$EVAL" "$DATA" --tables=all
+# --dt-params: an unknown name lists the known ones; a bad number says what is expected; a value
+# out of a setter's range gets the setter's message.
+expect_fail "--dt-params: 'foo=2': expected name=value, name one of alpha, blockSize" "$EVAL" "$DATA" --dt-params=foo=2
+expect_fail "--dt-params: 'blockSize=7.5': expected a finite integer" "$EVAL" "$DATA" --dt-params=blockSize=7.5
+expect_fail "alpha = 2; expected a value in [0, 1]" "$EVAL" "$DATA" --dt-params=alpha=2
 
 echo "$failures failure(s)"
 [ "$failures" -eq 0 ]

@@ -19,6 +19,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <iostream>
@@ -56,23 +58,93 @@ inline bool configureLearnedWeights(const Ptr<StereoDTMatcher>& m, const std::st
     }
 }
 
-/** cv::dt::StereoDTMatcher with its default parameters and the edge weights `weights`
-(StereoDTMatcher::create(ndisp, weights): "" = classical, StereoDTMatcher::builtinWeights() = the
-built-in model; numDisparities = the scene's ndisp, any value). */
-inline Method makeDTMethod(const std::string& id, const std::string& weights)
+/** Settings for every StereoDTMatcher row (stereo_dt_eval --dt-params), in the order given:
+(setting, value) pairs, the settings named as in StereoDTMatcher's setters. */
+using DTParams = std::vector<std::pair<std::string, double>>;
+
+/** The settings --dt-params knows, each with the setter it calls (which checks the range). */
+inline const std::map<std::string, std::function<void(StereoDTMatcher&, double)>>& dtSetters()
+{
+    static const std::map<std::string, std::function<void(StereoDTMatcher&, double)>> setters = {
+        { "blockSize", [](StereoDTMatcher& m, double v) { m.setBlockSize(int(v)); } },
+        { "alpha", [](StereoDTMatcher& m, double v) { m.setAlpha(v); } },
+        { "sigmaSpatial", [](StereoDTMatcher& m, double v) { m.setSigmaSpatial(v); } },
+        { "sigmaColor", [](StereoDTMatcher& m, double v) { m.setSigmaColor(v); } },
+        { "dtIterations", [](StereoDTMatcher& m, double v) { m.setDTIterations(int(v)); } },
+        { "medianSize", [](StereoDTMatcher& m, double v) { m.setMedianSize(int(v)); } },
+        { "disp12MaxDiff", [](StereoDTMatcher& m, double v) { m.setDisp12MaxDiff(int(v)); } },
+        { "subpixel", [](StereoDTMatcher& m, double v) { m.setSubpixel(v != 0); } },
+        { "executionMode", [](StereoDTMatcher& m, double v) { m.setExecutionMode(int(v)); } },
+    };
+    return setters;
+}
+
+/** "name=value,..." as DTParams; throws a cv::Exception naming the item when a name is unknown
+or a value is not a finite number (integer settings: not an integer). */
+inline DTParams parseDTParams(const std::string& spec)
+{
+    DTParams out;
+    std::stringstream ss(spec);
+    std::string item;
+    std::string names;
+    for (const auto& s : dtSetters()) names += (names.empty() ? "" : ", ") + s.first;
+    while (std::getline(ss, item, ','))
+    {
+        const size_t eq = item.find('=');
+        const std::string name = item.substr(0, eq);
+        if (eq == std::string::npos || !dtSetters().count(name))
+            CV_Error(Error::StsBadArg,
+                     "--dt-params: '" + item + "': expected name=value, name " + "one of " + names);
+        const std::string text = item.substr(eq + 1);
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool isInt = name != "alpha" && name != "sigmaSpatial" && name != "sigmaColor";
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || (isInt && v != std::floor(v)) ||
+            std::fabs(v) > 1e9)
+            CV_Error(Error::StsBadArg, "--dt-params: '" + item + "': expected a finite " +
+                                           (isInt ? "integer" : "number") + " after '='");
+        out.emplace_back(name, v);
+    }
+    return out;
+}
+
+/** `params` as "name=value,..." (the --dt-params syntax). */
+inline std::string formatDTParams(const DTParams& params)
+{
+    std::ostringstream s;
+    for (size_t i = 0; i < params.size(); ++i)
+        s << (i ? "," : "") << params[i].first << "=" << params[i].second;
+    return s.str();
+}
+
+/** Applies `params` through the setters, which throw on values out of range. */
+inline void applyDTParams(StereoDTMatcher& m, const DTParams& params)
+{
+    for (const auto& p : params) dtSetters().at(p.first)(m, p.second);
+}
+
+/** cv::dt::StereoDTMatcher with its default parameters, then `params`, and the edge weights
+`weights` (StereoDTMatcher::create(ndisp, weights): "" = classical,
+StereoDTMatcher::builtinWeights() = the built-in model; numDisparities = the scene's ndisp, any
+value). */
+inline Method makeDTMethod(const std::string& id, const std::string& weights,
+                           const DTParams& params = {})
 {
     Method m;
     m.id = id;
     const Ptr<StereoDTMatcher> d = StereoDTMatcher::create(128, weights);
+    applyDTParams(*d, params);
     std::ostringstream p;
-    p << "StereoDTMatcher defaults, " << d->getWeightsInfo() << ": blockSize " << d->getBlockSize()
-      << ", alpha " << d->getAlpha() << ", DT iterations " << d->getDTIterations() << ", median "
-      << d->getMedianSize() << ", subpixel " << d->getSubpixel() << ", disp12MaxDiff "
-      << d->getDisp12MaxDiff() << " (LR check + fill), speckle " << d->getSpeckleWindowSize() << "/"
-      << d->getSpeckleRange() << "; numDisparities = scene ndisp; BGR input";
+    p << (params.empty() ? "StereoDTMatcher defaults, " : "StereoDTMatcher, ")
+      << d->getWeightsInfo() << ": blockSize " << d->getBlockSize() << ", alpha " << d->getAlpha()
+      << ", DT iterations " << d->getDTIterations() << ", median " << d->getMedianSize()
+      << ", subpixel " << d->getSubpixel() << ", disp12MaxDiff " << d->getDisp12MaxDiff()
+      << " (LR check + fill), speckle " << d->getSpeckleWindowSize() << "/" << d->getSpeckleRange()
+      << "; numDisparities = scene ndisp; BGR input";
     m.params = p.str();
-    m.run = [weights](const Mat& l, const Mat& r, int ndisp) {
+    m.run = [weights, params](const Mat& l, const Mat& r, int ndisp) {
         Ptr<StereoDTMatcher> s = StereoDTMatcher::create(ndisp, weights);
+        applyDTParams(*s, params);
         Mat disp;
         s->compute(l, r, disp);
         return toFloatDisparity(disp, 0);
@@ -80,19 +152,25 @@ inline Method makeDTMethod(const std::string& id, const std::string& weights)
     return m;
 }
 
-/** StereoDTMatcher with the learned model; empty `run` when unsupported (see `why`). */
-inline Method makeDTLearnedMethod(const std::string& file, std::string& why)
+/** StereoDTMatcher with the learned model and `params`; empty `run` when unsupported (see
+`why`). */
+inline Method makeDTLearnedMethod(const std::string& file, std::string& why,
+                                  const DTParams& params = {})
 {
     Method m;
     m.id = "dt_learned";
-    m.params = "StereoDTMatcher defaults + learned weights " + file;
+    m.params = (params.empty() ? "StereoDTMatcher defaults"
+                               : "StereoDTMatcher " + formatDTParams(params)) +
+               " + learned weights " + file;
     const Ptr<StereoDTMatcher> probe = StereoDTMatcher::create();
     if (!configureLearnedWeights(probe, file, why)) return m;
+    applyDTParams(*probe, params);
     m.params += " (" + probe->getWeightsInfo() + ")";
-    m.run = [file](const Mat& l, const Mat& r, int ndisp) {
+    m.run = [file, params](const Mat& l, const Mat& r, int ndisp) {
         Ptr<StereoDTMatcher> s = StereoDTMatcher::create(ndisp, 0);
         std::string w;
         configureLearnedWeights(s, file, w);
+        applyDTParams(*s, params);
         Mat disp;
         s->compute(l, r, disp);
         return toFloatDisparity(disp, 0);
@@ -145,15 +223,16 @@ inline Method makeBMMethod()
 /** Methods by id ("dt", "sgbm3way", "sgbm", "bm"; "dt_learned" needs weightsFile). Unknown ids
 throw; an unsupported dt_learned is skipped with a message on `log`. */
 inline std::vector<Method> makeMethods(const std::vector<std::string>& ids,
-                                       const std::string& weightsFile, std::ostream& log)
+                                       const std::string& weightsFile, std::ostream& log,
+                                       const DTParams& dtParams = {})
 {
     std::vector<Method> out;
     for (const auto& id : ids)
     {
         if (id == "dt")
-            out.push_back(makeDTMethod("dt", ""));
+            out.push_back(makeDTMethod("dt", "", dtParams));
         else if (id == "dt_builtin")
-            out.push_back(makeDTMethod("dt_builtin", StereoDTMatcher::builtinWeights()));
+            out.push_back(makeDTMethod("dt_builtin", StereoDTMatcher::builtinWeights(), dtParams));
         else if (id == "sgbm3way")
             out.push_back(makeSGBMMethod(StereoSGBM::MODE_SGBM_3WAY));
         else if (id == "sgbm")
@@ -163,7 +242,7 @@ inline std::vector<Method> makeMethods(const std::vector<std::string>& ids,
         else if (id == "dt_learned")
         {
             std::string why;
-            Method m = makeDTLearnedMethod(weightsFile, why);
+            Method m = makeDTLearnedMethod(weightsFile, why, dtParams);
             if (m.run)
                 out.push_back(m);
             else

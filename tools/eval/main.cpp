@@ -42,6 +42,10 @@ int main(int argc, char** argv)
         "--weights) }"
         "{weights        |      | learned edge-weight model for a second StereoDTMatcher row "
         "(dt_learned) }"
+        "{dt-params      |      | settings for every StereoDTMatcher row, name=value, "
+        "comma-separated: blockSize, alpha, sigmaSpatial, sigmaColor, dtIterations, medianSize, "
+        "disp12MaxDiff, subpixel (0/1), executionMode (1: the C++ reference path) (default: the "
+        "matcher's defaults) }"
         "{scenes         |      | comma-separated scene names to keep (default: all) }"
         "{ndisp          | 0    | > 0: disparity range for every scene (default: from the data) }"
         "{kitti-ndisp    | 192  | disparity range for KITTI-layout scenes }"
@@ -100,7 +104,10 @@ int main(int argc, char** argv)
             auto s = listScenes(d, kittiNdisp);
             scenes.insert(scenes.end(), s.begin(), s.end());
         }
-        const std::vector<Method> methods = makeMethods(ids, weights, std::cerr);
+        const DTParams dtParams = parser.has("dt-params")
+                                      ? parseDTParams(parser.get<std::string>("dt-params"))
+                                      : DTParams();
+        const std::vector<Method> methods = makeMethods(ids, weights, std::cerr, dtParams);
         const EvalResult res = evaluateDataset(scenes, methods, opt);
         if (printMain) std::cout << markdownTables(res, methods);
         if (printMain && printBreakdown) std::cout << "\n";
