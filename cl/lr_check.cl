@@ -6,6 +6,9 @@
 // write exactly min_disp - 1). Labels: 0 = correct, 1 = mismatch, 2 = occlusion (or no value).
 // Options (-D): MEDIAN_R  radius of the median window (1 or 2), default 1.
 //               PIX_VEC   pixels per work-item of the median (1, 4, 8 or 16), default 1.
+//               FILL_LINE_RUN, FILL_LINE_SLOPE  the left edge's line (edge_line): correct pixels
+//                         it is fitted to, default 24, and its steepest slope, default 0.25;
+//                         the C++ reference's kFillLineRun and kFillLineSlope, change both.
 #pragma OPENCL FP_CONTRACT OFF
 
 #include "pixel_vectors.h"
@@ -15,6 +18,12 @@
 #endif
 #ifndef PIX_VEC
 #define PIX_VEC 1
+#endif
+#ifndef FILL_LINE_RUN
+#define FILL_LINE_RUN 24
+#endif
+#ifndef FILL_LINE_SLOPE
+#define FILL_LINE_SLOPE 0.25f
 #endif
 #define PIX_CAT_(a, b) a##b
 #define PIX_CAT(a, b)  PIX_CAT_(a, b)
@@ -171,7 +180,9 @@ __kernel void refine_occlusions(__global const float* disp, __global const uchar
 // when no direction finds one; a pixel whose row has no correct pixel at all keeps its own value.
 // A pixel with no correct pixel to its left on the row (the left edge, where the columns x < d
 // are unmatchable and nothing is confirmed) is extrapolated first (left_edge_value): those
-// columns hold the near surfaces, so it takes the nearest correct pixel to its right, or the
+// columns hold the near surfaces, so it takes the nearest correct pixel to its right, continued
+// along the row's line when the row's next correct pixels lie on a gentle slope (edge_line: a
+// wall or floor slanted in x keeps its slope into the columns no camera pair sees), or the
 // nearer of that and the farther of the nearest correct pixels down-right and up-right (the
 // foreground reaching the edge when both diagonals see it; one diagonal alone is often a slanted
 // ground plane).
@@ -308,10 +319,36 @@ __kernel void fill_scan_lines(__global const uchar* label, int lstride, __global
     CS(9,10) CS(11,12) CS(13,14)
 // clang-format on
 
+// The row's surface continued to the left edge: the least-squares line through the
+// FILL_LINE_RUN disparities from the nearest correct pixel (k0 steps right of pixel x) on, at x,
+// clamped to [lo, hi]; `fallback` (that pixel's value) when one of them is not correct, the row
+// ends first, or the line is steeper than FILL_LINE_SLOPE (a depth edge, not a slanted surface).
+// `d`, `lab`: the row's disparities and bordered labels at x.
+inline float edge_line(__global const float* d, __global const uchar* lab, int x, int k0,
+                       int cols, float lo, float hi, float fallback)
+{
+    if (x + k0 + FILL_LINE_RUN > cols) return fallback;
+    const float c = 0.5f * (float)(FILL_LINE_RUN - 1);
+    float sum = 0.0f, moment = 0.0f;
+    for (int k = 0; k < FILL_LINE_RUN; ++k)
+    {
+        if (lab[k0 + k] != LABEL_CORRECT) return fallback;
+        float v = d[k0 + k];
+        sum += v;
+        moment += ((float)k - c) * v;
+    }
+    const float n = (float)FILL_LINE_RUN;
+    float slope = moment / (n * (n * n - 1.0f) / 12.0f);
+    if (!(fabs(slope) <= FILL_LINE_SLOPE)) return fallback;
+    float v = sum / n + slope * ((float)(-k0) - c);
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
 // The left-edge extrapolation above from fill_scan's steps along the lattice directions 0 (+x),
 // 2 (+x, +y) and 14 (+x, -y); false when none of them finds a correct pixel.
-inline bool left_edge_value(__global const float* disp, __global const ushort* dist, int idx,
-                            size_t plane, int cols, float* value)
+inline bool left_edge_value(__global const float* disp, __global const uchar* lab,
+                            __global const ushort* dist, int idx, size_t plane, int x, int cols,
+                            float lo, float hi, float* value)
 {
     int k0 = dist[idx], k2 = dist[plane + idx], k14 = dist[7 * plane + idx];
     float v2 = k2 > 0 ? disp[idx + k2 * (cols + 1)] : INFINITY;
@@ -320,7 +357,9 @@ inline bool left_edge_value(__global const float* disp, __global const ushort* d
     if (k0 > 0)
     {
         float v0 = disp[idx + k0];
-        *value = diag < INFINITY && diag > v0 ? diag : v0;
+        *value = diag < INFINITY && diag > v0
+                     ? diag
+                     : edge_line(disp + idx, lab, x, k0, cols, lo, hi, v0);
         return true;
     }
     if (!(diag < INFINITY)) return false;
@@ -333,7 +372,8 @@ inline bool left_edge_value(__global const float* disp, __global const ushort* d
 // steps to the nearest correct pixel along the lattice directions, which need no walk.
 __kernel void fill(__global const float* disp, __global const uchar* label, int lstride,
                    __global const ushort* dist, __global float* out, __global const int2* steps,
-                   __global const int* lsteps, int max_r, int rows, int cols)
+                   __global const int* lsteps, int max_r, float lo, float hi, int rows,
+                   int cols)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
@@ -347,7 +387,8 @@ __kernel void fill(__global const float* disp, __global const uchar* label, int 
     }
     float result = disp[idx];
     bool found =
-        dist[4 * plane + idx] == 0 && left_edge_value(disp, dist, idx, plane, cols, &result);
+        dist[4 * plane + idx] == 0 &&
+        left_edge_value(disp, label + lidx, dist, idx, plane, x, cols, lo, hi, &result);
     if (l == LABEL_MISMATCH && !found)
     {
         float v[16];

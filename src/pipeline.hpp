@@ -206,7 +206,8 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
         cv::flip(buf.dispView, buf.dispRight, 1);
         stages::lrCheck(buf.dispLeft, buf.dispRight, p.range, p.maxDiff, buf.labels, &buf.scratch);
         stages::refineOcclusions(buf.dispLeft, left, buf.labels, buf.scratch.occlusionLabels);
-        stages::fillInvalid(buf.dispLeft, buf.scratch.occlusionLabels, buf.filled, &buf.scratch);
+        stages::fillInvalid(buf.dispLeft, buf.scratch.occlusionLabels, p.range, buf.filled,
+                            &buf.scratch);
         result = &buf.filled;
         markStage(p, "left-right check + fill", false);
     }

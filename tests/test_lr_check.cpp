@@ -53,13 +53,13 @@ TEST_P(LrCheckStage, OpenCLMatchesReferenceExactly)
     {
         Mat lab, filled, med3, med5;
         stages::lrCheck(dl, dr, range, maxDiff, lab);
-        stages::fillInvalid(dl, lab, filled);
+        stages::fillInvalid(dl, lab, range, filled);
         stages::medianFilter(filled, 3, range, med3);
         stages::medianFilter(dl, 5, range, med5);  // with invalid pixels inside windows
         UMat udl = dl.getUMat(ACCESS_READ), udr = dr.getUMat(ACCESS_READ), ulab, ufilled, umed3,
              umed5;
         stages::lrCheck(udl, udr, range, maxDiff, ulab);
-        stages::fillInvalid(udl, ulab, ufilled);
+        stages::fillInvalid(udl, ulab, range, ufilled);
         stages::medianFilter(ufilled, 3, range, umed3);
         stages::medianFilter(udl, 5, range, umed5);
         EXPECT_EQ(dttest::maxAbsDiff(lab, ulab.getMat(ACCESS_READ)), 0) << c;
@@ -105,10 +105,10 @@ TEST_F(LrCheckOcl, DegenerateSizesAndTolerancesMatchReference)
                 rng.fill(dr, RNG::UNIFORM, float(minDisp) - 1.0f, float(minDisp + 9));
                 Mat lab, filled, ulab, ufilled;
                 stages::lrCheck(dl, dr, range, maxDiff, lab);
-                stages::fillInvalid(dl, lab, filled);
+                stages::fillInvalid(dl, lab, range, filled);
                 UMat udl = dl.getUMat(ACCESS_READ), udr = dr.getUMat(ACCESS_READ), ul, uf;
                 stages::lrCheck(udl, udr, range, maxDiff, ul);
-                stages::fillInvalid(udl, ul, uf);
+                stages::fillInvalid(udl, ul, range, uf);
                 EXPECT_EQ(dttest::maxAbsDiff(lab, ul.getMat(ACCESS_READ)), 0)
                     << sz << " " << maxDiff << " " << minDisp;
                 EXPECT_EQ(dttest::maxAbsDiff(filled, uf.getMat(ACCESS_READ)), 0)
@@ -143,7 +143,7 @@ TEST(LrCheckReference, LabelsAndFillRules)
     labels.at<uchar>(0, 2) = stages::LABEL_OCCLUSION;
     labels.at<uchar>(0, 3) = stages::LABEL_OCCLUSION;
     labels.at<uchar>(0, 0) = stages::LABEL_OCCLUSION;  // nothing on the left: nearest on the right
-    stages::fillInvalid(d, labels, out);
+    stages::fillInvalid(d, labels, range, out);
     EXPECT_EQ(out.at<float>(0, 2), 1.0f);
     EXPECT_EQ(out.at<float>(0, 3), 1.0f);
     EXPECT_EQ(out.at<float>(0, 0), 1.0f);
@@ -151,14 +151,14 @@ TEST(LrCheckReference, LabelsAndFillRules)
     // A row without any correct pixel: nothing to interpolate from, every pixel keeps its value.
     Mat lonely(1, 5, CV_8UC1, Scalar(stages::LABEL_OCCLUSION));
     Mat d1 = d.colRange(0, 5).clone(), out1;
-    stages::fillInvalid(d1, lonely, out1);
+    stages::fillInvalid(d1, lonely, range, out1);
     EXPECT_EQ(dttest::maxAbsDiff(out1, d1), 0);
 
     // A mismatched pixel takes the lower median of the nearest correct pixels in 16 directions.
     Mat d2(5, 5, CV_32F), l2(5, 5, CV_8UC1, Scalar(stages::LABEL_CORRECT)), out2;
     for (int i = 0; i < 25; ++i) d2.at<float>(i / 5, i % 5) = float(i);
     l2.at<uchar>(2, 2) = stages::LABEL_MISMATCH;
-    stages::fillInvalid(d2, l2, out2);
+    stages::fillInvalid(d2, l2, range, out2);
     // Neighbours found at distance 1 in 16 directions (rounded): values 11..13, 7, 17, 6, 8, 16, 18
     // with repeats; the lower median of {13,13,12? ...} is computed here independently:
     std::vector<float> found;
@@ -177,24 +177,92 @@ TEST(LrCheckReference, LeftEdgeFillRule)
 {
     // (x=0, y=1) has nothing correct on its left: it takes its right neighbour (2), or the
     // smaller of the down-right and up-right neighbours when that is nearer (larger).
+    const stages::DisparityRange range{ 0, 16 };
     Mat d = (Mat_<float>(3, 3) << 9, 6, 9, 0, 2, 9, 9, 5, 9), out;
     Mat labels(3, 3, CV_8UC1, Scalar(stages::LABEL_CORRECT));
     for (uchar l : { uchar(stages::LABEL_OCCLUSION), uchar(stages::LABEL_MISMATCH) })
     {
         labels.at<uchar>(1, 0) = l;
-        stages::fillInvalid(d, labels, out);
+        stages::fillInvalid(d, labels, range, out);
         EXPECT_EQ(out.at<float>(1, 0), 5.0f) << int(l);  // both diagonals see the nearer surface
     }
     d.at<float>(0, 1) = 1.0f;  // only one diagonal is nearer (a slanted ground): the right one
-    stages::fillInvalid(d, labels, out);
+    stages::fillInvalid(d, labels, range, out);
     EXPECT_EQ(out.at<float>(1, 0), 2.0f);
     labels.at<uchar>(1, 1) = stages::LABEL_OCCLUSION;  // nothing on the row: the diagonals
     labels.at<uchar>(1, 2) = stages::LABEL_OCCLUSION;
-    stages::fillInvalid(d, labels, out);
+    stages::fillInvalid(d, labels, range, out);
     EXPECT_EQ(out.at<float>(1, 0), 1.0f);
     labels.at<uchar>(1, 0) = stages::LABEL_CORRECT;  // a correct pixel on the left: MC-CNN's rule
-    stages::fillInvalid(d, labels, out);
+    stages::fillInvalid(d, labels, range, out);
     EXPECT_EQ(out.at<float>(1, 1), 0.0f);
+}
+
+// A row whose left columns have nothing correct: its surface continued along the least-squares
+// line through the next 24 correct pixels (exact here: values in 1/8 steps), unless a pixel of
+// those 24 is not correct, the row is too short or the line is steeper than 0.25 px per px;
+// clamped to the range.
+TEST(LrCheckReference, LeftEdgeLineRule)
+{
+    const int w = 40, first = 6;  // x < first: occluded
+    auto row = [&](float at6, float slope) {
+        Mat d(1, w, CV_32F);
+        for (int x = 0; x < w; ++x) d.at<float>(0, x) = at6 + slope * float(x - first);
+        return d;
+    };
+    Mat labels(1, w, CV_8UC1, Scalar(stages::LABEL_CORRECT)), out;
+    labels.colRange(0, first).setTo(stages::LABEL_OCCLUSION);
+    const stages::DisparityRange range{ 0, 64 };
+    stages::fillInvalid(row(27.25f, -0.125f), labels, range, out);
+    for (int x = 0; x < first; ++x) EXPECT_EQ(out.at<float>(0, x), 28.0f - 0.125f * x) << x;
+    stages::fillInvalid(row(27.25f, -0.375f), labels, range, out);  // too steep: a depth edge
+    for (int x = 0; x < first; ++x) EXPECT_EQ(out.at<float>(0, x), 27.25f) << x;
+    stages::fillInvalid(row(30.0f, 0.25f).colRange(0, 29), labels.colRange(0, 29), range, out);
+    EXPECT_EQ(out.at<float>(0, 0), 30.0f);  // 23 correct pixels only: the nearest one
+    Mat gap = labels.clone();
+    gap.at<uchar>(0, first + 23) = stages::LABEL_MISMATCH;
+    stages::fillInvalid(row(30.0f, 0.25f), gap, range, out);
+    EXPECT_EQ(out.at<float>(0, 0), 30.0f);
+    stages::fillInvalid(row(30.0f, -0.25f), labels, stages::DisparityRange{ 0, 32 }, out);
+    EXPECT_EQ(out.at<float>(0, 2), 31.0f);
+    EXPECT_EQ(out.at<float>(0, 0), 31.0f);  // 31.5 beyond the range's last disparity 31
+    stages::fillInvalid(row(1.0f, 0.25f), labels, stages::DisparityRange{ 0, 32 }, out);
+    EXPECT_EQ(out.at<float>(0, 0), 0.0f);  // -0.5 below the range
+}
+
+// The left edge's line on the device: slanted rows (slopes on both sides of the limit), left
+// runs without a correct pixel of random widths, scattered failures, odd sizes; bitwise equal.
+TEST_F(LrCheckOcl, LeftEdgeLineMatchesReference)
+{
+    for (Size sz : { Size(23, 5), Size(61, 7), Size(97, 13), Size(200, 9) })
+    {
+        RNG rng(uint64_t(sz.area()));
+        const stages::DisparityRange range{ -3, 40 };
+        Mat d(sz, CV_32F), labels(sz, CV_8UC1, Scalar(stages::LABEL_CORRECT));
+        for (int y = 0; y < sz.height; ++y)
+        {
+            const float slope = rng.uniform(-0.4f, 0.4f), at0 = rng.uniform(5.0f, 30.0f);
+            for (int x = 0; x < sz.width; ++x)
+                d.at<float>(y, x) = at0 + slope * float(x) + rng.uniform(-0.3f, 0.3f);
+            labels.row(y).colRange(0, rng.uniform(0, sz.width / 3)).setTo(stages::LABEL_OCCLUSION);
+            for (int k = 0; k < sz.width / 20; ++k)
+                labels.at<uchar>(y, rng.uniform(0, sz.width)) = stages::LABEL_MISMATCH;
+        }
+        Mat out, plain;
+        stages::fillInvalid(d, labels, range, out);
+        UMat uout;
+        stages::fillInvalid(d.getUMat(ACCESS_READ), labels.getUMat(ACCESS_READ), range, uout);
+        EXPECT_EQ(dttest::maxAbsDiff(out, uout.getMat(ACCESS_READ)), 0) << sz;
+        // some left-edge pixels took the line, not the nearest correct pixel's value
+        int continued = 0;
+        for (int y = 0; y < sz.height; ++y)
+        {
+            const uchar* lab = labels.ptr<uchar>(y);
+            const int xr = int(std::find(lab, lab + sz.width, uchar(stages::LABEL_CORRECT)) - lab);
+            for (int x = 0; x < xr; ++x) continued += out.at<float>(y, x) != d.at<float>(y, xr);
+        }
+        if (sz.width >= 61) EXPECT_GT(continued, 0) << sz;
+    }
 }
 
 namespace {
@@ -287,8 +355,8 @@ TEST_F(LrCheckOcl, RefineOcclusionsMatchesReferenceOnTeddy)
     // the fill of those labels, the left edge's columns x < d included
     Mat filled;
     UMat ufilled;
-    stages::fillInvalid(dl, out, filled);
-    stages::fillInvalid(dl.getUMat(ACCESS_READ), uout, ufilled);
+    stages::fillInvalid(dl, out, range, filled);
+    stages::fillInvalid(dl.getUMat(ACCESS_READ), uout, range, ufilled);
     EXPECT_EQ(dttest::maxAbsDiff(filled, ufilled.getMat(ACCESS_READ)), 0);
 }
 

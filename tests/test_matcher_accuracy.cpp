@@ -75,7 +75,7 @@ TEST(Accuracy, Middlebury2003TeddyConesMeanBad2)
     const double dt = (teddy.dt + cones.dt) / 2, sgbm = (teddy.sgbm + cones.sgbm) / 2;
     std::printf("[          ] teddy/cones mean bad-2: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n",
                 dt, sgbm);
-    EXPECT_LE(dt, 8.4);  // measured 8.00
+    EXPECT_LE(dt, 7.5);  // measured 7.17 (8.00 before the left edge's line fill)
     EXPECT_LT(dt, sgbm);
 }
 
@@ -106,6 +106,6 @@ TEST(Accuracy, BuiltinModelOnHeldOutPairs)
     std::printf(
         "[          ] teddy/cones mean bad-2 %.2f%%, KITTI 000046 D1 %.2f%% (built-in model)\n",
         bad2, d1);
-    EXPECT_LE(bad2, 8.8);  // measured 8.42 (classical: 8.00)
-    EXPECT_LE(d1, 3.2);    // measured 3.01 (classical: 3.79)
+    EXPECT_LE(bad2, 7.6);  // measured 7.26 (classical: 7.17)
+    EXPECT_LE(d1, 3.2);    // measured 3.03 (classical: 3.78)
 }

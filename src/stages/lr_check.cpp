@@ -219,10 +219,40 @@ float nearestCorrect(const Mat& disp, const Mat& labels, int x, int y, int dx, i
     return std::numeric_limits<float>::infinity();
 }
 
+// FILL_LINE_RUN and FILL_LINE_SLOPE of cl/lr_check.cl.
+constexpr int kFillLineRun = 24;
+constexpr float kFillLineSlope = 0.25f;
+
+// edge_line of cl/lr_check.cl, the same float operations in the same order: the least-squares
+// line through the kFillLineRun disparities of the row from xr on, at x, clamped to the range;
+// `fallback` when one of them is not correct, the row ends first, or the line is steeper than
+// kFillLineSlope.
+float edgeLine(const float* d, const uchar* lab, int x, int xr, int cols, const DisparityRange& r,
+               float fallback)
+{
+    if (xr + kFillLineRun > cols) return fallback;
+    const float c = 0.5f * float(kFillLineRun - 1);
+    float sum = 0.0f, moment = 0.0f;
+    for (int k = 0; k < kFillLineRun; ++k)
+    {
+        if (lab[xr + k] != LABEL_CORRECT) return fallback;
+        sum += d[xr + k];
+        moment += (float(k) - c) * d[xr + k];
+    }
+    const float n = float(kFillLineRun);
+    const float slope = moment / (n * (n * n - 1.0f) / 12.0f);
+    if (!(std::fabs(slope) <= kFillLineSlope)) return fallback;
+    const float v = sum / n + slope * (float(x - xr) - c);
+    const float lo = float(r.minDisparity), hi = float(r.minDisparity + r.numDisparities - 1);
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
 // left_edge_value of cl/lr_check.cl: for a pixel with no correct pixel to its left on the row,
-// the nearest correct pixel to its right, or the nearer of it and the farther of the nearest
-// correct pixels down-right and up-right; false (value untouched) when none is found.
-bool leftEdgeValue(const Mat& disp, const Mat& labels, int x, int y, float& value)
+// the nearer of the farther of the nearest correct pixels down-right and up-right and the
+// nearest correct pixel to its right, this one continued along the row's line (edgeLine);
+// false (value untouched) when none is found.
+bool leftEdgeValue(const Mat& disp, const Mat& labels, const DisparityRange& range, int x, int y,
+                   float& value)
 {
     const uchar* lab = labels.ptr<uchar>(y);
     if (std::find(lab, lab + x, uchar(LABEL_CORRECT)) != lab + x) return false;
@@ -231,7 +261,12 @@ bool leftEdgeValue(const Mat& disp, const Mat& labels, int x, int y, float& valu
                                 nearestCorrect(disp, labels, x, y, 1, -1));
     const float inf = std::numeric_limits<float>::infinity();
     if (right < inf)
-        value = diag < inf && diag > right ? diag : right;
+    {
+        const int xr = int(std::find(lab + x, lab + disp.cols, uchar(LABEL_CORRECT)) - lab);
+        value = diag < inf && diag > right
+                    ? diag
+                    : edgeLine(disp.ptr<float>(y), lab, x, xr, disp.cols, range, right);
+    }
     else if (diag < inf)
         value = diag;
     else
@@ -241,7 +276,8 @@ bool leftEdgeValue(const Mat& disp, const Mat& labels, int x, int y, float& valu
 
 }  // namespace
 
-void fillInvalid(const Mat& disp, const Mat& labels, Mat& out, StageScratch<Mat>*)
+void fillInvalid(const Mat& disp, const Mat& labels, const DisparityRange& range, Mat& out,
+                 StageScratch<Mat>*)
 {
     CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
     CV_Assert(out.data != disp.data);
@@ -258,7 +294,7 @@ void fillInvalid(const Mat& disp, const Mat& labels, Mat& out, StageScratch<Mat>
                     continue;
                 }
                 float result = disp.at<float>(y, x);  // kept when nothing correct is found
-                bool found = leftEdgeValue(disp, labels, x, y, result);
+                bool found = leftEdgeValue(disp, labels, range, x, y, result);
                 if (l == LABEL_MISMATCH && !found)
                 {
                     float v[16];
@@ -299,7 +335,8 @@ void fillInvalid(const Mat& disp, const Mat& labels, Mat& out, StageScratch<Mat>
     });
 }
 
-void fillInvalid(const UMat& disp, const UMat& labels, UMat& out, StageScratch<UMat>* scratch)
+void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& range, UMat& out,
+                 StageScratch<UMat>* scratch)
 {
     CV_Assert(disp.type() == CV_32F && labels.type() == CV_8UC1 && labels.size() == disp.size());
     out.create(disp.size(), CV_32F);
@@ -349,6 +386,7 @@ void fillInvalid(const UMat& disp, const UMat& labels, UMat& out, StageScratch<U
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrReadOnly(bordered),
            lstride, cv::ocl::KernelArg::PtrReadOnly(dist), cv::ocl::KernelArg::PtrWriteOnly(out),
            cv::ocl::KernelArg::PtrReadOnly(steps), cv::ocl::KernelArg::PtrReadOnly(lsteps), maxR,
+           float(range.minDisparity), float(range.minDisparity + range.numDisparities - 1),
            disp.rows, disp.cols);
     size_t g[2];
     ocl::launch(k, "fill", 2, globalSize2D(disp.size(), g));

@@ -123,10 +123,11 @@ void refineOcclusions(const Mat& disp, const Mat& image, const Mat& labels, Mat&
 void refineOcclusions(const UMat& disp, const UMat& image, const UMat& labels, UMat& out);
 
 /** MC-CNN interpolation of the pixels not labelled correct (see cl/lr_check.cl); a pixel for
-which no correct pixel is found keeps its own value. */
-void fillInvalid(const Mat& disp, const Mat& labels, Mat& out,
+which no correct pixel is found keeps its own value. `range`: the values the left edge's
+extrapolation along a row's line is clamped to. */
+void fillInvalid(const Mat& disp, const Mat& labels, const DisparityRange& range, Mat& out,
                  StageScratch<Mat>* scratch = nullptr);
-void fillInvalid(const UMat& disp, const UMat& labels, UMat& out,
+void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& range, UMat& out,
                  StageScratch<UMat>* scratch = nullptr);
 
 /** Median of the valid values in a ksize x ksize window (ksize 3 or 5). */
