@@ -6,6 +6,11 @@
 // write exactly min_disp - 1). Labels: 0 = correct, 1 = mismatch, 2 = occlusion (or no value).
 // Options (-D): MEDIAN_R  radius of the median window (1 or 2), default 1.
 //               PIX_VEC   pixels per work-item of the median (1, 4, 8 or 16), default 1.
+//               WMF_CN    channels of weighted_median_fill's image (1 or 3), default 3: the
+//                         host sets it.
+//               WMF_TAPS, WMF_BINS  samples per row and column of weighted_median_fill's window,
+//                         default 9, and its histogram's bins, default 64 (the C++
+//                         reference's kWmfTaps and kWmfBins: change both).
 //               FILL_LINE_RUN, FILL_LINE_SLOPE  the left edge's line (edge_line): correct pixels
 //                         it is fitted to, default 24, and its steepest slope, default 0.25;
 //                         the C++ reference's kFillLineRun and kFillLineSlope, change both.
@@ -18,6 +23,15 @@
 #endif
 #ifndef PIX_VEC
 #define PIX_VEC 1
+#endif
+#ifndef WMF_CN
+#define WMF_CN 3
+#endif
+#ifndef WMF_TAPS
+#define WMF_TAPS 9
+#endif
+#ifndef WMF_BINS
+#define WMF_BINS 64
 #endif
 #ifndef FILL_LINE_RUN
 #define FILL_LINE_RUN 24
@@ -324,8 +338,8 @@ __kernel void fill_scan_lines(__global const uchar* label, int lstride, __global
 // clamped to [lo, hi]; `fallback` (that pixel's value) when one of them is not correct, the row
 // ends first, or the line is steeper than FILL_LINE_SLOPE (a depth edge, not a slanted surface).
 // `d`, `lab`: the row's disparities and bordered labels at x.
-inline float edge_line(__global const float* d, __global const uchar* lab, int x, int k0,
-                       int cols, float lo, float hi, float fallback)
+inline float edge_line(__global const float* d, __global const uchar* lab, int x, int k0, int cols,
+                       float lo, float hi, float fallback)
 {
     if (x + k0 + FILL_LINE_RUN > cols) return fallback;
     const float c = 0.5f * (float)(FILL_LINE_RUN - 1);
@@ -357,9 +371,8 @@ inline bool left_edge_value(__global const float* disp, __global const uchar* la
     if (k0 > 0)
     {
         float v0 = disp[idx + k0];
-        *value = diag < INFINITY && diag > v0
-                     ? diag
-                     : edge_line(disp + idx, lab, x, k0, cols, lo, hi, v0);
+        *value = diag < INFINITY && diag > v0 ? diag
+                                              : edge_line(disp + idx, lab, x, k0, cols, lo, hi, v0);
         return true;
     }
     if (!(diag < INFINITY)) return false;
@@ -372,8 +385,7 @@ inline bool left_edge_value(__global const float* disp, __global const uchar* la
 // steps to the nearest correct pixel along the lattice directions, which need no walk.
 __kernel void fill(__global const float* disp, __global const uchar* label, int lstride,
                    __global const ushort* dist, __global float* out, __global const int2* steps,
-                   __global const int* lsteps, int max_r, float lo, float hi, int rows,
-                   int cols)
+                   __global const int* lsteps, int max_r, float lo, float hi, int rows, int cols)
 {
     int x = get_global_id(0), y = get_global_id(1);
     if (x >= cols || y >= rows) return;
@@ -386,9 +398,8 @@ __kernel void fill(__global const float* disp, __global const uchar* label, int 
         return;
     }
     float result = disp[idx];
-    bool found =
-        dist[4 * plane + idx] == 0 &&
-        left_edge_value(disp, label + lidx, dist, idx, plane, x, cols, lo, hi, &result);
+    bool found = dist[4 * plane + idx] == 0 &&
+                 left_edge_value(disp, label + lidx, dist, idx, plane, x, cols, lo, hi, &result);
     if (l == LABEL_MISMATCH && !found)
     {
         float v[16];
@@ -441,6 +452,84 @@ __kernel void fill(__global const float* disp, __global const uchar* label, int 
             result = disp[idx + kr];
     }
     out[idx] = result;
+}
+
+// The fill's values smoothed where they were guessed (Rhemann et al. 2011): a pixel not labelled
+// correct takes the weighted median of WMF_TAPS x WMF_TAPS samples `step` pixels apart centred on
+// it (those outside the image left out), each weighted by weights[ky^2 + kx^2] (its distance in
+// samples, row 0 of the host's table) times weights[wstride + c] (c: the largest channel
+// difference of its colour and the pixel's in `image`), so that a streak of the background's
+// value across an object gives way to the object's own disparity. The median is read off a
+// histogram of WMF_BINS bins over [lo, hi], the samples' values, of a power-of-two width (so that
+// (v - lo) * inv is exact), interpolated linearly inside the bin where the weight crosses half
+// and clamped to [lo, hi]. Values below `lowest` (no disparity) are left out; a window without
+// any keeps the pixel's value. The same float operations in the same order as weightedMedianAt
+// of the C++ reference; the loop has no early exit (a sample outside the image or without a
+// disparity weighs 0 and reads a clamped pixel), so that the work-items do not diverge in it.
+__kernel void weighted_median_fill(__global const float* disp, __global const uchar* label,
+                                   __global const uchar* image, int img_step, int img_offset,
+                                   __global const float* weights, int wstride, __global float* out,
+                                   int step, float lowest, int rows, int cols)
+{
+    int x = get_global_id(0), y = get_global_id(1);
+    if (x >= cols || y >= rows) return;
+    int idx = y * cols + x;
+    if (label[idx] == LABEL_CORRECT)
+    {
+        out[idx] = disp[idx];
+        return;
+    }
+    image += img_offset;
+    __global const uchar* p = image + y * img_step + x * WMF_CN;
+    const int h = WMF_TAPS / 2;
+    float value[WMF_TAPS * WMF_TAPS], weight[WMF_TAPS * WMF_TAPS];
+    float total = 0.0f, lo = INFINITY, hi = -INFINITY;
+    for (int ky = -h; ky <= h; ++ky)
+    {
+        int yy = y + ky * step;
+        bool rowIn = yy >= 0 && yy < rows;
+        int yc = clamp(yy, 0, rows - 1);
+        for (int kx = -h; kx <= h; ++kx)
+        {
+            int xx = x + kx * step;
+            int xc = clamp(xx, 0, cols - 1);
+            float v = disp[yc * cols + xc];
+            bool ok = rowIn && xx >= 0 && xx < cols && v >= lowest;
+            __global const uchar* q = image + yc * img_step + xc * WMF_CN;
+            int m = 0;
+            for (int c = 0; c < WMF_CN; ++c) m = max(m, (int)abs_diff(p[c], q[c]));
+            float w = ok ? weights[ky * ky + kx * kx] * weights[wstride + m] : 0.0f;
+            int i = (ky + h) * WMF_TAPS + kx + h;
+            value[i] = v;
+            weight[i] = w;
+            total += w;
+            lo = ok ? fmin(lo, v) : lo;
+            hi = ok ? fmax(hi, v) : hi;
+        }
+    }
+    const int n = WMF_TAPS * WMF_TAPS;
+    if (!(total > 0.0f))
+    {
+        out[idx] = disp[idx];
+        return;
+    }
+    float width = 1.0f, inv = 1.0f;
+    while (hi - lo + 1.0f > (float)WMF_BINS * width)
+    {
+        width *= 2.0f;
+        inv *= 0.5f;
+    }
+    float hist[WMF_BINS];
+    for (int b = 0; b < WMF_BINS; ++b) hist[b] = 0.0f;
+    for (int i = 0; i < n; ++i)
+        if (weight[i] > 0.0f)
+            hist[min(WMF_BINS - 1, (int)((value[i] - lo) * inv + 0.5f))] += weight[i];
+    float mid = 0.5f * total, below = 0.0f;
+    int b = 0;
+    for (; b < WMF_BINS - 1 && below + hist[b] < mid; ++b) below += hist[b];
+    float frac = hist[b] > 0.0f ? (mid - below) / hist[b] : 0.5f;
+    float v = lo + width * ((float)b - 0.5f + frac);
+    out[idx] = v < lo ? lo : v > hi ? hi : v;
 }
 
 // Median of the valid values of the (2R+1)^2 window, clipped at the image border (lower median

@@ -52,7 +52,7 @@ template <class M> struct Buffers
     M wHorRight, wVertRight;        // the right view's CNN weights, computed with the left view's
     M censusFlip;                   // the right view's census, mirrored
     stages::FusedScratch<M> fused;  // likewise (p.fused)
-    M flipA, flipB, dispView, dispLeft, dispRight, labels, filled, median;
+    M flipA, flipB, dispView, dispLeft, dispRight, labels, filled, smoothed, median;
     M peakRatio, confidence;          // p.confidence: the left view's WTA peak ratio, the final map
     stages::StageScratch<M> scratch;  // the stages' intermediate maps
 
@@ -80,6 +80,7 @@ template <class M> struct Buffers
                  &dispRight,
                  &labels,
                  &filled,
+                 &smoothed,
                  &median,
                  &peakRatio,
                  &confidence,
@@ -91,7 +92,8 @@ template <class M> struct Buffers
                  &scratch.fillSteps,
                  &scratch.fillLineSteps,
                  &scratch.fillDist,
-                 &scratch.occlusionLabels };
+                 &scratch.occlusionLabels,
+                 &scratch.wmfWeights };
     }
 };
 
@@ -208,8 +210,11 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
         stages::refineOcclusions(buf.dispLeft, left, buf.labels, buf.scratch.occlusionLabels);
         stages::fillInvalid(buf.dispLeft, buf.scratch.occlusionLabels, p.range, buf.filled,
                             &buf.scratch);
-        result = &buf.filled;
         markStage(p, "left-right check + fill", false);
+        stages::weightedMedianFill(buf.filled, buf.scratch.occlusionLabels, left, p.range,
+                                   buf.smoothed, &buf.scratch);
+        result = &buf.smoothed;
+        markStage(p, "weighted median of the fill", false);
     }
     if (p.medianSize >= 3)
     {

@@ -85,6 +85,37 @@ TEST_P(LrCheckStage, OpenCLMatchesReferenceExactly)
     }
 }
 
+// The weighted median of the filled pixels: on the piecewise-constant maps (windows of a few
+// values) and on maps of independent random values over the whole range (windows wider than the
+// 64 bins: the power-of-two bin widths), with invalid pixels, random labels, the case's image
+// (1 or 3 channels, a view into a larger image for the ROI cases).
+TEST_P(LrCheckStage, WeightedMedianFillMatchesReferenceExactly)
+{
+    const StageCase c = GetParam();
+    stages::DisparityRange range{ c.minDisparity, c.numDisparities };
+    Mat storage;
+    const Mat image = dttest::caseImage(c, 43, storage);
+    RNG rng(44);
+    Mat noisy(c.size, CV_32F), labels(c.size, CV_8UC1);
+    rng.fill(noisy, RNG::UNIFORM, float(c.minDisparity) - 1.0f,
+             float(c.minDisparity + c.numDisparities - 1));
+    rng.fill(labels, RNG::UNIFORM, 0, 8);  // a quarter mismatch (1) or occlusion (2)
+    labels.setTo(stages::LABEL_CORRECT, labels > 2);
+    for (const Mat& d : { randomDisparity(c.size, range, 45), noisy })
+    {
+        Mat out;
+        stages::weightedMedianFill(d, labels, image, range, out);
+        UMat uout;
+        stages::weightedMedianFill(d.getUMat(ACCESS_READ), labels.getUMat(ACCESS_READ),
+                                   image.getUMat(ACCESS_READ), range, uout);
+        EXPECT_EQ(dttest::maxAbsDiff(out, uout.getMat(ACCESS_READ)), 0) << c;
+        const Mat correct = labels == stages::LABEL_CORRECT;
+        EXPECT_EQ(dttest::maxAbsDiff(out.setTo(0, ~correct), d.clone().setTo(0, ~correct)), 0)
+            << c;  // the correct pixels are kept
+        if (c.size.area() > 10000) EXPECT_GT(countNonZero((out != d) & ~correct), 1000) << c;
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(AwkwardSizes, LrCheckStage, ::testing::ValuesIn(dttest::stageCases()));
 
 using LrCheckOcl = dttest::OclStageTest;
@@ -196,6 +227,54 @@ TEST(LrCheckReference, LeftEdgeFillRule)
     labels.at<uchar>(1, 0) = stages::LABEL_CORRECT;  // a correct pixel on the left: MC-CNN's rule
     stages::fillInvalid(d, labels, range, out);
     EXPECT_EQ(out.at<float>(1, 1), 0.0f);
+}
+
+// The weighted median's rules on small maps: a streak of the background's value across an object
+// of another colour takes the object's disparity, a window of one value gives that value exactly,
+// values below the range weigh nothing, the correct pixels stay, and a bad image is an error.
+TEST(LrCheckReference, WeightedMedianFillRules)
+{
+    const stages::DisparityRange range{ 0, 64 };
+    // Left 20 columns grey 50 at d = 10, right 21 columns grey 200 at d = 30; the fill gave the
+    // background's 10 to the object's first two columns 20, 21 (not correct).
+    Mat img(15, 41, CV_8UC1, Scalar(50)), d(15, 41, CV_32F, Scalar(10.0f));
+    Mat labels(15, 41, CV_8UC1, Scalar(stages::LABEL_CORRECT)), out;
+    img.colRange(20, 41).setTo(200);
+    d.colRange(22, 41).setTo(30.0f);
+    labels.colRange(20, 22).setTo(stages::LABEL_OCCLUSION);
+    stages::weightedMedianFill(d, labels, img, range, out);
+    for (int y = 0; y < 15; ++y)
+        for (int x = 20; x < 22; ++x)
+        {
+            EXPECT_GE(out.at<float>(y, x), 29.5f) << x << "," << y;
+            EXPECT_LE(out.at<float>(y, x), 30.0f) << x << "," << y;
+        }
+    EXPECT_EQ(dttest::maxAbsDiff(out.colRange(0, 20), d.colRange(0, 20)), 0);
+    EXPECT_EQ(dttest::maxAbsDiff(out.colRange(22, 41), d.colRange(22, 41)), 0);
+    // One value in the window, with a pixel without disparity: that value, exactly.
+    Mat flat(21, 21, CV_32F, Scalar(17.25f));
+    Mat mixed(21, 21, CV_8UC1, Scalar(stages::LABEL_MISMATCH));
+    flat.at<float>(10, 10) = range.invalid();
+    stages::weightedMedianFill(flat, mixed, Mat(21, 21, CV_8UC3, Scalar(1, 2, 3)), range, out);
+    EXPECT_EQ(countNonZero(out != 17.25f), 0);
+    // Nothing valid in the window: the pixel keeps its value.
+    Mat none(3, 3, CV_32F, Scalar(range.invalid()));
+    stages::weightedMedianFill(none, mixed(Rect(0, 0, 3, 3)), Mat(3, 3, CV_8UC1, Scalar(0)), range,
+                               out);
+    EXPECT_EQ(countNonZero(out != range.invalid()), 0);
+    try
+    {
+        stages::weightedMedianFill(d, labels, img.colRange(0, 40), range, out);
+        ADD_FAILURE() << "an image of another size accepted";
+    }
+    catch (const cv::Exception& e)
+    {
+        EXPECT_NE(e.msg.find("expected an 8UC1 or 8UC3 image of the disparity's size"),
+                  std::string::npos)
+            << e.msg;
+    }
+    EXPECT_THROW(stages::weightedMedianFill(d, labels, Mat(15, 41, CV_16UC1), range, out),
+                 cv::Exception);
 }
 
 // A row whose left columns have nothing correct: its surface continued along the least-squares
@@ -358,6 +437,13 @@ TEST_F(LrCheckOcl, RefineOcclusionsMatchesReferenceOnTeddy)
     stages::fillInvalid(dl, out, range, filled);
     stages::fillInvalid(dl.getUMat(ACCESS_READ), uout, range, ufilled);
     EXPECT_EQ(dttest::maxAbsDiff(filled, ufilled.getMat(ACCESS_READ)), 0);
+    // and their weighted median on the real image
+    Mat smoothed;
+    UMat usmoothed;
+    stages::weightedMedianFill(filled, out, s.left, range, smoothed);
+    stages::weightedMedianFill(ufilled, uout, s.left.getUMat(ACCESS_READ), range, usmoothed);
+    EXPECT_EQ(dttest::maxAbsDiff(smoothed, usmoothed.getMat(ACCESS_READ)), 0);
+    EXPECT_GT(countNonZero(smoothed != filled), 1000);
 }
 
 TEST(LrCheckReference, RefineOcclusionsRules)

@@ -103,8 +103,9 @@ TEST(EndToEndWeights, LearnedWeightsRunOnARealPairOnBothPaths)
     }
     EXPECT_TRUE(sawCnn);
     // census and fused cost + DT + WTA per view, both views' edge weights in one batch, then
-    // check/fill and median
-    EXPECT_EQ(times.size(), 7u);
+    // check/fill, the fill's weighted median and the median
+    EXPECT_EQ(times.size(), 8u);
+    EXPECT_EQ(times[times.size() - 2].first, "weighted median of the fill");
 }
 
 TEST(ApiWeights, ImageTooSmallForTheNetwork)

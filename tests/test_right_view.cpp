@@ -80,7 +80,7 @@ TEST(RightView, NegatedRightDisparityMatchesTheRightGroundTruth)
 // venus: the filter trusts most pixels (a wrong sign would make it trust none), 99.9 % of the
 // filtered values lie in the range (the rest are the filter's own divisions by a smoothed
 // confidence near 0: 38 pixels measured), and the bad-2 rate in the ROI is not above the input's
-// (measured 1.26 % -> 0.31 %).
+// (measured 0.85 % -> 0.32 %).
 TEST(RightView, WlsFilterWithBothViewsIsValidAndNotWorse)
 {
     const dttest::Scene s = dttest::loadScene("middlebury2001", "venus");

@@ -13,7 +13,7 @@
 namespace cv { namespace dt {
 
 /** @brief Dense stereo matcher: census+SAD cost volume, domain-transform aggregation, WTA,
-left-right check and MC-CNN style filling.
+left-right check, MC-CNN style filling and a colour-weighted median of the filled pixels.
 
 Usage:
 @code

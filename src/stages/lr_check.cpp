@@ -392,6 +392,132 @@ void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& ran
     ocl::launch(k, "fill", 2, globalSize2D(disp.size(), g));
 }
 
+namespace {
+
+// weighted_median_fill of cl/lr_check.cl: its window, histogram size and weights.
+constexpr int kWmfTaps = 9;   // WMF_TAPS: samples per row and per column of the window
+constexpr int kWmfStep = 5;   // pixels between two samples: the window spans 41x41 pixels
+constexpr int kWmfBins = 64;  // WMF_BINS
+constexpr float kWmfSigmaSpace = 20.0f, kWmfSigmaColour = 10.0f;
+
+// The weights as one table (row 0: exp(-r^2 / sigma_s^2) for the samples' r^2 = step^2 k,
+// k = 0..2 (taps / 2)^2; row 1: exp(-c / sigma_c) for the largest channel difference
+// c = 0..255), computed once on the host in float so that both paths multiply the same values.
+const Mat& wmfWeights()
+{
+    static const Mat table = [] {
+        const int h = kWmfTaps / 2;
+        Mat t(2, std::max(2 * h * h + 1, 256), CV_32F, Scalar(0));
+        for (int k = 0; k <= 2 * h * h; ++k)
+            t.at<float>(0, k) =
+                std::exp(-float(k * kWmfStep * kWmfStep) / (kWmfSigmaSpace * kWmfSigmaSpace));
+        for (int c = 0; c < 256; ++c) t.at<float>(1, c) = std::exp(-float(c) / kWmfSigmaColour);
+        return t;
+    }();
+    return table;
+}
+
+// The weighted median at (x, y) of the window's samples (wmfWeights: distance and colour
+// difference to the pixel), or the pixel's own value when the window holds no disparity; the
+// same loops and float operations as weighted_median_fill of the kernel.
+float weightedMedianAt(const Mat& disp, const Mat& image, float lowest, int x, int y)
+{
+    const float* ws = wmfWeights().ptr<float>(0);
+    const float* wc = wmfWeights().ptr<float>(1);
+    const int cn = image.channels(), h = kWmfTaps / 2;
+    const uchar* p = image.ptr<uchar>(y) + x * cn;
+    float value[kWmfTaps * kWmfTaps], weight[kWmfTaps * kWmfTaps];
+    int n = 0;
+    float total = 0.0f, lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (int ky = -h; ky <= h; ++ky)
+    {
+        const int yy = y + ky * kWmfStep;
+        if (yy < 0 || yy >= disp.rows) continue;
+        for (int kx = -h; kx <= h; ++kx)
+        {
+            const int xx = x + kx * kWmfStep;
+            if (xx < 0 || xx >= disp.cols) continue;
+            const float v = disp.at<float>(yy, xx);
+            if (!(v >= lowest)) continue;
+            const float w =
+                ws[ky * ky + kx * kx] * wc[colourDiff(p, image.ptr<uchar>(yy) + xx * cn, cn)];
+            value[n] = v;
+            weight[n++] = w;
+            total += w;
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+    }
+    if (!(total > 0.0f)) return disp.at<float>(y, x);
+    // bins of a power-of-two width, so that (v - lo) * inv is exact
+    float width = 1.0f, inv = 1.0f;
+    while (hi - lo + 1.0f > float(kWmfBins) * width)
+    {
+        width *= 2.0f;
+        inv *= 0.5f;
+    }
+    float hist[kWmfBins] = {};
+    for (int i = 0; i < n; ++i)
+        hist[std::min(kWmfBins - 1, int((value[i] - lo) * inv + 0.5f))] += weight[i];
+    const float mid = 0.5f * total;
+    float below = 0.0f;
+    int b = 0;
+    for (; b < kWmfBins - 1 && below + hist[b] < mid; ++b) below += hist[b];
+    const float frac = hist[b] > 0.0f ? (mid - below) / hist[b] : 0.5f;
+    const float v = lo + width * (float(b) - 0.5f + frac);
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
+void checkWeightedMedianInputs(const Size& dispSize, int dispType, const Size& imageSize,
+                               int imageType, const Size& labelsSize, int labelsType)
+{
+    CV_Assert(dispType == CV_32F && labelsType == CV_8UC1 && labelsSize == dispSize);
+    if (imageSize != dispSize || (imageType != CV_8UC1 && imageType != CV_8UC3))
+        CV_Error(Error::StsBadArg,
+                 cv::format("opencv_dt: weightedMedianFill of a %dx%d disparity with a %dx%d image "
+                            "of type %d; expected an 8UC1 or 8UC3 image of the disparity's size",
+                            dispSize.width, dispSize.height, imageSize.width, imageSize.height,
+                            imageType));
+}
+
+}  // namespace
+
+void weightedMedianFill(const Mat& filled, const Mat& labels, const Mat& image,
+                        const DisparityRange& range, Mat& out, StageScratch<Mat>*)
+{
+    checkWeightedMedianInputs(filled.size(), filled.type(), image.size(), image.type(),
+                              labels.size(), labels.type());
+    CV_Assert(out.data != filled.data);
+    out.create(filled.size(), CV_32F);
+    const float lowest = range.lowestValid();
+    parallel_for_(Range(0, filled.rows), [&](const Range& r) {
+        for (int y = r.start; y < r.end; ++y)
+            for (int x = 0; x < filled.cols; ++x)
+                out.at<float>(y, x) = labels.at<uchar>(y, x) == LABEL_CORRECT
+                                          ? filled.at<float>(y, x)
+                                          : weightedMedianAt(filled, image, lowest, x, y);
+    });
+}
+
+void weightedMedianFill(const UMat& filled, const UMat& labels, const UMat& image,
+                        const DisparityRange& range, UMat& out, StageScratch<UMat>* scratch)
+{
+    checkWeightedMedianInputs(filled.size(), filled.type(), image.size(), image.type(),
+                              labels.size(), labels.type());
+    out.create(filled.size(), CV_32F);
+    StageScratch<UMat> own;
+    UMat& weights = (scratch ? *scratch : own).wmfWeights;
+    if (weights.empty()) wmfWeights().copyTo(weights);
+    cv::ocl::Kernel k = ocl::getKernel("lr_check", "weighted_median_fill",
+                                       cv::format("-D WMF_CN=%d", image.channels()));
+    k.args(cv::ocl::KernelArg::PtrReadOnly(filled), cv::ocl::KernelArg::PtrReadOnly(labels),
+           cv::ocl::KernelArg::ReadOnlyNoSize(image), cv::ocl::KernelArg::PtrReadOnly(weights),
+           int(weights.step / sizeof(float)), cv::ocl::KernelArg::PtrWriteOnly(out), kWmfStep,
+           range.lowestValid(), filled.rows, filled.cols);
+    size_t g[2];
+    ocl::launch(k, "weighted_median_fill", 2, globalSize2D(filled.size(), g));
+}
+
 void medianFilter(const Mat& disp, int ksize, const DisparityRange& range, Mat& out)
 {
     CV_Assert(disp.type() == CV_32F && (ksize == 3 || ksize == 5));

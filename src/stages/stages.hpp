@@ -34,6 +34,7 @@ template <class M> struct StageScratch
     M fillLabels, fillSteps, fillLineSteps, fillDist;  //!< fillInvalid on UMats: the bordered
                                                        //!< labels, fill_steps, the scans' steps
     M occlusionLabels;  //!< the pipeline's labels after refineOcclusions, for the fill
+    M wmfWeights;       //!< weightedMedianFill on UMats: its weight tables, uploaded once
 };
 
 // ---- stage 1: grayscale, census, cost volume (cl/cost_volume.cl) --------------------------
@@ -129,6 +130,18 @@ void fillInvalid(const Mat& disp, const Mat& labels, const DisparityRange& range
                  StageScratch<Mat>* scratch = nullptr);
 void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& range, UMat& out,
                  StageScratch<UMat>* scratch = nullptr);
+
+/** The pixels not labelled correct (after fillInvalid) replaced by the weighted median of the
+disparities of 9x9 samples 5 pixels apart (a 41x41 window), each weighted by its distance and
+its colour difference to the
+pixel in `image` (8UC1 or 8UC3, the disparity's size), as Rhemann et al. 2011 smooth their
+filled pixels: the fill's streaks take the disparity of the surface of the pixel's colour. */
+void weightedMedianFill(const Mat& filled, const Mat& labels, const Mat& image,
+                        const DisparityRange& range, Mat& out,
+                        StageScratch<Mat>* scratch = nullptr);
+void weightedMedianFill(const UMat& filled, const UMat& labels, const UMat& image,
+                        const DisparityRange& range, UMat& out,
+                        StageScratch<UMat>* scratch = nullptr);
 
 /** Median of the valid values in a ksize x ksize window (ksize 3 or 5). */
 void medianFilter(const Mat& disp, int ksize, const DisparityRange& range, Mat& out);
