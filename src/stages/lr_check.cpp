@@ -148,24 +148,26 @@ int occlusionEnd(const float* d, const uchar* lab, const uchar* im, int cn, int 
     return e;
 }
 
-void checkRefineInputs(int dispType, Size dispSize, int imageType, Size imageSize, int labelsType,
-                       Size labelsSize)
+// The inputs of the stages that read the left image beside a disparity map and its labels
+// (refineOcclusions, weightedMedianFill): an 8UC1 or 8UC3 image of the disparity's size.
+void checkGuidedInputs(const char* stage, int dispType, Size dispSize, int imageType,
+                       Size imageSize, int labelsType, Size labelsSize)
 {
     CV_Assert(dispType == CV_32F && labelsType == CV_8UC1 && labelsSize == dispSize);
     if (imageSize != dispSize || (imageType != CV_8UC1 && imageType != CV_8UC3))
         CV_Error(Error::StsBadArg,
-                 cv::format("opencv_dt: refineOcclusions of a %dx%d disparity with a %dx%d image "
-                            "of type %d; expected an 8UC1 or 8UC3 image of the disparity's size",
-                            dispSize.width, dispSize.height, imageSize.width, imageSize.height,
-                            imageType));
+                 cv::format("opencv_dt: %s of a %dx%d disparity with a %dx%d image of type %d; "
+                            "expected an 8UC1 or 8UC3 image of the disparity's size",
+                            stage, dispSize.width, dispSize.height, imageSize.width,
+                            imageSize.height, imageType));
 }
 
 }  // namespace
 
 void refineOcclusions(const Mat& disp, const Mat& image, const Mat& labels, Mat& out)
 {
-    checkRefineInputs(disp.type(), disp.size(), image.type(), image.size(), labels.type(),
-                      labels.size());
+    checkGuidedInputs("refineOcclusions", disp.type(), disp.size(), image.type(), image.size(),
+                      labels.type(), labels.size());
     CV_Assert(out.data != labels.data);
     const int cols = disp.cols, cn = image.channels();
     out.create(labels.size(), CV_8UC1);
@@ -198,8 +200,8 @@ void refineOcclusions(const Mat& disp, const Mat& image, const Mat& labels, Mat&
 
 void refineOcclusions(const UMat& disp, const UMat& image, const UMat& labels, UMat& out)
 {
-    checkRefineInputs(disp.type(), disp.size(), image.type(), image.size(), labels.type(),
-                      labels.size());
+    checkGuidedInputs("refineOcclusions", disp.type(), disp.size(), image.type(), image.size(),
+                      labels.type(), labels.size());
     out.create(labels.size(), CV_8UC1);
     cv::ocl::Kernel k = ocl::getKernel("lr_check", "refine_occlusions");
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::ReadOnlyNoSize(image),
@@ -468,25 +470,13 @@ float weightedMedianAt(const Mat& disp, const Mat& image, float lowest, int x, i
     return v < lo ? lo : v > hi ? hi : v;
 }
 
-void checkWeightedMedianInputs(const Size& dispSize, int dispType, const Size& imageSize,
-                               int imageType, const Size& labelsSize, int labelsType)
-{
-    CV_Assert(dispType == CV_32F && labelsType == CV_8UC1 && labelsSize == dispSize);
-    if (imageSize != dispSize || (imageType != CV_8UC1 && imageType != CV_8UC3))
-        CV_Error(Error::StsBadArg,
-                 cv::format("opencv_dt: weightedMedianFill of a %dx%d disparity with a %dx%d image "
-                            "of type %d; expected an 8UC1 or 8UC3 image of the disparity's size",
-                            dispSize.width, dispSize.height, imageSize.width, imageSize.height,
-                            imageType));
-}
-
 }  // namespace
 
 void weightedMedianFill(const Mat& filled, const Mat& labels, const Mat& image,
                         const DisparityRange& range, Mat& out, StageScratch<Mat>*)
 {
-    checkWeightedMedianInputs(filled.size(), filled.type(), image.size(), image.type(),
-                              labels.size(), labels.type());
+    checkGuidedInputs("weightedMedianFill", filled.type(), filled.size(), image.type(),
+                      image.size(), labels.type(), labels.size());
     CV_Assert(out.data != filled.data);
     out.create(filled.size(), CV_32F);
     const float lowest = range.lowestValid();
@@ -502,8 +492,8 @@ void weightedMedianFill(const Mat& filled, const Mat& labels, const Mat& image,
 void weightedMedianFill(const UMat& filled, const UMat& labels, const UMat& image,
                         const DisparityRange& range, UMat& out, StageScratch<UMat>* scratch)
 {
-    checkWeightedMedianInputs(filled.size(), filled.type(), image.size(), image.type(),
-                              labels.size(), labels.type());
+    checkGuidedInputs("weightedMedianFill", filled.type(), filled.size(), image.type(),
+                      image.size(), labels.type(), labels.size());
     out.create(filled.size(), CV_32F);
     StageScratch<UMat> own;
     UMat& weights = (scratch ? *scratch : own).wmfWeights;
