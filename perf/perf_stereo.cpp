@@ -181,10 +181,9 @@ std::string stageKey(std::string name)
     for (const char* view : { "left view: ", "right view: " })
         if (name.rfind(view, 0) == 0) name = name.substr(std::strlen(view));
     const std::pair<const char*, const char*> keys[] = {
-        { "fused", "cost+dt+wta" },   { "census + cost", "census+cost" },
-        { "census", "census" },       { "edge weights", "edges" },
-        { "domain transform", "dt" }, { "winner", "wta" },
-        { "left-right", "lr+fill" },  { "median", "median" }
+        { "fused", "cost+dt+wta" },  { "census + cost", "census+cost" }, { "census", "census" },
+        { "edge weights", "edges" }, { "domain transform", "dt" },       { "winner", "wta" },
+        { "left-right", "lr+fill" }, { "weighted median", "wmf" },       { "median", "median" }
     };
     for (const auto& k : keys)
         if (name.find(k.first) != std::string::npos) return k.second;

@@ -118,12 +118,12 @@ for b in rows:
 # Device time per stage (OpenCL profiling events, one profiled compute() per row) and memory.
 dev = [b for b in rows if "ms:device" in b]
 if dev:
-    order = ["census+cost", "census", "edges", "dt", "wta", "cost+dt+wta", "lr+fill", "median"]
+    order = ["census+cost", "census", "edges", "dt", "wta", "cost+dt+wta", "lr+fill", "wmf", "median"]
     keys = sorted({k[3:] for b in dev for k in b if k.startswith("ms:") and k != "ms:device"},
                   key=lambda k: (order.index(k) if k in order else len(order), k))
     print()
     print("Device time per stage (ms, both views summed; OpenCL profiling events of one extra compute() with "
-          "setProfiling(true), see getStageDeviceTimes) and device memory held (getDeviceMemoryUsage):")
+          "setProfiling(true), see getStageDeviceTimes; wmf = the weighted median of the fill) and device memory held (getDeviceMemoryUsage):")
     print()
     print("| size/ndisp | method | " + " | ".join(keys) + " | device total | wall time | device memory MiB |")
     print("|---|---|" + "---:|" * (len(keys) + 3))
