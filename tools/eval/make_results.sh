@@ -78,6 +78,8 @@ COMMIT="$(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 
   echo "\`stereo_dt_eval $BREAKDOWN_DATA --methods=dt --tables=breakdown\` ($(python3 -c 'import json,sys; print(len(json.load(open(sys.argv[1]))))' "$BREAKDOWN_DATA") pairs; \`dt\` = StereoDTMatcher defaults, classical edge weights; invalid pixels counted as errors; the per-region numbers for every metric and both policies are in the tool's CSV/JSON)."
   echo
   sed '/^## Where the errors are$/,+1d' "$TMP/breakdown.md"
+  echo
+  echo "What each step of the fill changed here (\`refine_occlusions\`, the left edge's extrapolation and line, the weighted median of the fill), measured against the step before: docs/pipeline.md, stage 5."
   if [ -f "$TMP/perf.json" ]; then
     echo
     echo "# Speed"
