@@ -347,6 +347,16 @@ public:
         Lock lock(mutex_);
         subpixel_ = v;
     }
+    bool getFillSmoothing() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return fillSmoothing_;
+    }
+    void setFillSmoothing(bool v) CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        fillSmoothing_ = v;
+    }
     int getExecutionMode() const CV_OVERRIDE
     {
         Lock lock(mutex_);
@@ -444,9 +454,9 @@ public:
            << speckleWindowSize_ << "speckleRange" << speckleRange_ << "disp12MaxDiff"
            << disp12MaxDiff_ << "alpha" << alpha_ << "sigmaSpatial" << sigmaSpatial_ << "sigmaColor"
            << sigmaColor_ << "dtIterations" << dtIterations_ << "medianSize" << medianSize_
-           << "subpixel" << int(subpixel_) << "executionMode" << executionMode_
-           << "confidenceEnabled" << int(confidenceEnabled_) << "weights"
-           << weightsPath_;  // "" = classical, or weights given from memory
+           << "subpixel" << int(subpixel_) << "fillSmoothing" << int(fillSmoothing_)
+           << "executionMode" << executionMode_ << "confidenceEnabled" << int(confidenceEnabled_)
+           << "weights" << weightsPath_;  // "" = classical, or weights given from memory
     }
 
     void read(const FileNode& fn) CV_OVERRIDE
@@ -479,6 +489,7 @@ public:
         readInt(fn, "dtIterations", [&](int v) { t.setDTIterations(v); });
         readInt(fn, "medianSize", [&](int v) { t.setMedianSize(v); });
         readInt(fn, "subpixel", [&](int v) { t.setSubpixel(v != 0); });
+        readInt(fn, "fillSmoothing", [&](int v) { t.setFillSmoothing(v != 0); });
         readInt(fn, "executionMode", [&](int v) { t.setExecutionMode(v); });
         readInt(fn, "confidenceEnabled", [&](int v) { t.setConfidenceEnabled(v != 0); });
         copyParams(t);
@@ -501,6 +512,7 @@ private:
         dtIterations_ = o.dtIterations_;
         medianSize_ = o.medianSize_;
         subpixel_ = o.subpixel_;
+        fillSmoothing_ = o.fillSmoothing_;
         executionMode_ = o.executionMode_;
         profiling_ = o.profiling_;
         confidenceEnabled_ = o.confidenceEnabled_;
@@ -648,6 +660,7 @@ private:
         p.dtIterations = dtIterations_;
         p.subpixel = subpixel_;
         p.lrCheck = disp12MaxDiff_ >= 0;
+        p.fillSmoothing = fillSmoothing_;
         p.maxDiff = float(std::max(disp12MaxDiff_, 0));
         p.medianSize = medianSize_ >= 3 ? medianSize_ : 0;
         p.confidence = confidenceEnabled_;
@@ -787,6 +800,7 @@ private:
     double alpha_ = 0.43, sigmaSpatial_ = 60.0, sigmaColor_ = 60.0;
     int dtIterations_ = 1, medianSize_ = 5;
     bool subpixel_ = true;
+    bool fillSmoothing_ = true;
     int executionMode_ = EXEC_AUTO;
     bool profiling_ = false;
     bool confidenceEnabled_ = false;

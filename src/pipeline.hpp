@@ -26,7 +26,8 @@ struct PipelineParams
     float sigmaSpatial, sigmaColor;
     int dtIterations;
     bool subpixel;
-    bool lrCheck;  // check + fill
+    bool lrCheck;               // check + fill
+    bool fillSmoothing = true;  // the fill's weighted median (with lrCheck)
     float maxDiff;
     int medianSize;  // 0 = off, 3 or 5
     // Cost volume, DT and WTA in the fused kernels (stages/fused.hpp); false: the simple ones,
@@ -210,11 +211,15 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
         stages::refineOcclusions(buf.dispLeft, left, buf.labels, buf.scratch.occlusionLabels);
         stages::fillInvalid(buf.dispLeft, buf.scratch.occlusionLabels, p.range, buf.filled,
                             &buf.scratch);
+        result = &buf.filled;
         markStage(p, "left-right check + fill", false);
-        stages::weightedMedianFill(buf.filled, buf.scratch.occlusionLabels, left, p.range,
-                                   buf.smoothed, &buf.scratch);
-        result = &buf.smoothed;
-        markStage(p, "weighted median of the fill", false);
+        if (p.fillSmoothing)
+        {
+            stages::weightedMedianFill(buf.filled, buf.scratch.occlusionLabels, left, p.range,
+                                       buf.smoothed, &buf.scratch);
+            result = &buf.smoothed;
+            markStage(p, "weighted median of the fill", false);
+        }
     }
     if (p.medianSize >= 3)
     {

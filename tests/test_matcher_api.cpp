@@ -25,6 +25,7 @@ Ptr<StereoDTMatcher> customized()
     m->setDTIterations(3);
     m->setMedianSize(5);
     m->setSubpixel(false);
+    m->setFillSmoothing(false);
     m->setExecutionMode(StereoDTMatcher::EXEC_REFERENCE);
     return m;
 }
@@ -43,6 +44,7 @@ void expectSameParams(const Ptr<StereoDTMatcher>& a, const Ptr<StereoDTMatcher>&
     EXPECT_EQ(a->getDTIterations(), b->getDTIterations());
     EXPECT_EQ(a->getMedianSize(), b->getMedianSize());
     EXPECT_EQ(a->getSubpixel(), b->getSubpixel());
+    EXPECT_EQ(a->getFillSmoothing(), b->getFillSmoothing());
     EXPECT_EQ(a->getExecutionMode(), b->getExecutionMode());
 }
 
@@ -62,6 +64,7 @@ TEST(ApiParameters, DefaultsAndName)
     EXPECT_DOUBLE_EQ(m->getSigmaColor(), 60.0);
     EXPECT_EQ(m->getMedianSize(), 5);
     EXPECT_TRUE(m->getSubpixel());
+    EXPECT_TRUE(m->getFillSmoothing());
     EXPECT_EQ(m->getExecutionMode(), StereoDTMatcher::EXEC_AUTO);
     EXPECT_EQ(m->getDefaultName(), "StereoDTMatcher");
     EXPECT_EQ(m->getDefaultName().find('.'), std::string::npos);

@@ -142,3 +142,31 @@ TEST(EndToEnd, SpeckleFilterRemovesSmallBlobs)
     m->compute(s.left, s.right, dRef);
     EXPECT_GE(identicalFraction(d, dRef), 0.995);
 }
+
+// setFillSmoothing(false) skips the weighted median of the filled pixels (its profiling stage is
+// gone, more than 1 % of the disparities change); on teddy the smoothing lowers bad-2.
+TEST(EndToEnd, FillSmoothingOffSkipsTheWeightedMedian)
+{
+    const dttest::Scene s = dttest::loadScene("middlebury2003", "teddy");
+    for (int mode : { int(StereoDTMatcher::EXEC_OPENCL), int(StereoDTMatcher::EXEC_REFERENCE) })
+    {
+        Ptr<StereoDTMatcher> m = matcher(s.ndisp, mode);
+        m->setProfiling(true);
+        Mat_<float> on, off;
+        m->compute(s.left, s.right, on);
+        auto hasStage = [&] {
+            for (const auto& t : m->getStageTimes())
+                if (t.first == "weighted median of the fill") return true;
+            return false;
+        };
+        EXPECT_TRUE(hasStage()) << mode;
+        m->setFillSmoothing(false);
+        m->compute(s.left, s.right, off);
+        EXPECT_FALSE(hasStage()) << mode;
+        EXPECT_GT(countNonZero(on != off), int(on.total() / 100)) << mode;
+        const double bOn = dttest::badPercent(on, s.gt, 2.0f),
+                     bOff = dttest::badPercent(off, s.gt, 2.0f);
+        std::printf("[          ] teddy bad-2: fill smoothing on %.2f%%, off %.2f%%\n", bOn, bOff);
+        EXPECT_LT(bOn, bOff) << mode;
+    }
+}

@@ -200,6 +200,20 @@ public:
     */
     CV_WRAP virtual void setSubpixel(bool subpixel) = 0;
 
+    /** @brief Whether the disparities the fill guessed (pixels that fail the left-right check)
+    are smoothed by a colour-weighted median of their neighbourhood.
+    @return the setting; default true
+    */
+    CV_WRAP virtual bool getFillSmoothing() const = 0;
+    /** @brief Turns the colour-weighted median of the filled pixels on or off. On, each filled
+    pixel takes the disparity of the nearby surface of its colour (fewer errors at occlusions and
+    on textureless surfaces, docs/pipeline.md stage 5); off saves its time (the `wmf` column of
+    docs/results.md, "Speed"). Needs the left-right check (disp12MaxDiff >= 0); without it there is
+    no fill to smooth.
+    @param smoothing whether to smooth the filled pixels
+    */
+    CV_WRAP virtual void setFillSmoothing(bool smoothing) = 0;
+
     /** @brief Where compute() runs.
     @return one of ExecutionMode; default EXEC_AUTO
     */

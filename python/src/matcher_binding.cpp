@@ -159,6 +159,8 @@ void defParameters(MatcherClass& cls)
            &StereoDTMatcher::setMedianSize);
     defOwn(cls, "Subpixel", "subpixel", &StereoDTMatcher::getSubpixel,
            &StereoDTMatcher::setSubpixel);
+    defOwn(cls, "FillSmoothing", "smoothing", &StereoDTMatcher::getFillSmoothing,
+           &StereoDTMatcher::setFillSmoothing);
     defOwn(cls, "ExecutionMode", "mode", &StereoDTMatcher::getExecutionMode,
            &StereoDTMatcher::setExecutionMode);
     defOwn(cls, "Profiling", "profiling", &StereoDTMatcher::getProfiling,

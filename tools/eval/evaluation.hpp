@@ -74,6 +74,7 @@ inline const std::map<std::string, std::function<void(StereoDTMatcher&, double)>
         { "medianSize", [](StereoDTMatcher& m, double v) { m.setMedianSize(int(v)); } },
         { "disp12MaxDiff", [](StereoDTMatcher& m, double v) { m.setDisp12MaxDiff(int(v)); } },
         { "subpixel", [](StereoDTMatcher& m, double v) { m.setSubpixel(v != 0); } },
+        { "fillSmoothing", [](StereoDTMatcher& m, double v) { m.setFillSmoothing(v != 0); } },
         { "executionMode", [](StereoDTMatcher& m, double v) { m.setExecutionMode(int(v)); } },
     };
     return setters;
@@ -139,7 +140,8 @@ inline Method makeDTMethod(const std::string& id, const std::string& weights,
       << d->getWeightsInfo() << ": blockSize " << d->getBlockSize() << ", alpha " << d->getAlpha()
       << ", DT iterations " << d->getDTIterations() << ", median " << d->getMedianSize()
       << ", subpixel " << d->getSubpixel() << ", disp12MaxDiff " << d->getDisp12MaxDiff()
-      << " (LR check + fill), speckle " << d->getSpeckleWindowSize() << "/" << d->getSpeckleRange()
+      << " (LR check + fill, fill smoothing " << d->getFillSmoothing() << "), speckle "
+      << d->getSpeckleWindowSize() << "/" << d->getSpeckleRange()
       << "; numDisparities = scene ndisp; BGR input";
     m.params = p.str();
     m.run = [weights, params](const Mat& l, const Mat& r, int ndisp) {
