@@ -258,17 +258,15 @@ bool leftEdgeValue(const Mat& disp, const Mat& labels, const DisparityRange& ran
 {
     const uchar* lab = labels.ptr<uchar>(y);
     if (std::find(lab, lab + x, uchar(LABEL_CORRECT)) != lab + x) return false;
-    const float right = nearestCorrect(disp, labels, x, y, 1, 0);
+    const float inf = std::numeric_limits<float>::infinity();
+    const int xr = int(std::find(lab + x, lab + disp.cols, uchar(LABEL_CORRECT)) - lab);
+    const float right = xr < disp.cols ? disp.at<float>(y, xr) : inf;
     const float diag = std::min(nearestCorrect(disp, labels, x, y, 1, 1),
                                 nearestCorrect(disp, labels, x, y, 1, -1));
-    const float inf = std::numeric_limits<float>::infinity();
     if (right < inf)
-    {
-        const int xr = int(std::find(lab + x, lab + disp.cols, uchar(LABEL_CORRECT)) - lab);
         value = diag < inf && diag > right
                     ? diag
                     : edgeLine(disp.ptr<float>(y), lab, x, xr, disp.cols, range, right);
-    }
     else if (diag < inf)
         value = diag;
     else
