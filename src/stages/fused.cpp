@@ -158,8 +158,7 @@ void checkPlan(const FusedPlan& plan, Size size, const DisparityRange& range)
                             "range (fusedPlan)",
                             plan.size.width, plan.size.height, plan.range.minDisparity,
                             plan.range.minDisparity + plan.range.numDisparities - 1, size.width,
-                            size.height, range.minDisparity,
-                            range.minDisparity + range.numDisparities - 1));
+                            size.height, range.minDisparity, range.last()));
 }
 
 }  // namespace

@@ -32,7 +32,7 @@ const float kDirY[16] = { 0.0f,  0.3826834f,  0.7071068f,  0.9238795f,
 // within it), so a larger value or NaN (weights gone wrong) is written as invalid, on both paths.
 inline float validAtMost(const DisparityRange& range)
 {
-    return float(range.minDisparity + range.numDisparities - 1) + 0.5f;
+    return float(range.last()) + 0.5f;
 }
 
 inline void insertSorted(float* v, int& n, float val)
@@ -245,7 +245,7 @@ float edgeLine(const float* d, const uchar* lab, int x, int xr, int cols, const 
     const float slope = moment / (n * (n * n - 1.0f) / 12.0f);
     if (!(std::fabs(slope) <= kFillLineSlope)) return fallback;
     const float v = sum / n + slope * (float(x - xr) - c);
-    const float lo = float(r.minDisparity), hi = float(r.minDisparity + r.numDisparities - 1);
+    const float lo = float(r.minDisparity), hi = float(r.last());
     return v < lo ? lo : v > hi ? hi : v;
 }
 
@@ -386,8 +386,7 @@ void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& ran
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::PtrReadOnly(bordered),
            lstride, cv::ocl::KernelArg::PtrReadOnly(dist), cv::ocl::KernelArg::PtrWriteOnly(out),
            cv::ocl::KernelArg::PtrReadOnly(steps), cv::ocl::KernelArg::PtrReadOnly(lsteps), maxR,
-           float(range.minDisparity), float(range.minDisparity + range.numDisparities - 1),
-           disp.rows, disp.cols);
+           float(range.minDisparity), float(range.last()), disp.rows, disp.cols);
     size_t g[2];
     ocl::launch(k, "fill", 2, globalSize2D(disp.size(), g));
 }
@@ -597,8 +596,8 @@ void toOutput(const UMat& disp, const DisparityRange& range, UMat& out, bool neg
     const char* name = out.type() == CV_16S ? "to_disp16s" : "to_disp32f";
     cv::ocl::Kernel k = ocl::getKernel("lr_check", name);
     k.args(cv::ocl::KernelArg::PtrReadOnly(disp), cv::ocl::KernelArg::WriteOnlyNoSize(out),
-           disp.rows, disp.cols, range.minDisparity, range.minDisparity + range.numDisparities - 1,
-           outputSign(negate), outputInvalid(range, negate));
+           disp.rows, disp.cols, range.minDisparity, range.last(), outputSign(negate),
+           outputInvalid(range, negate));
     size_t g[2];
     ocl::launch(k, name, 2, globalSize2D(disp.size(), g));
 }

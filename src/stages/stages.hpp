@@ -19,6 +19,8 @@ struct DisparityRange
     int minDisparity = 0;
     int numDisparities = 1;
     float invalid() const { return float(minDisparity - 1); }
+    /** The range's last disparity. */
+    int last() const { return minDisparity + numDisparities - 1; }
     /** The least value that is a disparity: anything below (or NaN) means "no disparity". */
     float lowestValid() const { return float(minDisparity) - 0.5f; }
 };
@@ -133,9 +135,9 @@ void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& ran
 
 /** The pixels not labelled correct (after fillInvalid) replaced by the weighted median of the
 disparities of 9x9 samples 5 pixels apart (a 41x41 window), each weighted by its distance and
-its colour difference to the
-pixel in `image` (8UC1 or 8UC3, the disparity's size), as Rhemann et al. 2011 smooth their
-filled pixels: the fill's streaks take the disparity of the surface of the pixel's colour. */
+its colour difference to the pixel in `image` (8UC1 or 8UC3, the disparity's size), as Rhemann
+et al. 2011 smooth their filled pixels: the fill's streaks take the disparity of the surface of
+the pixel's colour. */
 void weightedMedianFill(const Mat& filled, const Mat& labels, const Mat& image,
                         const DisparityRange& range, Mat& out,
                         StageScratch<Mat>* scratch = nullptr);
