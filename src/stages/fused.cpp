@@ -157,8 +157,8 @@ void checkPlan(const FusedPlan& plan, Size size, const DisparityRange& range)
                             "view is %dx%d, disparities %d..%d; expected a plan of its size and "
                             "range (fusedPlan)",
                             plan.size.width, plan.size.height, plan.range.minDisparity,
-                            plan.range.minDisparity + plan.range.numDisparities - 1, size.width,
-                            size.height, range.minDisparity, range.last()));
+                            plan.range.last(), size.width, size.height, range.minDisparity,
+                            range.last()));
 }
 
 }  // namespace
