@@ -11,6 +11,8 @@
 //               WMF_TAPS, WMF_BINS  samples per row and column of weighted_median_fill's window,
 //                         default 9, and its histogram's bins, default 64 (the C++
 //                         reference's kWmfTaps and kWmfBins: change both).
+//               OCC_MARGIN  pixels refine_occlusions looks past the disparity step for the object's
+//                         edge, default 8 (the C++ reference's kOcclusionMargin: change both).
 //               FILL_LINE_RUN, FILL_LINE_SLOPE  the left edge's line (edge_line): correct pixels
 //                         it is fitted to, default 24, and its steepest slope, default 0.25;
 //                         the C++ reference's kFillLineRun and kFillLineSlope, change both.
@@ -126,12 +128,16 @@ __kernel void lr_check(__global const float* disp_left, __global const float* di
 // the foreground's disparity and the labelled occlusion lies beside it. One work-item per row:
 // a run of pixels not labelled correct whose right neighbour is nearer than its left one by
 // gap > 1 (the foreground on the right: an occlusion of the left view) takes the correct pixels
-// after it up to the first colour edge within ceil(gap) pixels (the largest channel difference of
-// two neighbours >= OCC_EDGE_MIN), when each of them is nearer in colour to the background
-// (the run's left neighbour) than to the edge's first pixel; a run that holds an occlusion or
-// was widened becomes all occlusion, so that the fill gives it the background.
+// after it up to the first colour edge within ceil(gap) + OCC_MARGIN pixels (the largest channel
+// difference of two neighbours >= OCC_EDGE_MIN; the margin because the aggregation fattens the
+// foreground by about its support, whatever the step), when each of them is nearer in colour to
+// the background (the run's left neighbour) than to the edge's first pixel; a run that holds an
+// occlusion or was widened becomes all occlusion, so that the fill gives it the background.
 // `image`: the left view (cn = 1 or 3 channels, row step img_step, offset img_offset).
 #define OCC_EDGE_MIN 16
+#ifndef OCC_MARGIN
+#define OCC_MARGIN 8
+#endif
 
 inline int colour_diff(__global const uchar* p, __global const uchar* q, int cn)
 {
@@ -149,7 +155,7 @@ inline int occlusion_end(__global const float* d, __global const uchar* lab,
     if (!(gap > 1.0f)) return b;
     int steps = (int)gap;  // ceil(gap): gap < 2^22
     if ((float)steps < gap) ++steps;
-    int hi = min(cols - 1, b + steps), e = b;
+    int hi = min(cols - 1, b + steps + OCC_MARGIN), e = b;
     for (int k = b + 1; k <= hi && lab[k] == LABEL_CORRECT && e == b; ++k)
         if (colour_diff(im + k * cn, im + (k - 1) * cn, cn) >= OCC_EDGE_MIN) e = k;
     for (int k = b; k < e; ++k)

@@ -462,13 +462,20 @@ TEST(LrCheckReference, RefineOcclusionsRules)
         EXPECT_EQ(int(out.at<uchar>(0, x)),
                   x >= 5 && x < 10 ? int(stages::LABEL_OCCLUSION) : int(stages::LABEL_CORRECT))
             << x;
-    // An edge beyond the disparity step (7 + ceil(9 - 2) = 14 < 15): nothing widened, the run
-    // (it holds an occlusion) all occlusion.
-    img.setTo(Scalar(50));
-    img.at<uchar>(0, 15) = 200;
-    stages::refineOcclusions(d, img, lab, out);
-    EXPECT_EQ(widened(lab, out), 0);
-    EXPECT_EQ(int(out.at<uchar>(0, 6)), int(stages::LABEL_OCCLUSION));
+    // The same row 32 pixels long, its colour edge past the disparity step: within the step and
+    // the margin for the aggregation's fattening (7 + ceil(9 - 2) + 8 = 22) it is the widening's
+    // end; beyond (23), nothing widened, the run (it holds an occlusion) all occlusion.
+    Mat dLong(1, 32, CV_32F, Scalar(9.0f)), labLong(1, 32, CV_8UC1, Scalar(stages::LABEL_CORRECT));
+    dLong.colRange(0, 5).setTo(Scalar(2.0f));
+    lab.colRange(0, 16).copyTo(labLong.colRange(0, 16));
+    for (const int edge : { 22, 23 })
+    {
+        Mat imgLong(1, 32, CV_8UC1, Scalar(50));
+        imgLong.colRange(edge, 32).setTo(Scalar(200));
+        stages::refineOcclusions(dLong, imgLong, labLong, out);
+        EXPECT_EQ(widened(labLong, out), edge == 22 ? 22 - 7 : 0) << edge;
+        EXPECT_EQ(int(out.at<uchar>(0, 6)), int(stages::LABEL_OCCLUSION)) << edge;
+    }
     // A foreground on the left (a step down): no occlusion of the left view, nothing widened;
     // a run of mismatches alone stays as it is.
     Mat flipped, lab2(1, 16, CV_8UC1, Scalar(stages::LABEL_CORRECT));

@@ -123,6 +123,7 @@ namespace {
 
 // refine_occlusions of cl/lr_check.cl, the same comparisons.
 constexpr int kOcclusionEdgeMin = 16;
+constexpr int kOcclusionMargin = 8;  // OCC_MARGIN
 
 int colourDiff(const uchar* p, const uchar* q, int cn)
 {
@@ -137,7 +138,7 @@ int occlusionEnd(const float* d, const uchar* lab, const uchar* im, int cn, int 
     if (a == 0 || b >= cols) return b;
     const float gap = d[b] - d[a - 1];
     if (!(gap > 1.0f)) return b;
-    const int hi = std::min(cols - 1, b + int(std::ceil(gap)));
+    const int hi = std::min(cols - 1, b + int(std::ceil(gap)) + kOcclusionMargin);
     int e = b;
     for (int k = b + 1; k <= hi && lab[k] == LABEL_CORRECT && e == b; ++k)
         if (colourDiff(im + k * cn, im + (k - 1) * cn, cn) >= kOcclusionEdgeMin) e = k;
