@@ -117,6 +117,14 @@ for b in rows:
     print("| %s | %s | %.1f | %.1f | %d | %.2f | %.1f | %s | %s |" % (b["_c"], b["_m"], b["real_time"], b["_median"],
           b["iterations"], b.get("Mpix", 0), b.get("Mpix*disp", 0), "%.2f" % (b["real_time"] / r) if r else "-",
           b.get("label", "")))
+# The fill's weighted median (issue #20): DT_Mat against DT_Mat_NoFillSmoothing, same size.
+for b in rows:
+    off = [o for o in rows if o["_m"] == "DT_Mat_NoFillSmoothing" and o["_c"] == b["_c"]]
+    if b["_m"] == "DT_Mat" and off:
+        print()
+        print("The fill's weighted median (setFillSmoothing) at %s: DT_Mat %.1f ms against %.1f ms without it "
+              "(DT_Mat_NoFillSmoothing), %.1f %% of compute()." % (b["_c"], b["real_time"], off[0]["real_time"],
+              100.0 * (b["real_time"] - off[0]["real_time"]) / b["real_time"]))
 # Device time per stage (OpenCL profiling events, one profiled compute() per row) and memory.
 dev = [b for b in rows if "ms:device" in b]
 if dev:
