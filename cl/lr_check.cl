@@ -128,11 +128,13 @@ __kernel void lr_check(__global const float* disp_left, __global const float* di
 // the foreground's disparity and the labelled occlusion lies beside it. One work-item per row:
 // a run of pixels not labelled correct whose right neighbour is nearer than its left one by
 // gap > 1 (the foreground on the right: an occlusion of the left view) takes the correct pixels
-// after it up to the first colour edge within ceil(gap) + OCC_MARGIN pixels (the largest channel
+// after it up to a colour edge within ceil(gap) + OCC_MARGIN pixels (the largest channel
 // difference of two neighbours >= OCC_EDGE_MIN; the margin because the aggregation fattens the
-// foreground by about its support, whatever the step), when each of them is nearer in colour to
-// the background (the run's left neighbour) than to the edge's first pixel; a run that holds an
-// occlusion or was widened becomes all occlusion, so that the fill gives it the background.
+// foreground by about its support, whatever the step): the last such edge before which each
+// pixel from the run on is nearer in colour to the background (the run's left neighbour) than to
+// the edge's first pixel, so that a texture edge of the background does not stop it; a run that
+// holds an occlusion or was widened becomes all occlusion, so that the fill gives it the
+// background.
 // `image`: the left view (cn = 1 or 3 channels, row step img_step, offset img_offset).
 #define OCC_EDGE_MIN 16
 #ifndef OCC_MARGIN
@@ -146,7 +148,17 @@ inline int colour_diff(__global const uchar* p, __global const uchar* q, int cn)
     return m;
 }
 
-// The end of the widening of run [a, b) (b: its first correct pixel), or b when none.
+// Whether each pixel of [b, e) is nearer in colour to the background (pixel bg) than to e.
+inline bool nearer_background(__global const uchar* im, int cn, int bg, int b, int e)
+{
+    for (int k = b; k < e; ++k)
+        if (colour_diff(im + k * cn, im + bg * cn, cn) >= colour_diff(im + k * cn, im + e * cn, cn))
+            return false;
+    return true;
+}
+
+// The end of the widening of run [a, b) (b: its first correct pixel), or b when none: the last of
+// the range's colour edges up to which every pixel from b is nearer the background's colour.
 inline int occlusion_end(__global const float* d, __global const uchar* lab,
                          __global const uchar* im, int cn, int a, int b, int cols)
 {
@@ -156,12 +168,12 @@ inline int occlusion_end(__global const float* d, __global const uchar* lab,
     int steps = (int)gap;  // ceil(gap): gap < 2^22
     if ((float)steps < gap) ++steps;
     int hi = min(cols - 1, b + steps + OCC_MARGIN), e = b;
-    for (int k = b + 1; k <= hi && lab[k] == LABEL_CORRECT && e == b; ++k)
-        if (colour_diff(im + k * cn, im + (k - 1) * cn, cn) >= OCC_EDGE_MIN) e = k;
-    for (int k = b; k < e; ++k)
-        if (colour_diff(im + k * cn, im + (a - 1) * cn, cn) >=
-            colour_diff(im + k * cn, im + e * cn, cn))
-            return b;
+    for (int k = b + 1; k <= hi && lab[k] == LABEL_CORRECT; ++k)
+    {
+        if (colour_diff(im + k * cn, im + (k - 1) * cn, cn) < OCC_EDGE_MIN) continue;
+        if (!nearer_background(im, cn, a - 1, b, k)) break;
+        e = k;
+    }
     return e;
 }
 

@@ -476,6 +476,21 @@ TEST(LrCheckReference, RefineOcclusionsRules)
         EXPECT_EQ(widened(labLong, out), edge == 22 ? 22 - 7 : 0) << edge;
         EXPECT_EQ(int(out.at<uchar>(0, 6)), int(stages::LABEL_OCCLUSION)) << edge;
     }
+    // A texture edge inside the fattened band (12 -> 60 at 8, both far from the foreground's 200):
+    // the widening goes on to the object's edge at 10, the last edge up to which every pixel is
+    // nearer the background's colour (12 at x = 4) than the edge's.
+    img.setTo(Scalar(200));
+    img.colRange(0, 8).setTo(Scalar(12));
+    img.colRange(8, 10).setTo(Scalar(60));
+    stages::refineOcclusions(d, img, lab, out);
+    EXPECT_EQ(widened(lab, out), 3);  // 7, 8, 9
+    EXPECT_EQ(int(out.at<uchar>(0, 10)), int(stages::LABEL_CORRECT));
+    // ... but not past an edge where a pixel before it is nearer the edge's colour (60 at 8..9
+    // against 200 from 10, the background 12: 60 is nearer 12 than 200, so that edge is taken;
+    // with 160 at 8..9, they are nearer 200 and the widening stops at the texture edge at 8).
+    img.colRange(8, 10).setTo(Scalar(160));
+    stages::refineOcclusions(d, img, lab, out);
+    EXPECT_EQ(widened(lab, out), 1);  // 7
     // A foreground on the left (a step down): no occlusion of the left view, nothing widened;
     // a run of mismatches alone stays as it is.
     Mat flipped, lab2(1, 16, CV_8UC1, Scalar(stages::LABEL_CORRECT));

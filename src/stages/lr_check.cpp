@@ -132,7 +132,17 @@ int colourDiff(const uchar* p, const uchar* q, int cn)
     return m;
 }
 
-// The end of the widening of run [a, b) (b: its first correct pixel), or b when none.
+// Whether each pixel of [b, e) is nearer in colour to the background (pixel bg) than to e.
+bool nearerBackground(const uchar* im, int cn, int bg, int b, int e)
+{
+    for (int k = b; k < e; ++k)
+        if (colourDiff(im + k * cn, im + bg * cn, cn) >= colourDiff(im + k * cn, im + e * cn, cn))
+            return false;
+    return true;
+}
+
+// The end of the widening of run [a, b) (b: its first correct pixel), or b when none: the last of
+// the range's colour edges up to which every pixel from b is nearer the background's colour.
 int occlusionEnd(const float* d, const uchar* lab, const uchar* im, int cn, int a, int b, int cols)
 {
     if (a == 0 || b >= cols) return b;
@@ -140,12 +150,12 @@ int occlusionEnd(const float* d, const uchar* lab, const uchar* im, int cn, int 
     if (!(gap > 1.0f)) return b;
     const int hi = std::min(cols - 1, b + int(std::ceil(gap)) + kOcclusionMargin);
     int e = b;
-    for (int k = b + 1; k <= hi && lab[k] == LABEL_CORRECT && e == b; ++k)
-        if (colourDiff(im + k * cn, im + (k - 1) * cn, cn) >= kOcclusionEdgeMin) e = k;
-    for (int k = b; k < e; ++k)
-        if (colourDiff(im + k * cn, im + (a - 1) * cn, cn) >=
-            colourDiff(im + k * cn, im + e * cn, cn))
-            return b;
+    for (int k = b + 1; k <= hi && lab[k] == LABEL_CORRECT; ++k)
+    {
+        if (colourDiff(im + k * cn, im + (k - 1) * cn, cn) < kOcclusionEdgeMin) continue;
+        if (!nearerBackground(im, cn, a - 1, b, k)) break;
+        e = k;
+    }
     return e;
 }
 

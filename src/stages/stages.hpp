@@ -118,11 +118,11 @@ void lrCheck(const UMat& dispLeft, const UMat& dispRight, const DisparityRange& 
 
 /** Widens the occlusions the check found to the object's edge (see cl/lr_check.cl,
 refine_occlusions): on a row, where a run of pixels not labelled correct has a nearer (larger)
-disparity on its right than on its left, the correct pixels after it up to the first colour edge
-of `image` (8UC1 or 8UC3, the left view) within the disparity step and 8 more pixels (the
-aggregation's fattening) become occlusions when their
-colour is nearer the background's; a run that holds an occlusion or was widened becomes all
-occlusion, so that the fill gives it the background. `disp`: the left disparity lrCheck saw. */
+disparity on its right than on its left, the correct pixels after it become occlusions up to the
+last colour edge of `image` (8UC1 or 8UC3, the left view) within the disparity step and 8 more
+pixels (the aggregation's fattening) before which their colour is nearer the background's than
+the edge's; a run that holds an occlusion or was widened becomes all occlusion, so that the fill
+gives it the background. `disp`: the left disparity lrCheck saw. */
 void refineOcclusions(const Mat& disp, const Mat& image, const Mat& labels, Mat& out);
 void refineOcclusions(const UMat& disp, const UMat& image, const UMat& labels, UMat& out);
 
