@@ -13,6 +13,9 @@
 //                         reference's kWmfTaps and kWmfBins: change both).
 //               OCC_MARGIN  pixels refine_occlusions looks past the disparity step for the object's
 //                         edge, default 8 (the C++ reference's kOcclusionMargin: change both).
+//               OCC_ISLAND_RUN, OCC_ISLAND_COLOUR  the islands of correct pixels refine_occlusions
+//                         makes occlusions (occlusion_island): shorter than 6 pixels, colour
+//                         difference below 24 (kOcclusionIslandRun, kOcclusionIslandColour).
 //               FILL_LINE_RUN, FILL_LINE_SLOPE  the left edge's line (edge_line): correct pixels
 //                         it is fitted to, default 24, and its steepest slope, default 0.25;
 //                         the C++ reference's kFillLineRun and kFillLineSlope, change both.
@@ -140,6 +143,12 @@ __kernel void lr_check(__global const float* disp_left, __global const float* di
 #ifndef OCC_MARGIN
 #define OCC_MARGIN 8
 #endif
+#ifndef OCC_ISLAND_RUN
+#define OCC_ISLAND_RUN 6
+#endif
+#ifndef OCC_ISLAND_COLOUR
+#define OCC_ISLAND_COLOUR 24
+#endif
 
 inline int colour_diff(__global const uchar* p, __global const uchar* q, int cn)
 {
@@ -177,6 +186,23 @@ inline int occlusion_end(__global const float* d, __global const uchar* lab,
     return e;
 }
 
+// Whether the correct run [a, b) (0 < a, b < cols) is an island of an occlusion: shorter than
+// OCC_ISLAND_RUN, beside an occlusion and of the colour of the pixels on both sides of it (largest
+// channel difference < OCC_ISLAND_COLOUR). The aggregation leaves such islands with the
+// foreground's disparity inside the background it occludes, where the fill would take them for the
+// background; a thin object (a pole) has a colour of its own and stays.
+inline bool occlusion_island(__global const uchar* o, __global const uchar* im, int cn, int a,
+                             int b)
+{
+    if (b - a >= OCC_ISLAND_RUN || (o[a - 1] != LABEL_OCCLUSION && o[b] != LABEL_OCCLUSION))
+        return false;
+    for (int k = a; k < b; ++k)
+        if (colour_diff(im + k * cn, im + (a - 1) * cn, cn) >= OCC_ISLAND_COLOUR ||
+            colour_diff(im + k * cn, im + b * cn, cn) >= OCC_ISLAND_COLOUR)
+            return false;
+    return true;
+}
+
 __kernel void refine_occlusions(__global const float* disp, __global const uchar* image,
                                 int img_step, int img_offset, int cn, __global const uchar* label,
                                 __global uchar* out, int rows, int cols)
@@ -203,6 +229,19 @@ __kernel void refine_occlusions(__global const float* disp, __global const uchar
         if (occluded || e > x)
             for (int k = a; k < e || k < x; ++k) o[k] = LABEL_OCCLUSION;
         x = e > x ? e : x;
+    }
+    // then the islands, left to right on the widened labels (this work-item's own writes)
+    for (x = 0; x < cols;)
+    {
+        if (o[x] != LABEL_CORRECT)
+        {
+            ++x;
+            continue;
+        }
+        int a = x;
+        while (x < cols && o[x] == LABEL_CORRECT) ++x;
+        if (a > 0 && x < cols && occlusion_island(o, im, cn, a, x))
+            for (int k = a; k < x; ++k) o[k] = LABEL_OCCLUSION;
     }
 }
 

@@ -491,6 +491,29 @@ TEST(LrCheckReference, RefineOcclusionsRules)
     img.colRange(8, 10).setTo(Scalar(160));
     stages::refineOcclusions(d, img, lab, out);
     EXPECT_EQ(widened(lab, out), 1);  // 7
+    // Islands: correct runs shorter than 6 pixels beside an occlusion, of the colour on both
+    // sides, become occlusion (the fill would take their foreground value for the background);
+    // one of a colour of its own (a pole) stays, and so does a run of 6.
+    {
+        Mat flat(1, 16, CV_32F, Scalar(2.0f)),
+            islands(1, 16, CV_8UC1, Scalar(stages::LABEL_CORRECT));
+        for (const int x : { 2, 3, 5, 6, 13 }) islands.at<uchar>(0, x) = stages::LABEL_OCCLUSION;
+        Mat grey(1, 16, CV_8UC1, Scalar(50));
+        stages::refineOcclusions(flat, grey, islands, out);
+        EXPECT_EQ(int(out.at<uchar>(0, 4)), int(stages::LABEL_OCCLUSION));  // island of 1
+        for (const int x : { 0, 1, 7, 8, 9, 10, 11, 12, 14, 15 })  // edge runs, the run of 6
+            EXPECT_EQ(int(out.at<uchar>(0, x)), int(stages::LABEL_CORRECT)) << x;
+        grey.at<uchar>(0, 4) = 80;  // 30 from both sides: a pole
+        stages::refineOcclusions(flat, grey, islands, out);
+        EXPECT_EQ(int(out.at<uchar>(0, 4)), int(stages::LABEL_CORRECT));
+        islands.at<uchar>(0, 13) = stages::LABEL_MISMATCH;  // the run 7..12 of 6 beside mismatches
+        islands.at<uchar>(0, 6) = stages::LABEL_MISMATCH;
+        islands.at<uchar>(0, 5) = stages::LABEL_MISMATCH;
+        grey.at<uchar>(0, 4) = 50;
+        stages::refineOcclusions(flat, grey, islands, out);
+        EXPECT_EQ(int(out.at<uchar>(0, 4)), int(stages::LABEL_OCCLUSION));  // occlusion on its left
+        EXPECT_EQ(int(out.at<uchar>(0, 10)), int(stages::LABEL_CORRECT));
+    }
     // A foreground on the left (a step down): no occlusion of the left view, nothing widened;
     // a run of mismatches alone stays as it is.
     Mat flipped, lab2(1, 16, CV_8UC1, Scalar(stages::LABEL_CORRECT));

@@ -123,7 +123,8 @@ namespace {
 
 // refine_occlusions of cl/lr_check.cl, the same comparisons.
 constexpr int kOcclusionEdgeMin = 16;
-constexpr int kOcclusionMargin = 8;  // OCC_MARGIN
+constexpr int kOcclusionMargin = 8;                                  // OCC_MARGIN
+constexpr int kOcclusionIslandRun = 6, kOcclusionIslandColour = 24;  // OCC_ISLAND_RUN, _COLOUR
 
 int colourDiff(const uchar* p, const uchar* q, int cn)
 {
@@ -157,6 +158,36 @@ int occlusionEnd(const float* d, const uchar* lab, const uchar* im, int cn, int 
         e = k;
     }
     return e;
+}
+
+// occlusion_island of the kernel: the correct run [a, b) (0 < a, b < cols) of the labels `o` is
+// short, beside an occlusion and of the colour of the pixels on both sides of it.
+bool occlusionIsland(const uchar* o, const uchar* im, int cn, int a, int b)
+{
+    if (b - a >= kOcclusionIslandRun || (o[a - 1] != LABEL_OCCLUSION && o[b] != LABEL_OCCLUSION))
+        return false;
+    for (int k = a; k < b; ++k)
+        if (colourDiff(im + k * cn, im + (a - 1) * cn, cn) >= kOcclusionIslandColour ||
+            colourDiff(im + k * cn, im + b * cn, cn) >= kOcclusionIslandColour)
+            return false;
+    return true;
+}
+
+// Makes the islands of a row's widened labels occlusions, left to right.
+void fillOcclusionIslands(uchar* o, const uchar* im, int cn, int cols)
+{
+    for (int x = 0; x < cols;)
+    {
+        if (o[x] != LABEL_CORRECT)
+        {
+            ++x;
+            continue;
+        }
+        const int a = x;
+        while (x < cols && o[x] == LABEL_CORRECT) ++x;
+        if (a > 0 && x < cols && occlusionIsland(o, im, cn, a, x))
+            std::fill(o + a, o + x, uchar(LABEL_OCCLUSION));
+    }
 }
 
 // The inputs of the stages that read the left image beside a disparity map and its labels
@@ -205,6 +236,7 @@ void refineOcclusions(const Mat& disp, const Mat& image, const Mat& labels, Mat&
                 if (occluded || e > x) std::fill(o + a, o + std::max(e, x), uchar(LABEL_OCCLUSION));
                 x = std::max(e, x);
             }
+            fillOcclusionIslands(o, im, cn, cols);
         }
     });
 }
