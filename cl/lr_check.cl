@@ -16,6 +16,8 @@
 //               OCC_ISLAND_RUN, OCC_ISLAND_COLOUR  the islands of correct pixels refine_occlusions
 //                         makes occlusions (occlusion_island): shorter than 6 pixels, colour
 //                         difference below 24 (kOcclusionIslandRun, kOcclusionIslandColour).
+//               OCC_PASSES  passes of widening and islands, default 2 (kOcclusionPasses): an
+//                         island made occlusion joins two runs, which the next pass widens.
 //               FILL_LINE_RUN, FILL_LINE_SLOPE  the left edge's line (edge_line): correct pixels
 //                         it is fitted to, default 24, and its steepest slope, default 0.25;
 //                         the C++ reference's kFillLineRun and kFillLineSlope, change both.
@@ -137,7 +139,8 @@ __kernel void lr_check(__global const float* disp_left, __global const float* di
 // pixel from the run on is nearer in colour to the background (the run's left neighbour) than to
 // the edge's first pixel, so that a texture edge of the background does not stop it; a run that
 // holds an occlusion or was widened becomes all occlusion, so that the fill gives it the
-// background.
+// background. Then the islands (occlusion_island) become occlusion, and both steps run again
+// (OCC_PASSES): an island joins two runs, which the next pass widens.
 // `image`: the left view (cn = 1 or 3 channels, row step img_step, offset img_offset).
 #define OCC_EDGE_MIN 16
 #ifndef OCC_MARGIN
@@ -148,6 +151,9 @@ __kernel void lr_check(__global const float* disp_left, __global const float* di
 #endif
 #ifndef OCC_ISLAND_COLOUR
 #define OCC_ISLAND_COLOUR 24
+#endif
+#ifndef OCC_PASSES
+#define OCC_PASSES 2
 #endif
 
 inline int colour_diff(__global const uchar* p, __global const uchar* q, int cn)
@@ -203,6 +209,47 @@ inline bool occlusion_island(__global const uchar* o, __global const uchar* im, 
     return true;
 }
 
+// One pass of the widening over a row's labels `o`, in place: it reads only the pixels after the
+// run it widens, which it has not written yet, so in place is the same as from a copy.
+inline void widen_occlusions(__global const float* d, __global const uchar* im, int cn,
+                             __global uchar* o, int cols)
+{
+    int x = 0;
+    while (x < cols)
+    {
+        if (o[x] == LABEL_CORRECT)
+        {
+            ++x;
+            continue;
+        }
+        int a = x;
+        bool occluded = false;
+        for (; x < cols && o[x] != LABEL_CORRECT; ++x) occluded |= o[x] == LABEL_OCCLUSION;
+        int e = occlusion_end(d, o, im, cn, a, x, cols);
+        if (occluded || e > x)
+            for (int k = a; k < e || k < x; ++k) o[k] = LABEL_OCCLUSION;
+        x = e > x ? e : x;
+    }
+}
+
+// Makes the islands of a row's widened labels occlusions, left to right.
+inline void fill_occlusion_islands(__global uchar* o, __global const uchar* im, int cn, int cols)
+{
+    int x = 0;
+    while (x < cols)
+    {
+        if (o[x] != LABEL_CORRECT)
+        {
+            ++x;
+            continue;
+        }
+        int a = x;
+        while (x < cols && o[x] == LABEL_CORRECT) ++x;
+        if (a > 0 && x < cols && occlusion_island(o, im, cn, a, x))
+            for (int k = a; k < x; ++k) o[k] = LABEL_OCCLUSION;
+    }
+}
+
 __kernel void refine_occlusions(__global const float* disp, __global const uchar* image,
                                 int img_step, int img_offset, int cn, __global const uchar* label,
                                 __global uchar* out, int rows, int cols)
@@ -214,34 +261,11 @@ __kernel void refine_occlusions(__global const float* disp, __global const uchar
     __global const uchar* im = image + img_offset + y * img_step;
     __global uchar* o = out + y * cols;
     for (int x = 0; x < cols; ++x) o[x] = lab[x];
-    int x = 0;
-    while (x < cols)
+    // (this work-item reads back only its own writes)
+    for (int pass = 0; pass < OCC_PASSES; ++pass)
     {
-        if (lab[x] == LABEL_CORRECT)
-        {
-            ++x;
-            continue;
-        }
-        int a = x;
-        bool occluded = false;
-        for (; x < cols && lab[x] != LABEL_CORRECT; ++x) occluded |= lab[x] == LABEL_OCCLUSION;
-        int e = occlusion_end(d, lab, im, cn, a, x, cols);
-        if (occluded || e > x)
-            for (int k = a; k < e || k < x; ++k) o[k] = LABEL_OCCLUSION;
-        x = e > x ? e : x;
-    }
-    // then the islands, left to right on the widened labels (this work-item's own writes)
-    for (x = 0; x < cols;)
-    {
-        if (o[x] != LABEL_CORRECT)
-        {
-            ++x;
-            continue;
-        }
-        int a = x;
-        while (x < cols && o[x] == LABEL_CORRECT) ++x;
-        if (a > 0 && x < cols && occlusion_island(o, im, cn, a, x))
-            for (int k = a; k < x; ++k) o[k] = LABEL_OCCLUSION;
+        widen_occlusions(d, im, cn, o, cols);
+        fill_occlusion_islands(o, im, cn, cols);
     }
 }
 

@@ -125,6 +125,7 @@ namespace {
 constexpr int kOcclusionEdgeMin = 16;
 constexpr int kOcclusionMargin = 8;                                  // OCC_MARGIN
 constexpr int kOcclusionIslandRun = 6, kOcclusionIslandColour = 24;  // OCC_ISLAND_RUN, _COLOUR
+constexpr int kOcclusionPasses = 2;                                  // OCC_PASSES
 
 int colourDiff(const uchar* p, const uchar* q, int cn)
 {
@@ -171,6 +172,26 @@ bool occlusionIsland(const uchar* o, const uchar* im, int cn, int a, int b)
             colourDiff(im + k * cn, im + b * cn, cn) >= kOcclusionIslandColour)
             return false;
     return true;
+}
+
+// One pass of the widening over a row's labels `o`, in place: it reads only the pixels after the
+// run it widens, which it has not written yet, so in place is the same as from a copy.
+void widenOcclusions(const float* d, const uchar* im, int cn, uchar* o, int cols)
+{
+    for (int x = 0; x < cols;)
+    {
+        if (o[x] == LABEL_CORRECT)
+        {
+            ++x;
+            continue;
+        }
+        const int a = x;
+        bool occluded = false;
+        for (; x < cols && o[x] != LABEL_CORRECT; ++x) occluded |= o[x] == LABEL_OCCLUSION;
+        const int e = occlusionEnd(d, o, im, cn, a, x, cols);
+        if (occluded || e > x) std::fill(o + a, o + std::max(e, x), uchar(LABEL_OCCLUSION));
+        x = std::max(e, x);
+    }
 }
 
 // Makes the islands of a row's widened labels occlusions, left to right.
@@ -221,22 +242,11 @@ void refineOcclusions(const Mat& disp, const Mat& image, const Mat& labels, Mat&
             const uchar* im = image.ptr<uchar>(y);
             uchar* o = out.ptr<uchar>(y);
             std::copy(lab, lab + cols, o);
-            for (int x = 0; x < cols;)
+            for (int pass = 0; pass < kOcclusionPasses; ++pass)
             {
-                if (lab[x] == LABEL_CORRECT)
-                {
-                    ++x;
-                    continue;
-                }
-                const int a = x;
-                bool occluded = false;
-                for (; x < cols && lab[x] != LABEL_CORRECT; ++x)
-                    occluded |= lab[x] == LABEL_OCCLUSION;
-                const int e = occlusionEnd(d, lab, im, cn, a, x, cols);
-                if (occluded || e > x) std::fill(o + a, o + std::max(e, x), uchar(LABEL_OCCLUSION));
-                x = std::max(e, x);
+                widenOcclusions(d, im, cn, o, cols);
+                fillOcclusionIslands(o, im, cn, cols);
             }
-            fillOcclusionIslands(o, im, cn, cols);
         }
     });
 }

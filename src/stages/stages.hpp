@@ -122,7 +122,9 @@ disparity on its right than on its left, the correct pixels after it become occl
 last colour edge of `image` (8UC1 or 8UC3, the left view) within the disparity step and 8 more
 pixels (the aggregation's fattening) before which their colour is nearer the background's than
 the edge's; a run that holds an occlusion or was widened becomes all occlusion, so that the fill
-gives it the background. `disp`: the left disparity lrCheck saw. */
+gives it the background. Then islands, runs of fewer than 6 correct pixels beside an occlusion
+with the colour of both sides, become occlusion too; both steps run twice. `disp`: the left
+disparity lrCheck saw. */
 void refineOcclusions(const Mat& disp, const Mat& image, const Mat& labels, Mat& out);
 void refineOcclusions(const UMat& disp, const UMat& image, const UMat& labels, UMat& out);
 
