@@ -14,8 +14,9 @@
 //               OCC_MARGIN  pixels refine_occlusions looks past the disparity step for the object's
 //                         edge, default 8 (the C++ reference's kOcclusionMargin: change both).
 //               OCC_ISLAND_RUN, OCC_ISLAND_COLOUR  the islands of correct pixels refine_occlusions
-//                         makes occlusions (occlusion_island): shorter than 6 pixels, colour
-//                         difference below 24 (kOcclusionIslandRun, kOcclusionIslandColour).
+//                         makes occlusions (occlusion_island): shorter than OCC_ISLAND_RUN
+//                         pixels, default 6, colour difference below OCC_ISLAND_COLOUR, default
+//                         24 (the C++ reference's kOcclusionIslandRun, kOcclusionIslandColour).
 //               OCC_PASSES  passes of widening and islands, default 2 (kOcclusionPasses): an
 //                         island made occlusion joins two runs, which the next pass widens.
 //               FILL_LINE_RUN, FILL_LINE_SLOPE  the left edge's line (edge_line): correct pixels
