@@ -281,6 +281,26 @@ TEST(EvalTool, TsukubaVenusTableMatchesMetrics)
 // ---- where the errors are (issue 20): the regions of the breakdown on synthetic inputs ----
 
 // 30x20, GT 5 everywhere: the 8 px frame holds all but the 14x4 centre, x < 5 is unmatchable.
+// A side's band is `width` rows or columns of that edge, clipped to the image.
+TEST(ErrorRegions, BorderSideMasksAreTheEdgesBands)
+{
+    const cv::Size size(7, 5);
+    const cv::Mat top = borderSideMask(size, 2, BORDER_TOP),
+                  bottom = borderSideMask(size, 2, BORDER_BOTTOM),
+                  left = borderSideMask(size, 2, BORDER_LEFT),
+                  right = borderSideMask(size, 2, BORDER_RIGHT);
+    EXPECT_EQ(cv::countNonZero(top), 14);
+    EXPECT_EQ(cv::countNonZero(top.rowRange(0, 2)), 14);
+    EXPECT_EQ(cv::countNonZero(bottom.rowRange(3, 5)), 14);
+    EXPECT_EQ(cv::countNonZero(left.colRange(0, 2)), 10);
+    EXPECT_EQ(cv::countNonZero(right.colRange(5, 7)), 10);
+    EXPECT_EQ(cv::countNonZero(right), 10);
+    EXPECT_EQ(cv::countNonZero((top | bottom | left | right) != borderFrameMask(size, 2)), 0);
+    EXPECT_EQ(cv::countNonZero(borderSideMask(size, 9, BORDER_LEFT)), 35);  // wider than the image
+    EXPECT_EQ(cv::countNonZero(borderSideMask(size, 0, BORDER_BOTTOM)), 0);
+    EXPECT_STREQ(borderSideRegion(BORDER_BOTTOM), "border bottom");
+}
+
 TEST(ErrorRegions, FrameAndUnmatchableColumnsPartitionThePixels)
 {
     const cv::Mat gt(20, 30, CV_32F, cv::Scalar(5));
@@ -290,11 +310,23 @@ TEST(ErrorRegions, FrameAndUnmatchableColumnsPartitionThePixels)
     EXPECT_EQ(cv::countNonZero(unmatchable.colRange(0, 5)), 5 * 20);
     const std::vector<ErrorRegion> r =
         errorRegions(gt, cv::Mat(), cv::Mat(gt.size(), CV_8UC1, cv::Scalar(0)));
-    ASSERT_EQ(r.size(), 4u);  // no occlusion mask: no "occluded"
+    ASSERT_EQ(r.size(), 8u);  // no occlusion mask: no "occluded"
     EXPECT_EQ(r[0].name, "interior");
     EXPECT_EQ(r[1].name, "border");
     EXPECT_EQ(r[2].name, "unmatchable");
     EXPECT_EQ(r[3].name, "textureless");
+    // The border by side: matchable pixels (x >= 5) within 8 px of each edge, corners in two.
+    EXPECT_EQ(r[4].name, "border top");
+    EXPECT_EQ(r[5].name, "border bottom");
+    EXPECT_EQ(r[6].name, "border left");
+    EXPECT_EQ(r[7].name, "border right");
+    EXPECT_EQ(cv::countNonZero(r[4].mask), 25 * 8);
+    EXPECT_EQ(cv::countNonZero(r[4].mask.rowRange(0, 8)), 25 * 8);
+    EXPECT_EQ(cv::countNonZero(r[5].mask.rowRange(12, 20)), 25 * 8);
+    EXPECT_EQ(cv::countNonZero(r[6].mask), 3 * 20);  // columns 5..7
+    EXPECT_EQ(cv::countNonZero(r[7].mask.colRange(22, 30)), 8 * 20);
+    EXPECT_EQ(cv::countNonZero(r[7].mask), 8 * 20);
+    EXPECT_EQ(cv::countNonZero((r[4].mask | r[5].mask | r[6].mask | r[7].mask) != r[1].mask), 0);
     EXPECT_EQ(cv::countNonZero(r[0].mask), 14 * 4);
     EXPECT_EQ(cv::countNonZero(r[1].mask), 30 * 20 - 14 * 4 - 5 * 20);
     EXPECT_EQ(cv::countNonZero(r[0].mask & r[1].mask), 0);
@@ -450,6 +482,16 @@ TEST(EvalTool, BreakdownMatchesTheRegionMasks)
     const std::string table = breakdownTable(res);
     EXPECT_NE(table.find("| middlebury2001 | venus | sgbm3way | " + fmt2(r.breakdown[0].raw.bad2) +
                          " (100) | " + fmt2(r.breakdown[1].raw.bad2) + " ("),
+              std::string::npos)
+        << table;
+    // The side table: the frame over the interior, of bad-2 and of D1, then the four sides.
+    const RegionResult& interior = r.breakdown[1];
+    const RegionResult& border = r.breakdown[2];
+    ASSERT_EQ(interior.region, "interior");
+    ASSERT_EQ(border.region, "border");
+    EXPECT_NE(table.find("### The border frame by side"), std::string::npos);
+    EXPECT_NE(table.find(cv::format("| %.2f | %.2f | ", border.raw.bad2 / interior.raw.bad2,
+                                    border.raw.d1 / interior.raw.d1)),
               std::string::npos)
         << table;
 }

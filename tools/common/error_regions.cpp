@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace cv { namespace dt { namespace eval {
@@ -16,6 +17,26 @@ Mat borderFrameMask(Size size, int width)
     const Rect inner(width, width, size.width - 2 * width, size.height - 2 * width);
     if (inner.width > 0 && inner.height > 0) m(inner).setTo(0);
     return m;
+}
+
+Mat borderSideMask(Size size, int width, BorderSide side)
+{
+    CV_Assert(width >= 0);
+    Mat m(size, CV_8UC1, Scalar(0));
+    const int w = std::min(width, side <= BORDER_BOTTOM ? size.height : size.width);
+    const Rect band = side == BORDER_TOP      ? Rect(0, 0, size.width, w)
+                      : side == BORDER_BOTTOM ? Rect(0, size.height - w, size.width, w)
+                      : side == BORDER_LEFT   ? Rect(0, 0, w, size.height)
+                                              : Rect(size.width - w, 0, w, size.height);
+    if (!band.empty()) m(band).setTo(255);
+    return m;
+}
+
+const char* borderSideRegion(BorderSide side)
+{
+    static const char* names[] = { "border top", "border bottom", "border left", "border right" };
+    CV_Assert(side >= BORDER_TOP && side <= BORDER_RIGHT);
+    return names[side];
 }
 
 Mat unmatchableMask(const Mat& gt)
@@ -92,6 +113,9 @@ std::vector<ErrorRegion> errorRegions(const Mat& gt, const Mat& occluded, const 
     out.push_back({ "unmatchable", unmatchable });
     if (!occluded.empty()) out.push_back({ "occluded", matchable & (occluded != 0) });
     out.push_back({ "textureless", matchable & texturelessMask(leftImage) });
+    for (BorderSide side : { BORDER_TOP, BORDER_BOTTOM, BORDER_LEFT, BORDER_RIGHT })
+        out.push_back(
+            { borderSideRegion(side), matchable & borderSideMask(gt.size(), frame, side) });
     return out;
 }
 

@@ -16,6 +16,23 @@ namespace cv { namespace dt { namespace eval {
 /** The pixels within `width` px of any image edge. */
 Mat borderFrameMask(Size size, int width);
 
+/** The image edges, for borderSideMask. */
+enum BorderSide
+{
+    BORDER_TOP = 0,
+    BORDER_BOTTOM = 1,
+    BORDER_LEFT = 2,
+    BORDER_RIGHT = 3
+};
+
+/** The pixels within `width` px of one image edge (the rows or columns of that side of
+borderFrameMask; a corner belongs to its two sides). */
+Mat borderSideMask(Size size, int width, BorderSide side);
+
+/** The name of a side's breakdown region: "border top", "border bottom", "border left", "border
+right". */
+const char* borderSideRegion(BorderSide side);
+
 /** The left-view pixels whose true match x - gt lies left of the right image (x < gt): no
 matcher can find them, only the fill can extrapolate them. Pixels without GT are 0. */
 Mat unmatchableMask(const Mat& gt);
@@ -48,7 +65,8 @@ struct ErrorRegion
 /** The breakdown of a scene's pixels with GT: "interior" and "border" (within `frame` px of an
 edge) partition the matchable pixels, "unmatchable" holds the rest (x < gt); "occluded" (only when
 `occluded` is not empty) and "textureless" (see texturelessMask) cut across them, matchable
-pixels only. */
+pixels only; the four borderSideRegion() regions split "border" by the edge it is near (corners
+in two of them). */
 std::vector<ErrorRegion> errorRegions(const Mat& gt, const Mat& occluded, const Mat& leftImage,
                                       int frame = 8);
 

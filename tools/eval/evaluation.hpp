@@ -490,8 +490,60 @@ inline std::string breakdownCell(const SceneResult& s, const std::string& region
     return fmt2(r->raw.bad2) + " (" + cv::format("%.0f", 100.0 * errors / total) + ")";
 }
 
+/** The breakdown region `region` of `s`, or null when the scene lacks it (no pixel). */
+inline const RegionResult* breakdownRegion(const SceneResult& s, const std::string& region)
+{
+    for (const auto& x : s.breakdown)
+        if (x.region == region && x.raw.count > 0) return &x;
+    return nullptr;
+}
+
+/** A breakdown table row's first cells: "| dataset | scene (or mean of N) | method". */
+inline std::string breakdownRowStart(const SceneResult& s)
+{
+    return "| " + s.dataset + " | " +
+           (s.scene == "mean" ? "mean of " + std::to_string(s.scenes) : s.scene) + " | " + s.method;
+}
+
+/** The border frame's error rate over the interior's (invalid pixels counted as errors), of
+bad-2 or of D1: "-" without a border or an interior error. */
+inline std::string borderRatioCell(const SceneResult& s, bool d1)
+{
+    const RegionResult* b = breakdownRegion(s, "border");
+    const RegionResult* i = breakdownRegion(s, "interior");
+    if (!b || !i) return "-";
+    const double rb = d1 ? b->raw.d1 : b->raw.bad2, ri = d1 ? i->raw.d1 : i->raw.bad2;
+    return ri > 0 ? cv::format("%.2f", rb / ri) : "-";
+}
+
+/** The border frame by the edge it is near: the interior's and the frame's bad-2, their ratios
+(bad-2 and D1; issue 20 asks for at most 1.5) and each side's bad-2 with its share of the scene's
+bad-2 pixels. */
+inline std::string borderSideTable(const EvalResult& res)
+{
+    const char* sides[] = { "border top", "border bottom", "border left", "border right" };
+    std::ostringstream o;
+    o << "\n### The border frame by side\n\n"
+         "| dataset | scene | method | interior | border 8 px | border / interior bad-2 | "
+         "border / interior D1 | top | bottom | left | right |\n"
+         "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto* rows : { &res.scenes, &res.means })
+        for (const auto& s : *rows)
+        {
+            o << breakdownRowStart(s) << " | " << breakdownCell(s, "interior") << " | "
+              << breakdownCell(s, "border") << " | " << borderRatioCell(s, false) << " | "
+              << borderRatioCell(s, true);
+            for (const char* r : sides) o << " | " << breakdownCell(s, r);
+            o << " |\n";
+        }
+    o << "\nbad-2 % (in brackets, per scene: the share of the scene's bad-2 pixels, %) of the "
+         "matchable pixels within 8 px of each edge (a corner counts for two sides); the ratios "
+         "divide the frame's bad-2 or D1 rate by the interior's.\n";
+    return o.str();
+}
+
 /** "Where the errors are": per scene and dataset mean, the bad-2 rate of each breakdown region
-(errorRegions; invalid pixels counted as errors). */
+(errorRegions; invalid pixels counted as errors), then the border frame by side. */
 inline std::string breakdownTable(const EvalResult& res)
 {
     const char* regions[] = {
@@ -507,9 +559,7 @@ inline std::string breakdownTable(const EvalResult& res)
     for (const auto* rows : { &res.scenes, &res.means })
         for (const auto& s : *rows)
         {
-            o << "| " << s.dataset << " | "
-              << (s.scene == "mean" ? "mean of " + std::to_string(s.scenes) : s.scene) << " | "
-              << s.method;
+            o << breakdownRowStart(s);
             for (const char* r : regions) o << " | " << breakdownCell(s, r);
             o << " | " << (s.occlusionSource.empty() ? "-" : s.occlusionSource) << " |\n";
         }
@@ -524,6 +574,7 @@ inline std::string breakdownTable(const EvalResult& res)
          "horizontal "
          "gradient ((I(x+1) - I(x-1)) / 2)^2 of the gray left image is below 4 (Scharstein & "
          "Szeliski 2002). occluded and textureless overlap interior and border.\n";
+    o << borderSideTable(res);
     return o.str();
 }
 
