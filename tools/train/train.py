@@ -26,6 +26,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from opencv_dt_train import data as ds  # noqa: E402
 from opencv_dt_train import oracle  # noqa: E402
 from opencv_dt_train import pipeline as pl  # noqa: E402
+from opencv_dt_train import selfsup  # noqa: E402
 from opencv_dt_train.edge_cnn import CnnConfig, EdgeCnn, classical_weights  # noqa: E402
 from opencv_dt_train.export import export_model  # noqa: E402
 
@@ -69,6 +70,25 @@ def parse_args(argv=None):
                    help="ce: the paper's softmax cross-entropy; soft_error: a smooth count of "
                         "winner-takes-all errors (sigmoid of the cost margin / --tau)")
     p.add_argument("--tau", type=float, default=0.01, help="soft_error: margin scale")
+    p.add_argument("--gt-weight", type=float, default=1.0,
+                   help="weight of the GT loss (--loss) of the end-to-end steps; 0: off")
+    p.add_argument("--unlabeled", action="append", default=[],
+                   help="folder of rectified pairs without GT (index.json with p95_dx_px, as "
+                        "../shared/data/unlabeled) for the photometric loss; repeatable. Pairs "
+                        "showing a picture of any scene of --data are left out")
+    p.add_argument("--photo-gt-images", action="store_true",
+                   help="the training views' images join the photometric loss's pairs too")
+    p.add_argument("--photo-weight", type=float, default=0.0,
+                   help="weight of the self-supervised photometric loss (opencv_dt_train/"
+                        "selfsup.py) of the end-to-end steps; 0: off")
+    p.add_argument("--photo-batch", type=int, default=2, help="unlabeled crops per step")
+    p.add_argument("--photo-max-width", type=int, default=640,
+                   help="unlabeled pairs are box-downscaled by an integer factor to this width")
+    p.add_argument("--photo-trim", type=float, default=0.15,
+                   help="fraction of each crop's pixels with the largest photometric error left "
+                        "out (occlusions)")
+    p.add_argument("--photo-smooth", type=float, default=0.02,
+                   help="weight of the edge-aware smoothness of the soft disparity")
     p.add_argument("--lr", type=float, default=1e-4)
     p.add_argument("--warmup-steps", type=int, default=400,
                    help="steps that first fit W to the classical weights (a start better than "
@@ -152,6 +172,7 @@ class Trainer:
             raise SystemExit(f"scenes in both the training and the validation split: {overlap}")
         for v in self.train_views + self.val_views:
             v.volume = pl.volume_for(v, a.alpha, a.census)
+        self.photo_pairs = self.load_photo_pairs()
         for v in self.val_views:
             v.classical = self.evaluate_view(v, classical_weights(v.left))
         print(f"device: {self.device}", flush=True)
@@ -160,10 +181,41 @@ class Trainer:
         for v in self.val_views:
             print(f"  val {v.name}: classical weights {v.classical:.2f} %", flush=True)
         if a.library_eval:
-            lib = self.library_scores("")
+            lib = self.library_classical = self.library_scores("")
             print("  library, classical weights: " + "  ".join(
                 f"{k.split('/')[-1]} {v:.2f}" for k, v in lib.items()) +
                   f"  mean {float(np.mean(list(lib.values()))):.2f} %", flush=True)
+
+    def load_photo_pairs(self):
+        """The photometric loss's pairs: the --unlabeled folders' pairs that show no picture of
+        any scene of the --data folders, and with --photo-gt-images the training views."""
+        a = self.args
+        if a.photo_weight <= 0:
+            return []
+        pairs = [p for f in a.unlabeled for p in selfsup.load_unlabeled(f, a.photo_max_width)]
+        known = [ds.read_image(s.left, 3) for f in a.data for s in ds.load_scenes(f)]
+        pairs, dropped = selfsup.drop_overlaps(pairs, known)
+        if dropped:
+            print(f"unlabeled pairs left out (a picture of a GT scene): {', '.join(dropped)}",
+                  flush=True)
+        if a.photo_gt_images:
+            pairs += [selfsup.Pair(v.name, v.left, v.right, v.ndisp, v.volume)
+                      for v in self.train_views]
+        if not pairs:
+            raise SystemExit("--photo-weight > 0 needs pairs: --unlabeled or --photo-gt-images")
+        print(f"photometric loss: {len(pairs)} pairs", flush=True)
+        return pairs
+
+    def photo_crop_loss(self, rng):
+        """The photometric loss of one random crop of a pair without GT."""
+        a = self.args
+        cw, ch = (int(t) for t in a.crop.split("x"))
+        pair = rng.choice(self.photo_pairs)
+        img, vol, right_wide, margin = selfsup.crop(pair, cw, ch, rng, a.alpha, a.census)
+        net_input = pl.to_tensor(photometric(img, rng)).to(self.device)
+        agg, _, _ = pl.aggregate(self.model, net_input, vol.to(self.device))
+        return selfsup.photometric_loss(img, right_wide, margin, agg, a.temperature,
+                                        trim=a.photo_trim, smooth=a.photo_smooth)
 
     def crop(self, rng, target=False):
         """A random training crop: (image, volume, GT), or with `target` (image, oracle exponents)
@@ -276,8 +328,8 @@ class Trainer:
         rec = {"step": 0, **extra, "val": val, "val_mean": mean}
         if a.library_eval:
             rec["library"] = self.library_scores()
-            mean = rec["library_mean"] = float(np.mean(list(rec["library"].values())))
-            print(f"             library mean {mean:.2f} %", flush=True)
+            mean = rec["library_mean"] = self.library_objective(rec["library"])
+            print(f"             library, against the classical weights {mean:.4f}", flush=True)
         self.history.append(rec)
         self.best = mean  # the warm start is a candidate: end-to-end steps must beat it
         self.save("best.pt")
@@ -290,14 +342,14 @@ class Trainer:
         log = open(os.path.join(a.out, "log.jsonl"), "a")
         while self.step < a.steps:
             t0 = time.time()
-            running, n = 0.0, 0
+            running, n, photo_sum = 0.0, 0, 0.0
             self.model.train()
             for _ in range(a.epoch_steps):
                 if self.step >= a.steps:
                     break
                 self.opt.zero_grad()
                 total = 0.0
-                for _ in range(a.batch):
+                for _ in range(a.batch if a.gt_weight > 0 else 0):
                     img, vol, gt = self.crop(rng)
                     agg, _, _ = pl.aggregate(self.model, img, vol)
                     if a.loss == "ce":
@@ -305,8 +357,13 @@ class Trainer:
                     else:
                         l, npx = pl.soft_error_loss(agg, gt, a.tau)
                     if npx:
-                        (l / a.batch).backward()
-                        total += float(l) / a.batch
+                        (a.gt_weight * l / a.batch).backward()
+                        total += a.gt_weight * float(l) / a.batch
+                for _ in range(a.photo_batch if a.photo_weight > 0 else 0):
+                    l, photo = self.photo_crop_loss(rng)
+                    (a.photo_weight * l / a.photo_batch).backward()
+                    total += a.photo_weight * float(l) / a.photo_batch
+                    photo_sum += photo / a.photo_batch
                 self.opt.step()
                 self.step += 1
                 running += total
@@ -315,20 +372,22 @@ class Trainer:
             mean = float(np.mean(list(val.values())))
             rec = {"step": self.step, "loss": running / max(1, n), "val": val, "val_mean": mean,
                    "seconds": time.time() - t0}
+            if a.photo_weight > 0:
+                rec["photometric"] = photo_sum / max(1, n)
             if a.library_eval:
                 rec["library"] = self.library_scores()
-                mean = float(np.mean(list(rec["library"].values())))
-                rec["library_mean"] = mean
+                mean = rec["library_mean"] = self.library_objective(rec["library"])
             self.history.append(rec)
             log.write(json.dumps(rec) + "\n")
             log.flush()
-            print(f"step {self.step:6d}  loss {rec['loss']:.4f}  val " +
+            photo = f"  photometric {rec['photometric']:.4f}" if "photometric" in rec else ""
+            print(f"step {self.step:6d}  loss {rec['loss']:.4f}{photo}  val " +
                   "  ".join(f"{k.split('/')[-1]} {v:.2f}" for k, v in val.items()) +
                   f"  mean {rec['val_mean']:.2f} %  ({rec['seconds']:.0f} s)", flush=True)
             if a.library_eval:
                 print("             library " + "  ".join(
                     f"{k.split('/')[-1]} {v:.2f}" for k, v in rec["library"].items()) +
-                      f"  mean {mean:.2f} %", flush=True)
+                      f"  against the classical weights {mean:.4f}", flush=True)
             self.save("last.pt")
             if mean < self.best:
                 self.best = mean
@@ -365,6 +424,17 @@ class Trainer:
                 out[f"{r['dataset']}/{r['scene']}"] = m["d1" if r["dataset"].startswith("kitti") else "bad2"]
         return out
 
+    def library_objective(self, scores):
+        """What chooses the best checkpoint with --library-eval: each scene's error over the
+        classical weights' (issue #14 compares the two), averaged per kind of scene (KITTI D1,
+        the others bad-2), then over the kinds, so that neither kind outweighs the other;
+        1 = the classical weights."""
+        kinds = {}
+        for name, v in scores.items():
+            ratio = v / max(self.library_classical[name], 1e-6)
+            kinds.setdefault(name.startswith("kitti"), []).append(ratio)
+        return float(np.mean([np.mean(r) for r in kinds.values()]))
+
     @torch.no_grad()
     def evaluate_view(self, v, weights=None):
         if weights is None:
@@ -397,6 +467,12 @@ class Trainer:
 def loss_description(a, steps):
     """What trained the exported checkpoint (the weights file's "loss")."""
     end_to_end = a.get("loss", "ce") + ("" if a.get("loss", "ce") == "ce" else f" (tau {a.get('tau')})")
+    if not a.get("gt_weight", 1.0):
+        end_to_end = ""
+    if a.get("photo_weight", 0.0) > 0:
+        photo = (f"photometric x {a['photo_weight']:g} (trim {a.get('photo_trim')}, smoothness "
+                 f"{a.get('photo_smooth')})")
+        end_to_end = f"{end_to_end} + {photo}" if end_to_end else photo
     if not a.get("distill_steps", 0):
         return end_to_end
     distilled = f"MSE to oracle exponents ({a['distill_steps']} steps)"

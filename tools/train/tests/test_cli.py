@@ -55,3 +55,47 @@ def test_library_eval_scores_with_the_librarys_pipeline(tmp_path):
     assert 4.0 < classical["middlebury2001/tsukuba"] < 6.5
     # An untrained one-layer network (W ~ 0.96 everywhere): a valid, different, worse score.
     assert classical["middlebury2001/tsukuba"] < learned["middlebury2001/tsukuba"] <= 100.0
+
+
+def unlabeled_folder(tmp_path):
+    """A folder in ../shared/data/unlabeled's layout holding the bundled map pair (no GT)."""
+    folder = tmp_path / "unlabeled"
+    folder.mkdir()
+    src = os.path.join(DATA, "middlebury2001", "map")
+    entry = {"scene": "map_copy", "left": os.path.join(src, "left.png"),
+             "right": os.path.join(src, "right.png"), "p95_dx_px": 20.0}
+    (folder / "index.json").write_text(json.dumps([entry]))
+    return str(folder)
+
+
+def test_photometric_only_run_logs_its_loss_and_drops_gt_pictures(tmp_path, capsys):
+    # The bundled map pair as the only unlabeled pair: it is a picture of a --data scene, so it is
+    # left out, and the training views' images (--photo-gt-images) are what the loss trains on.
+    assert run(tmp_path, "--steps", "2", "--prior", "classical", "--gt-weight", "0",
+               "--photo-weight", "1", "--photo-batch", "1", "--photo-gt-images",
+               "--unlabeled", unlabeled_folder(tmp_path)) == 0
+    out = capsys.readouterr().out
+    assert "left out (a picture of a GT scene): unlabeled/map_copy" in out
+    log = [json.loads(l) for l in open(tmp_path / "run" / "log.jsonl")]
+    assert [r["step"] for r in log] == [1, 2]
+    assert all(0.0 < r["photometric"] < 1.0 and r["loss"] > 0.0 for r in log)
+    weights = str(tmp_path / "m.safetensors")
+    assert train.main(["--out", str(tmp_path / "run"), "--checkpoint",
+                       str(tmp_path / "run" / "last.pt"), "--export", weights]) == 0
+    assert load_model(weights)[1]["loss"].startswith("photometric x 1 (trim 0.15")
+
+
+def test_photometric_loss_without_pairs_is_refused(tmp_path):
+    import pytest
+    with pytest.raises(SystemExit, match="needs pairs"):
+        run(tmp_path, "--steps", "1", "--prior", "classical", "--photo-weight", "1",
+            "--unlabeled", unlabeled_folder(tmp_path))
+
+
+def test_library_objective_weighs_each_kind_alike(tmp_path):
+    args = train.parse_args(["--data", DATA, "--out", str(tmp_path)])
+    tr = train.Trainer(args)
+    tr.library_classical = {"m/a": 1.0, "m/b": 2.0, "kitti2015/k": 10.0}
+    assert tr.library_objective(dict(tr.library_classical)) == 1.0
+    # indoor: a halved (0.5) and b unchanged (1) -> 0.75; KITTI x1.5 -> (0.75 + 1.5) / 2
+    assert abs(tr.library_objective({"m/a": 0.5, "m/b": 2.0, "kitti2015/k": 15.0}) - 1.125) < 1e-9
