@@ -45,6 +45,10 @@ def load_unlabeled(folder, max_width=640) -> List[Pair]:
         entries = json.load(f)
     pairs = []
     for e in entries:
+        missing = [k for k in ("scene", "left", "right", "p95_dx_px") if k not in e]
+        if missing:
+            raise ValueError(f"{folder}/index.json: entry {e.get('scene', len(pairs))!r} lacks "
+                             f"{', '.join(missing)}; expected scene, left, right and p95_dx_px")
         left = ds.read_image(os.path.join(folder, e["left"]), 3)
         right = ds.read_image(os.path.join(folder, e["right"]), 3)
         if left.shape != right.shape:

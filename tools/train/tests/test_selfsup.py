@@ -98,6 +98,9 @@ def test_load_unlabeled_downscales_and_sets_the_range(tmp_path):
         [{"scene": "t", "left": "l.png", "right": "r.png", "p95_dx_px": 4.0}]))
     with pytest.raises(ValueError, match="differ"):
         selfsup.load_unlabeled(str(bad))
+    (bad / "index.json").write_text(json.dumps([{"scene": "t", "left": "l.png", "right": "r.png"}]))
+    with pytest.raises(ValueError, match="'t' lacks p95_dx_px"):
+        selfsup.load_unlabeled(str(bad))
 
 
 def test_crop_keeps_the_whole_pairs_costs_and_the_right_margin():
