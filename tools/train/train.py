@@ -117,7 +117,18 @@ def parse_args(argv=None):
                         "best checkpoint is then chosen by that score")
     p.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
     p.add_argument("--max-seconds", type=float, default=0, help="stop after this long (0: off)")
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    checks = [(args.gt_weight >= 0, f"--gt-weight {args.gt_weight}: expected >= 0"),
+              (args.photo_weight >= 0, f"--photo-weight {args.photo_weight}: expected >= 0"),
+              (args.photo_batch >= 1, f"--photo-batch {args.photo_batch}: expected >= 1"),
+              (args.photo_max_width >= 16,
+               f"--photo-max-width {args.photo_max_width}: expected >= 16"),
+              (0 <= args.photo_trim < 1, f"--photo-trim {args.photo_trim}: expected in [0, 1)"),
+              (args.photo_smooth >= 0, f"--photo-smooth {args.photo_smooth}: expected >= 0")]
+    for ok, message in checks:
+        if not ok:
+            p.error(message)
+    return args
 
 
 def config_from(args):

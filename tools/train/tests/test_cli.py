@@ -99,3 +99,16 @@ def test_library_objective_weighs_each_kind_alike(tmp_path):
     assert tr.library_objective(dict(tr.library_classical)) == 1.0
     # indoor: a halved (0.5) and b unchanged (1) -> 0.75; KITTI x1.5 -> (0.75 + 1.5) / 2
     assert abs(tr.library_objective({"m/a": 0.5, "m/b": 2.0, "kitti2015/k": 15.0}) - 1.125) < 1e-9
+
+
+def test_photometric_flags_out_of_range_are_refused(capsys):
+    import pytest
+    for flag, value, expected in [("--photo-trim", "1", "expected in [0, 1)"),
+                                  ("--photo-weight", "-1", "expected >= 0"),
+                                  ("--gt-weight", "-0.5", "expected >= 0"),
+                                  ("--photo-batch", "0", "expected >= 1"),
+                                  ("--photo-max-width", "8", "expected >= 16")]:
+        with pytest.raises(SystemExit):
+            train.parse_args(["--out", "x", flag, value])
+        err = capsys.readouterr().err
+        assert f"{flag} {value}" in err and expected in err, err
