@@ -472,30 +472,25 @@ inline std::string markdownRow(const SceneResult& s, const RegionResult& r, Inva
            fmt2(e.bad2) + " | " + fmt2(e.bad3) + " | " + fmt2(e.d1) + " | " + fmt2(e.epe) + " |";
 }
 
-/** The bad-2 rate of `region` in `s` and, in per-scene rows, its share of the scene's bad-2
-pixels: "rate (share)"; "-" when the scene lacks the region. */
-inline std::string breakdownCell(const SceneResult& s, const std::string& region)
-{
-    const RegionResult* all = nullptr;
-    const RegionResult* r = nullptr;
-    for (const auto& x : s.breakdown)
-    {
-        if (x.region == "all") all = &x;
-        if (x.region == region) r = &x;
-    }
-    if (!r || r->raw.count == 0) return "-";
-    const double errors = r->raw.bad2 * double(r->raw.count),
-                 total = all->raw.bad2 * double(all->raw.count);
-    if (s.scene == "mean" || total <= 0) return fmt2(r->raw.bad2);
-    return fmt2(r->raw.bad2) + " (" + cv::format("%.0f", 100.0 * errors / total) + ")";
-}
-
 /** The breakdown region `region` of `s`, or null when the scene lacks it (no pixel). */
 inline const RegionResult* breakdownRegion(const SceneResult& s, const std::string& region)
 {
     for (const auto& x : s.breakdown)
         if (x.region == region && x.raw.count > 0) return &x;
     return nullptr;
+}
+
+/** The bad-2 rate of `region` in `s` and, in per-scene rows, its share of the scene's bad-2
+pixels: "rate (share)"; "-" when the scene lacks the region. */
+inline std::string breakdownCell(const SceneResult& s, const std::string& region)
+{
+    const RegionResult* r = breakdownRegion(s, region);
+    if (!r) return "-";
+    const RegionResult* all = breakdownRegion(s, "all");
+    const double errors = r->raw.bad2 * double(r->raw.count),
+                 total = all ? all->raw.bad2 * double(all->raw.count) : 0.0;
+    if (s.scene == "mean" || total <= 0) return fmt2(r->raw.bad2);
+    return fmt2(r->raw.bad2) + " (" + cv::format("%.0f", 100.0 * errors / total) + ")";
 }
 
 /** A breakdown table row's first cells: "| dataset | scene (or mean of N) | method". */
@@ -521,7 +516,6 @@ inline std::string borderRatioCell(const SceneResult& s, bool d1)
 bad-2 pixels. */
 inline std::string borderSideTable(const EvalResult& res)
 {
-    const char* sides[] = { "border top", "border bottom", "border left", "border right" };
     std::ostringstream o;
     o << "\n### The border frame by side\n\n"
          "| dataset | scene | method | interior | border 8 px | border / interior bad-2 | "
@@ -533,7 +527,8 @@ inline std::string borderSideTable(const EvalResult& res)
             o << breakdownRowStart(s) << " | " << breakdownCell(s, "interior") << " | "
               << breakdownCell(s, "border") << " | " << borderRatioCell(s, false) << " | "
               << borderRatioCell(s, true);
-            for (const char* r : sides) o << " | " << breakdownCell(s, r);
+            for (BorderSide side : { BORDER_TOP, BORDER_BOTTOM, BORDER_LEFT, BORDER_RIGHT })
+                o << " | " << breakdownCell(s, borderSideRegion(side));
             o << " |\n";
         }
     o << "\nbad-2 % (in brackets, per scene: the share of the scene's bad-2 pixels, %) of the "

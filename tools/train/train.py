@@ -38,6 +38,12 @@ DEFAULT_VAL = ("middlebury2001/tsukuba,middlebury2001/venus,middlebury2003/teddy
                "middlebury2003/cones,kitti2015/000046_10")
 
 
+def scored_by_d1(name):
+    """Whether a scene ('dataset/scene') is scored by KITTI's D1 (KITTI datasets) rather than by
+    bad-2; also the kind of scene library_objective averages over."""
+    return name.startswith("kitti")
+
+
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--data", action="append", default=[],
@@ -430,9 +436,10 @@ class Trainer:
         out = {}
         wanted = {v.name for v in self.val_views}  # --scenes matches names in every dataset
         for r in res["scenes"]:
-            if r["method"] == method and f"{r['dataset']}/{r['scene']}" in wanted:
+            name = f"{r['dataset']}/{r['scene']}"
+            if r["method"] == method and name in wanted:
                 m = r["regions"]["all"]["invalid_as_error"]
-                out[f"{r['dataset']}/{r['scene']}"] = m["d1" if r["dataset"].startswith("kitti") else "bad2"]
+                out[name] = m["d1" if scored_by_d1(name) else "bad2"]
         return out
 
     def library_objective(self, scores):
@@ -443,7 +450,7 @@ class Trainer:
         kinds = {}
         for name, v in scores.items():
             ratio = v / max(self.library_classical[name], 1e-6)
-            kinds.setdefault(name.startswith("kitti"), []).append(ratio)
+            kinds.setdefault(scored_by_d1(name), []).append(ratio)
         return float(np.mean([np.mean(r) for r in kinds.values()]))
 
     @torch.no_grad()
@@ -455,7 +462,7 @@ class Trainer:
         else:
             agg = pl.aggregate_with([w.to(self.device) for w in weights], v.volume.to(self.device))
         disp = pl.wta(agg)
-        return pl.errors(disp, pl.to_tensor(v.gt).to(self.device), kitti=v.name.startswith("kitti"))
+        return pl.errors(disp, pl.to_tensor(v.gt).to(self.device), kitti=scored_by_d1(v.name))
 
     def validate(self):
         return {v.name: self.evaluate_view(v) for v in self.val_views}

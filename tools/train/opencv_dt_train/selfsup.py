@@ -69,22 +69,34 @@ def thumbnail(img, size=(48, 16)):
                      for i in range(size[1])], np.float32)
 
 
+def signature(img):
+    """What same_picture compares of an image: its aspect ratio and its thumbnail."""
+    return img.shape[1] / img.shape[0], thumbnail(img)
+
+
+def same_signature(a, b, tolerance=12.0):
+    """same_picture on two signature()s."""
+    (ra, ta), (rb, tb) = a, b
+    if abs(ra - rb) > 0.05 * max(ra, rb):
+        return False
+    return float(np.abs(ta - tb).mean()) < tolerance
+
+
 def same_picture(a, b, tolerance=12.0):
     """Whether two images show the same picture: similar aspect ratio and a mean absolute
     difference of their thumbnails below `tolerance` gray levels."""
-    ra, rb = a.shape[1] / a.shape[0], b.shape[1] / b.shape[0]
-    if abs(ra - rb) > 0.05 * max(ra, rb):
-        return False
-    return float(np.abs(thumbnail(a) - thumbnail(b)).mean()) < tolerance
+    return same_signature(signature(a), signature(b), tolerance)
 
 
 def drop_overlaps(pairs, held_out_images):
     """The pairs whose left image is none of `held_out_images` (the validation and tuning
     scenes' left images): a picture of a held-out scene must not be trained on, GT or not.
     Returns (kept pairs, names of the dropped ones)."""
+    held_out = [signature(img) for img in held_out_images]  # once, not once per pair
     kept, dropped = [], []
     for p in pairs:
-        if any(same_picture(p.left, img) for img in held_out_images):
+        sig = signature(p.left)
+        if any(same_signature(sig, h) for h in held_out):
             dropped.append(p.name)
         else:
             kept.append(p)
@@ -96,7 +108,7 @@ def crop(pair, cw, ch, rng, alpha, census):
     pair's cost volume (D, ch, cw; computed on first use and kept in pair.volume), the right
     image's rows from up to D columns left of the crop on (so that every match x - d inside the
     picture is in it), and that margin (the number of those columns left of the crop)."""
-    if getattr(pair, "volume", None) is None:
+    if pair.volume is None:
         pair.volume = cv.cost_volume(pair.left, pair.right, pair.ndisp, 0, alpha, census)
     h, w = pair.left.shape[:2]
     cw, ch = min(cw, w), min(ch, h)
