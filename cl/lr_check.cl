@@ -5,11 +5,13 @@
 // Disparities are float pixels; a value below min_disp - 0.5 means "no disparity" (the stages
 // write exactly min_disp - 1). Labels: 0 = correct, 1 = mismatch, 2 = occlusion (or no value).
 // Options (-D): MEDIAN_R  radius of the median window (1 or 2), default 1.
-//               PIX_VEC   pixels per work-item of the median (1, 4, 8 or 16), default 1.
+//               PIX_VEC   pixels per work-item of the median and of weighted_median_fill (1, 4,
+//                         8 or 16), default 1; weighted_median_fill has a vector path for 8 and
+//                         16 with clang-based compilers (PoCL), else it loops over the pixels.
 //               WMF_CN    channels of weighted_median_fill's image (1 or 3), default 3: the
 //                         host sets it.
 //               WMF_TAPS, WMF_BINS  samples per row and column of weighted_median_fill's window,
-//                         default 9, and its histogram's bins, default 64 (the C++
+//                         default 9, and its bins, a power of two, default 64 (the C++
 //                         reference's kWmfTaps and kWmfBins: change both).
 //               OCC_MARGIN  pixels refine_occlusions looks past the disparity step for the object's
 //                         edge, default 8 (the C++ reference's kOcclusionMargin: change both).
@@ -536,32 +538,40 @@ __kernel void fill(__global const float* disp, __global const uchar* label, int 
     out[idx] = result;
 }
 
-// The fill's values smoothed where they were guessed (Rhemann et al. 2011): a pixel not labelled
-// correct takes the weighted median of WMF_TAPS x WMF_TAPS samples `step` pixels apart centred on
-// it (those outside the image left out), each weighted by weights[ky^2 + kx^2] (its distance in
-// samples, row 0 of the host's table) times weights[wstride + c] (c: the largest channel
-// difference of its colour and the pixel's in `image`), so that a streak of the background's
-// value across an object gives way to the object's own disparity. The median is read off a
-// histogram of WMF_BINS bins over [lo, hi], the samples' values, of a power-of-two width (so that
-// (v - lo) * inv is exact), interpolated linearly inside the bin where the weight crosses half
-// and clamped to [lo, hi]. Values below `lowest` (no disparity) are left out; a window without
-// any keeps the pixel's value. The same float operations in the same order as weightedMedianAt
-// of the C++ reference; the loop has no early exit (a sample outside the image or without a
-// disparity weighs 0 and reads a clamped pixel), so that the work-items do not diverge in it.
-__kernel void weighted_median_fill(__global const float* disp, __global const uchar* label,
-                                   __global const uchar* image, int img_step, int img_offset,
-                                   __global const float* weights, int wstride, __global float* out,
-                                   int step, float lowest, int rows, int cols)
+// The weighted median of n samples (value[i * stride], weight[i * stride]; a weight of 0 leaves
+// a sample out) whose weights sum to `total` > 0 and whose values lie in [lo, hi]: read off a
+// histogram of WMF_BINS bins of a power-of-two width over [lo, hi] (so that (v - lo) * inv is
+// exact), interpolated linearly inside the bin where the weight crosses half, clamped to
+// [lo, hi]. `stride`: the vector path keeps PIX_VEC pixels' samples interleaved.
+inline float wmf_median(const float* value, const float* weight, int stride, int n, float total,
+                        float lo, float hi)
 {
-    int x = get_global_id(0), y = get_global_id(1);
-    if (x >= cols || y >= rows) return;
-    int idx = y * cols + x;
-    if (label[idx] == LABEL_CORRECT)
+    float width = 1.0f, inv = 1.0f;
+    while (hi - lo + 1.0f > (float)WMF_BINS * width)
     {
-        out[idx] = disp[idx];
-        return;
+        width *= 2.0f;
+        inv *= 0.5f;
     }
-    image += img_offset;
+    float hist[WMF_BINS];
+    for (int b = 0; b < WMF_BINS; ++b) hist[b] = 0.0f;
+    for (int i = 0; i < n; ++i)
+    {
+        float w = weight[i * stride];
+        if (w > 0.0f) hist[min(WMF_BINS - 1, (int)((value[i * stride] - lo) * inv + 0.5f))] += w;
+    }
+    float mid = 0.5f * total, below = 0.0f;
+    int b = 0;
+    for (; b < WMF_BINS - 1 && below + hist[b] < mid; ++b) below += hist[b];
+    float frac = hist[b] > 0.0f ? (mid - below) / hist[b] : 0.5f;
+    float v = lo + width * ((float)b - 0.5f + frac);
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
+// weighted_median_fill's value at one pixel (x, y) not labelled correct.
+inline float wmf_pixel(__global const float* disp, __global const uchar* image, int img_step,
+                       __global const float* weights, int wstride, int step, float lowest, int x,
+                       int y, int rows, int cols)
+{
     __global const uchar* p = image + y * img_step + x * WMF_CN;
     const int h = WMF_TAPS / 2;
     float value[WMF_TAPS * WMF_TAPS], weight[WMF_TAPS * WMF_TAPS];
@@ -589,29 +599,137 @@ __kernel void weighted_median_fill(__global const float* disp, __global const uc
             hi = ok ? fmax(hi, v) : hi;
         }
     }
-    const int n = WMF_TAPS * WMF_TAPS;
-    if (!(total > 0.0f))
+    if (!(total > 0.0f)) return disp[y * cols + x];
+    return wmf_median(value, weight, 1, WMF_TAPS * WMF_TAPS, total, lo, hi);
+}
+
+#if defined(__clang__) && (PIX_VEC == 8 || PIX_VEC == 16)
+// The vector path of weighted_median_fill (CPUs, where PoCL vectorizes explicit vectors only):
+// PIX_VEC adjacent pixels whose windows lie inside the row at once (the others take wmf_pixel:
+// a vector path with each lane's loads clamped measured slower), per lane the same float
+// operations in the same order as wmf_pixel. Unaligned loads through clang's vector types.
+#define WMF_VECTOR 1
+typedef float wmf_floats_u __attribute__((ext_vector_type(PIX_VEC), aligned(4)));
+typedef uchar wmf_pixels_u __attribute__((ext_vector_type(PIX_VEC * WMF_CN), aligned(1)));
+#define WMF_SPREAD(c, s) c, c + s, c + 2 * s, c + 3 * s, c + 4 * s, c + 5 * s, c + 6 * s, c + 7 * s
+#if PIX_VEC == 8
+#define WMF_LANES(c) WMF_SPREAD(c, WMF_CN)
+#else
+#define WMF_LANES(c) WMF_SPREAD(c, WMF_CN), WMF_SPREAD(c + 8 * WMF_CN, WMF_CN)
+#endif
+// Channel c of PIX_VEC interleaved pixels `raw`, as ints.
+#define WMF_CHANNEL(raw, c)                                                                        \
+    __builtin_convertvector(__builtin_shufflevector(raw, raw, WMF_LANES(c)), PIX_INT)
+// The colour weights of PIX_VEC largest channel differences m: row 1 of the host's weight table
+// (wmfColourWeight of the C++ reference), computed with the same float operations instead of
+// a lookup per lane: exp(-m / 10) as 2^-t, t = m log2(e) / 10, 2^-floor(t) from the exponent
+// bits times a polynomial for 2^-frac(t).
+inline PIX_FLOAT wmf_colour_weight(PIX_INT m)
+{
+    PIX_FLOAT t = PIX_CAT(convert_float, PIX_VEC)(m) * 0.14426950f;
+    PIX_INT k = PIX_CAT(convert_int, PIX_VEC)(t);
+    PIX_FLOAT f = t - PIX_CAT(convert_float, PIX_VEC)(k);
+    PIX_FLOAT q = 0.0068591f * f - 0.0532567f;
+    q = q * f + 0.2394617f;
+    q = q * f - 0.6930609f;
+    q = q * f + 1.0f;
+    return q * PIX_CAT(as_float, PIX_VEC)((127 - k) << 23);
+}
+
+// The largest channel difference of PIX_VEC pixels' colours `p` and `q` (WMF_CN channels).
+inline PIX_INT wmf_colour_diff(wmf_pixels_u p, wmf_pixels_u q)
+{
+    PIX_INT d = WMF_CHANNEL(p, 0) - WMF_CHANNEL(q, 0), m = max(d, -d);
+#if WMF_CN == 3
+    d = WMF_CHANNEL(p, 1) - WMF_CHANNEL(q, 1);
+    m = max(m, max(d, -d));
+    d = WMF_CHANNEL(p, 2) - WMF_CHANNEL(q, 2);
+    m = max(m, max(d, -d));
+#endif
+    return m;
+}
+
+// The weighted medians of pixels x0 .. x0 + PIX_VEC - 1 of row y into out (those labelled
+// correct keep their value).
+inline void wmf_vector(__global const float* disp, __global const uchar* label,
+                       __global const uchar* image, int img_step, __global const float* weights,
+                       __global float* out, int step, float lowest, int x0, int y, int rows,
+                       int cols)
+{
+    const int h = WMF_TAPS / 2, n = WMF_TAPS * WMF_TAPS;
+    wmf_pixels_u p = *(__global const wmf_pixels_u*)(image + y * img_step + x0 * WMF_CN);
+    PIX_FLOAT value[WMF_TAPS * WMF_TAPS], weight[WMF_TAPS * WMF_TAPS];
+    PIX_FLOAT total = 0.0f, lo = INFINITY, hi = -INFINITY;
+    for (int ky = -h; ky <= h; ++ky)
     {
-        out[idx] = disp[idx];
+        int yy = y + ky * step;
+        PIX_INT rowIn = (PIX_INT)(yy >= 0 && yy < rows ? -1 : 0);
+        int yc = clamp(yy, 0, rows - 1);
+        for (int kx = -h; kx <= h; ++kx)
+        {
+            int xx = x0 + kx * step;
+            PIX_FLOAT v = *(__global const wmf_floats_u*)(disp + yc * cols + xx);
+            PIX_INT ok = rowIn & (v >= lowest);
+            PIX_INT m = wmf_colour_diff(
+                p, *(__global const wmf_pixels_u*)(image + yc * img_step + xx * WMF_CN));
+            PIX_FLOAT w = ok ? weights[ky * ky + kx * kx] * wmf_colour_weight(m) : (PIX_FLOAT)0.0f;
+            int i = (ky + h) * WMF_TAPS + kx + h;
+            value[i] = v;
+            weight[i] = w;
+            total += w;
+            lo = ok ? fmin(lo, v) : lo;
+            hi = ok ? fmax(hi, v) : hi;
+        }
+    }
+    const float *values = (const float*)value, *ws = (const float*)weight;  // lane l at l
+    for (int l = 0; l < PIX_VEC; ++l)
+    {
+        int idx = y * cols + x0 + l;
+        out[idx] = label[idx] == LABEL_CORRECT || !(total[l] > 0.0f)
+                       ? disp[idx]
+                       : wmf_median(values + l, ws + l, PIX_VEC, n, total[l], lo[l], hi[l]);
+    }
+}
+#endif
+
+// The fill's values smoothed where they were guessed (Rhemann et al. 2011): a pixel not labelled
+// correct takes the weighted median (wmf_median) of WMF_TAPS x WMF_TAPS samples `step` pixels
+// apart centred on it (those outside the image left out), each weighted by weights[ky^2 + kx^2]
+// (its distance in samples, row 0 of the host's table) times weights[wstride + c] (c: the
+// largest channel difference of its colour and the pixel's in `image`), so that a streak of the
+// background's value across an object gives way to the object's own disparity. Values below
+// `lowest` (no disparity) are left out; a window without any keeps the pixel's value. The same
+// float operations in the same order as weightedMedianAt of the C++ reference; the sampling
+// loop has no early exit (a sample outside the image or without a disparity weighs 0 and reads a
+// clamped pixel), so that the work-items do not diverge in it. One work-item per PIX_VEC pixels
+// of a row; one without a pixel to smooth only copies.
+__kernel void weighted_median_fill(__global const float* disp, __global const uchar* label,
+                                   __global const uchar* image, int img_step, int img_offset,
+                                   __global const float* weights, int wstride, __global float* out,
+                                   int step, float lowest, int rows, int cols)
+{
+    int x0 = get_global_id(0) * PIX_VEC, y = get_global_id(1);
+    if (x0 >= cols || y >= rows) return;
+    image += img_offset;
+    const int x1 = min(x0 + PIX_VEC, cols);
+    bool any = false;
+    for (int x = x0; x < x1; ++x) any = any || label[y * cols + x] != LABEL_CORRECT;
+#ifdef WMF_VECTOR
+    const int reach = (WMF_TAPS / 2) * step;
+    if (any && x0 >= reach && x0 + PIX_VEC - 1 + reach < cols)
+    {
+        wmf_vector(disp, label, image, img_step, weights, out, step, lowest, x0, y, rows, cols);
         return;
     }
-    float width = 1.0f, inv = 1.0f;
-    while (hi - lo + 1.0f > (float)WMF_BINS * width)
+#endif
+    for (int x = x0; x < x1; ++x)
     {
-        width *= 2.0f;
-        inv *= 0.5f;
+        int idx = y * cols + x;
+        out[idx] = !any || label[idx] == LABEL_CORRECT
+                       ? disp[idx]
+                       : wmf_pixel(disp, image, img_step, weights, wstride, step, lowest, x, y,
+                                   rows, cols);
     }
-    float hist[WMF_BINS];
-    for (int b = 0; b < WMF_BINS; ++b) hist[b] = 0.0f;
-    for (int i = 0; i < n; ++i)
-        if (weight[i] > 0.0f)
-            hist[min(WMF_BINS - 1, (int)((value[i] - lo) * inv + 0.5f))] += weight[i];
-    float mid = 0.5f * total, below = 0.0f;
-    int b = 0;
-    for (; b < WMF_BINS - 1 && below + hist[b] < mid; ++b) below += hist[b];
-    float frac = hist[b] > 0.0f ? (mid - below) / hist[b] : 0.5f;
-    float v = lo + width * ((float)b - 0.5f + frac);
-    out[idx] = v < lo ? lo : v > hi ? hi : v;
 }
 
 // Median of the valid values of the (2R+1)^2 window, clipped at the image border (lower median

@@ -7,6 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
+
 using namespace cv;
 using namespace cv::dt;
 using dttest::StageCase;
@@ -227,6 +229,18 @@ TEST(LrCheckReference, LeftEdgeFillRule)
     labels.at<uchar>(1, 0) = stages::LABEL_CORRECT;  // a correct pixel on the left: MC-CNN's rule
     stages::fillInvalid(d, labels, range, out);
     EXPECT_EQ(out.at<float>(1, 1), 0.0f);
+}
+
+// The weighted median's colour weight (a polynomial, so that the kernel's vector path and the
+// reference's table agree bit for bit) is exp(-m / 10) to within 1e-5 and decreases with m.
+TEST(LrCheckReference, WeightedMedianColourWeightIsTheExponential)
+{
+    for (int m = 0; m < 256; ++m)
+    {
+        const double w = stages::wmfColourWeight(m), e = std::exp(-m / 10.0);
+        EXPECT_NEAR(w / e, 1.0, 1e-5) << m;
+        if (m > 0) EXPECT_LT(w, stages::wmfColourWeight(m - 1)) << m;
+    }
 }
 
 // The weighted median's rules on small maps: a streak of the background's value across an object

@@ -44,7 +44,7 @@ bool hostHasBitalg();
 - CPUs: a whole SIMD register of disparities per work-item (16 floats with AVX-512, else 8) and
   one work-item per column (lwsK 1: the WTA stays in private memory, no barriers), because PoCL
   vectorizes explicit vectors only: as many pixels per grayscale / census / edge-weight /
-  median / pack_view work-item; dt_vertical_wta's column in local memory (PoCL's is cached host
+  median / weighted-median / pack_view work-item; dt_vertical_wta's column in local memory (PoCL's is cached host
   memory, so the top-bottom pass is not written back), as float cells; the vertical passes
   prefetch 16 rows ahead into L2 (a column walk jumps a whole image row per step, which the
   hardware prefetchers do not follow); the cost kernel's 16-bit lanes (wideCost), whole-vector
@@ -62,8 +62,8 @@ alternatives; a malformed value throws cv::Exception. */
 FusedTuning fusedTuning(const cv::ocl::Device& dev, int numDisparities);
 
 /** fusedTuning(dev, any).pixelVec: pixels per work-item of the per-pixel kernels that have a
-vector path (grayscale, census, classical edge weights, median, the CNN's 1x1 convolution,
-input layer, resize and max-pool). */
+vector path (grayscale, census, classical edge weights, median, the fill's weighted median,
+the CNN's 1x1 convolution, input layer, resize and max-pool). */
 int pixelVec(const cv::ocl::Device& dev);
 
 /** Throws cv::Exception with a clear message unless `t` is a valid tuning. */

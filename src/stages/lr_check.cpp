@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace cv { namespace dt { namespace stages {
@@ -452,9 +454,32 @@ constexpr int kWmfStep = 5;   // pixels between two samples: the window spans 41
 constexpr int kWmfBins = 64;  // WMF_BINS
 constexpr float kWmfSigmaSpace = 20.0f, kWmfSigmaColour = 10.0f;
 
+}  // namespace
+
+// exp(-m / sigma_c) as 2^-t with t = m log2(e) / sigma_c: 2^-floor(t) from the exponent bits
+// times a polynomial for 2^-frac(t); wmf_colour_weight of the kernel's vector path, the same float
+// operations, so that it computes the values of wmfWeights' table without a lookup per lane.
+float wmfColourWeight(int m)
+{
+    static_assert(kWmfSigmaColour == 10.0f, "the kernel's constant 0.14426950f is log2(e) / 10");
+    const float t = float(m) * 0.14426950f;
+    const int k = int(t);
+    const float f = t - float(k);
+    float q = 0.0068591f * f - 0.0532567f;
+    q = q * f + 0.2394617f;
+    q = q * f - 0.6930609f;
+    q = q * f + 1.0f;
+    const int32_t bits = (127 - k) << 23;  // 2^-k
+    float scale;
+    std::memcpy(&scale, &bits, sizeof scale);
+    return q * scale;
+}
+
+namespace {
+
 // The weights as one table (row 0: exp(-r^2 / sigma_s^2) for the samples' r^2 = step^2 k,
-// k = 0..2 (taps / 2)^2; row 1: exp(-c / sigma_c) for the largest channel difference
-// c = 0..255), computed once on the host in float so that both paths multiply the same values.
+// k = 0..2 (taps / 2)^2; row 1: wmfColourWeight for the largest channel difference c = 0..255),
+// computed once on the host in float so that both paths multiply the same values.
 const Mat& wmfWeights()
 {
     static const Mat table = [] {
@@ -463,7 +488,7 @@ const Mat& wmfWeights()
         for (int k = 0; k <= 2 * h * h; ++k)
             t.at<float>(0, k) =
                 std::exp(-float(k * kWmfStep * kWmfStep) / (kWmfSigmaSpace * kWmfSigmaSpace));
-        for (int c = 0; c < 256; ++c) t.at<float>(1, c) = std::exp(-float(c) / kWmfSigmaColour);
+        for (int c = 0; c < 256; ++c) t.at<float>(1, c) = wmfColourWeight(c);
         return t;
     }();
     return table;
@@ -548,14 +573,17 @@ void weightedMedianFill(const UMat& filled, const UMat& labels, const UMat& imag
     StageScratch<UMat> own;
     UMat& weights = (scratch ? *scratch : own).wmfWeights;
     if (weights.empty()) wmfWeights().copyTo(weights);
-    cv::ocl::Kernel k = ocl::getKernel("lr_check", "weighted_median_fill",
-                                       cv::format("-D WMF_CN=%d", image.channels()));
+    // PIX_VEC pixels of a row per work-item (the device's tuning, see ocl/tuning.hpp).
+    const int pixVec = ocl::pixelVec(cv::ocl::Device::getDefault());
+    cv::ocl::Kernel k =
+        ocl::getKernel("lr_check", "weighted_median_fill",
+                       ocl::define("WMF_CN", image.channels()) + ocl::define("PIX_VEC", pixVec));
     k.args(cv::ocl::KernelArg::PtrReadOnly(filled), cv::ocl::KernelArg::PtrReadOnly(labels),
            cv::ocl::KernelArg::ReadOnlyNoSize(image), cv::ocl::KernelArg::PtrReadOnly(weights),
            int(weights.step / sizeof(float)), cv::ocl::KernelArg::PtrWriteOnly(out), kWmfStep,
            range.lowestValid(), filled.rows, filled.cols);
-    size_t g[2];
-    ocl::launch(k, "weighted_median_fill", 2, globalSize2D(filled.size(), g));
+    size_t g[2] = { size_t((filled.cols + pixVec - 1) / pixVec), size_t(filled.rows) };
+    ocl::launch(k, "weighted_median_fill", 2, g);
 }
 
 void medianFilter(const Mat& disp, int ksize, const DisparityRange& range, Mat& out)

@@ -148,6 +148,11 @@ void weightedMedianFill(const UMat& filled, const UMat& labels, const UMat& imag
                         const DisparityRange& range, UMat& out,
                         StageScratch<UMat>* scratch = nullptr);
 
+/** weightedMedianFill's colour weight exp(-m / 10) of a largest channel difference m (0..255),
+computed in plain float operations (relative error below 7e-6) so that the kernel's vector path
+computes the same values as the C++ reference's table. */
+float wmfColourWeight(int m);
+
 /** Median of the valid values in a ksize x ksize window (ksize 3 or 5). */
 void medianFilter(const Mat& disp, int ksize, const DisparityRange& range, Mat& out);
 void medianFilter(const UMat& disp, int ksize, const DisparityRange& range, UMat& out);
