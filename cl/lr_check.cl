@@ -10,9 +10,11 @@
 //                         16 with clang-based compilers (PoCL), else it loops over the pixels.
 //               WMF_CN    channels of weighted_median_fill's image (1 or 3), default 3: the
 //                         host sets it.
-//               WMF_TAPS, WMF_BINS  samples per row and column of weighted_median_fill's window,
-//                         default 9, and its bins, a power of two, default 64 (the C++
-//                         reference's kWmfTaps and kWmfBins: change both).
+//               WMF_TAPS, WMF_RADIUS2, WMF_BINS  weighted_median_fill's window: rows and
+//                         columns of samples, default 9, the samples it keeps (kx^2 + ky^2 <=
+//                         WMF_RADIUS2, in samples from the centre), default 16 (a disc of 49),
+//                         and its bins, a power of two, default 64; the host passes the C++
+//                         reference's kWmfTaps, kWmfRadius2 and kWmfBins.
 //               OCC_MARGIN  pixels refine_occlusions looks past the disparity step for the object's
 //                         edge, default 8 (the C++ reference's kOcclusionMargin: change both).
 //               OCC_ISLAND_RUN, OCC_ISLAND_COLOUR  the islands of correct pixels refine_occlusions
@@ -39,6 +41,9 @@
 #endif
 #ifndef WMF_TAPS
 #define WMF_TAPS 9
+#endif
+#ifndef WMF_RADIUS2
+#define WMF_RADIUS2 16
 #endif
 #ifndef WMF_BINS
 #define WMF_BINS 64
@@ -576,6 +581,7 @@ inline float wmf_pixel(__global const float* disp, __global const uchar* image, 
     const int h = WMF_TAPS / 2;
     float value[WMF_TAPS * WMF_TAPS], weight[WMF_TAPS * WMF_TAPS];
     float total = 0.0f, lo = INFINITY, hi = -INFINITY;
+    int n = 0;
     for (int ky = -h; ky <= h; ++ky)
     {
         int yy = y + ky * step;
@@ -583,6 +589,7 @@ inline float wmf_pixel(__global const float* disp, __global const uchar* image, 
         int yc = clamp(yy, 0, rows - 1);
         for (int kx = -h; kx <= h; ++kx)
         {
+            if (kx * kx + ky * ky > WMF_RADIUS2) continue;  // the same for every work-item
             int xx = x + kx * step;
             int xc = clamp(xx, 0, cols - 1);
             float v = disp[yc * cols + xc];
@@ -591,16 +598,15 @@ inline float wmf_pixel(__global const float* disp, __global const uchar* image, 
             int m = 0;
             for (int c = 0; c < WMF_CN; ++c) m = max(m, (int)abs_diff(p[c], q[c]));
             float w = ok ? weights[ky * ky + kx * kx] * weights[wstride + m] : 0.0f;
-            int i = (ky + h) * WMF_TAPS + kx + h;
-            value[i] = v;
-            weight[i] = w;
+            value[n] = v;
+            weight[n++] = w;
             total += w;
             lo = ok ? fmin(lo, v) : lo;
             hi = ok ? fmax(hi, v) : hi;
         }
     }
     if (!(total > 0.0f)) return disp[y * cols + x];
-    return wmf_median(value, weight, 1, WMF_TAPS * WMF_TAPS, total, lo, hi);
+    return wmf_median(value, weight, 1, n, total, lo, hi);
 }
 
 #if defined(__clang__) && (PIX_VEC == 8 || PIX_VEC == 16)
@@ -656,7 +662,8 @@ inline void wmf_vector(__global const float* disp, __global const uchar* label,
                        __global float* out, int step, float lowest, int x0, int y, int rows,
                        int cols)
 {
-    const int h = WMF_TAPS / 2, n = WMF_TAPS * WMF_TAPS;
+    const int h = WMF_TAPS / 2;
+    int n = 0;
     wmf_pixels_u p = *(__global const wmf_pixels_u*)(image + y * img_step + x0 * WMF_CN);
     PIX_FLOAT value[WMF_TAPS * WMF_TAPS], weight[WMF_TAPS * WMF_TAPS];
     PIX_FLOAT total = 0.0f, lo = INFINITY, hi = -INFINITY;
@@ -667,15 +674,15 @@ inline void wmf_vector(__global const float* disp, __global const uchar* label,
         int yc = clamp(yy, 0, rows - 1);
         for (int kx = -h; kx <= h; ++kx)
         {
+            if (kx * kx + ky * ky > WMF_RADIUS2) continue;
             int xx = x0 + kx * step;
             PIX_FLOAT v = *(__global const wmf_floats_u*)(disp + yc * cols + xx);
             PIX_INT ok = rowIn & (v >= lowest);
             PIX_INT m = wmf_colour_diff(
                 p, *(__global const wmf_pixels_u*)(image + yc * img_step + xx * WMF_CN));
             PIX_FLOAT w = ok ? weights[ky * ky + kx * kx] * wmf_colour_weight(m) : (PIX_FLOAT)0.0f;
-            int i = (ky + h) * WMF_TAPS + kx + h;
-            value[i] = v;
-            weight[i] = w;
+            value[n] = v;
+            weight[n++] = w;
             total += w;
             lo = ok ? fmin(lo, v) : lo;
             hi = ok ? fmax(hi, v) : hi;
@@ -693,8 +700,8 @@ inline void wmf_vector(__global const float* disp, __global const uchar* label,
 #endif
 
 // The fill's values smoothed where they were guessed (Rhemann et al. 2011): a pixel not labelled
-// correct takes the weighted median (wmf_median) of WMF_TAPS x WMF_TAPS samples `step` pixels
-// apart centred on it (those outside the image left out), each weighted by weights[ky^2 + kx^2]
+// correct takes the weighted median (wmf_median) of the samples `step` pixels apart in a disc
+// around it (WMF_RADIUS2; those outside the image left out), each weighted by weights[ky^2 + kx^2]
 // (its distance in samples, row 0 of the host's table) times weights[wstride + c] (c: the
 // largest channel difference of its colour and the pixel's in `image`), so that a streak of the
 // background's value across an object gives way to the object's own disparity. Values below

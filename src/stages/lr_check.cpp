@@ -449,9 +449,10 @@ void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& ran
 namespace {
 
 // weighted_median_fill of cl/lr_check.cl: its window, histogram size and weights.
-constexpr int kWmfTaps = 9;   // WMF_TAPS: samples per row and per column of the window
-constexpr int kWmfStep = 5;   // pixels between two samples: the window spans 41x41 pixels
-constexpr int kWmfBins = 64;  // WMF_BINS
+constexpr int kWmfTaps = 9;      // WMF_TAPS: the window's rows and columns of samples
+constexpr int kWmfRadius2 = 16;  // WMF_RADIUS2: the samples kept, kx^2 + ky^2 <= it (49)
+constexpr int kWmfStep = 5;      // pixels between two samples: the window spans 41x41 pixels
+constexpr int kWmfBins = 64;     // WMF_BINS
 constexpr float kWmfSigmaSpace = 20.0f, kWmfSigmaColour = 10.0f;
 
 }  // namespace
@@ -513,7 +514,7 @@ float weightedMedianAt(const Mat& disp, const Mat& image, float lowest, int x, i
         for (int kx = -h; kx <= h; ++kx)
         {
             const int xx = x + kx * kWmfStep;
-            if (xx < 0 || xx >= disp.cols) continue;
+            if (kx * kx + ky * ky > kWmfRadius2 || xx < 0 || xx >= disp.cols) continue;
             const float v = disp.at<float>(yy, xx);
             if (!(v >= lowest)) continue;
             const float w =
@@ -575,9 +576,11 @@ void weightedMedianFill(const UMat& filled, const UMat& labels, const UMat& imag
     if (weights.empty()) wmfWeights().copyTo(weights);
     // PIX_VEC pixels of a row per work-item (the device's tuning, see ocl/tuning.hpp).
     const int pixVec = ocl::pixelVec(cv::ocl::Device::getDefault());
-    cv::ocl::Kernel k =
-        ocl::getKernel("lr_check", "weighted_median_fill",
-                       ocl::define("WMF_CN", image.channels()) + ocl::define("PIX_VEC", pixVec));
+    cv::ocl::Kernel k = ocl::getKernel(
+        "lr_check", "weighted_median_fill",
+        ocl::define("WMF_CN", image.channels()) + ocl::define("PIX_VEC", pixVec) +
+            ocl::define("WMF_TAPS", kWmfTaps) + ocl::define("WMF_RADIUS2", kWmfRadius2) +
+            ocl::define("WMF_BINS", kWmfBins));
     k.args(cv::ocl::KernelArg::PtrReadOnly(filled), cv::ocl::KernelArg::PtrReadOnly(labels),
            cv::ocl::KernelArg::ReadOnlyNoSize(image), cv::ocl::KernelArg::PtrReadOnly(weights),
            int(weights.step / sizeof(float)), cv::ocl::KernelArg::PtrWriteOnly(out), kWmfStep,
