@@ -122,6 +122,37 @@ INSTANTIATE_TEST_SUITE_P(AwkwardSizes, LrCheckStage, ::testing::ValuesIn(dttest:
 
 using LrCheckOcl = dttest::OclStageTest;
 
+// The weighted median at every pixel width of its kernel (OPENCV_DT_FUSED_TUNING pixvec): the
+// one-pixel path GPUs run (1), a width that loops over its pixels (4) and the CPUs' vector paths
+// (8, 16), on 1- and 3-channel images, one a view, windows that cross every edge.
+TEST_F(LrCheckOcl, WeightedMedianFillEveryPixelWidthMatchesReference)
+{
+    const stages::DisparityRange range{ -3, 40 };
+    const Size size(203, 57);  // 203 = 25 * 8 + 3: full groups and a ragged end
+    const Mat d = randomDisparity(size, range, 46);
+    Mat labels(size, CV_8UC1);
+    RNG(47).fill(labels, RNG::UNIFORM, 0, 6);
+    labels.setTo(stages::LABEL_CORRECT, labels > 2);
+    for (const dttest::StageCase& c :
+         { dttest::StageCase{ size, 0, 1, 1, false }, dttest::StageCase{ size, 0, 1, 3, true } })
+    {
+        Mat storage, ref;
+        const Mat image = dttest::caseImage(c, 48, storage);
+        stages::weightedMedianFill(d, labels, image, range, ref);
+        for (const char* width : { "pixvec=1", "pixvec=4", "pixvec=8", "pixvec=16" })
+        {
+            ASSERT_EQ(setenv("OPENCV_DT_FUSED_TUNING", width, 1), 0);
+            UMat out;
+            stages::weightedMedianFill(d.getUMat(ACCESS_READ), labels.getUMat(ACCESS_READ),
+                                       image.getUMat(ACCESS_READ), range, out);
+            ASSERT_EQ(unsetenv("OPENCV_DT_FUSED_TUNING"), 0);
+            EXPECT_EQ(dttest::maxAbsDiff(ref, out.getMat(ACCESS_READ)), 0)
+                << width << ", " << c.channels << " channels";
+        }
+        EXPECT_GT(countNonZero(ref != d), 2000);  // the test smooths many pixels
+    }
+}
+
 TEST_F(LrCheckOcl, DegenerateSizesAndTolerancesMatchReference)
 {
     // Single rows and columns, tiny maps (the fill's scans cover rows + cols - 1 diagonals in
