@@ -453,7 +453,7 @@ constexpr int kWmfTaps = 9;      // WMF_TAPS: the window's rows and columns of s
 constexpr int kWmfRadius2 = 16;  // WMF_RADIUS2: the samples kept, kx^2 + ky^2 <= it (49)
 constexpr int kWmfStep = 5;      // pixels between two samples: the window spans 41x41 pixels
 constexpr int kWmfBins = 64;     // WMF_BINS
-constexpr float kWmfSigmaSpace = 20.0f, kWmfSigmaColour = 10.0f;
+constexpr float kWmfSigmaSpace = 60.0f, kWmfSigmaColour = 10.0f;
 
 }  // namespace
 
