@@ -75,14 +75,14 @@ TEST(Accuracy, Middlebury2003TeddyConesMeanBad2)
     const double dt = (teddy.dt + cones.dt) / 2, sgbm = (teddy.sgbm + cones.sgbm) / 2;
     std::printf("[          ] teddy/cones mean bad-2: StereoDTMatcher %.2f%%  SGBM_3WAY %.2f%%\n",
                 dt, sgbm);
-    EXPECT_LE(dt, 7.1);  // measured 6.82 (8.00 before the left edge's line and the weighted median)
+    EXPECT_LE(dt, 6.9);  // measured 6.56 (8.00 before the left edge's line and the weighted median)
     EXPECT_LT(dt, sgbm);
 }
 
 TEST(Accuracy, Kitti2015Frame46D1)
 {
     Result r = evaluate(dttest::loadScene("kitti2015", "000046_10"), 3.0f, true);
-    EXPECT_LE(r.dt, 3.8);  // measured 3.48 (3.79 before the weighted median of the fill)
+    EXPECT_LE(r.dt, 3.55);  // measured 3.29 (3.79 before the weighted median of the fill)
     EXPECT_LT(r.dt, r.sgbm);
 }
 
@@ -106,6 +106,6 @@ TEST(Accuracy, BuiltinModelOnHeldOutPairs)
     std::printf(
         "[          ] teddy/cones mean bad-2 %.2f%%, KITTI 000046 D1 %.2f%% (built-in model)\n",
         bad2, d1);
-    EXPECT_LE(bad2, 7.4);  // measured 7.03 (classical: 6.82)
-    EXPECT_LE(d1, 3.2);    // measured 3.00 (classical: 3.48)
+    EXPECT_LE(bad2, 7.35);  // measured 6.99 (classical: 6.56)
+    EXPECT_LE(d1, 3.25);    // measured 3.08 (classical: 3.29)
 }
