@@ -719,11 +719,11 @@ __kernel void weighted_median_fill(__global const float* disp, __global const uc
     if (x0 >= cols || y >= rows) return;
     image += img_offset;
     const int x1 = min(x0 + PIX_VEC, cols);
-    bool any = false;
-    for (int x = x0; x < x1; ++x) any = any || label[y * cols + x] != LABEL_CORRECT;
+    bool guessed = false;  // a pixel of the work-item is not labelled correct
+    for (int x = x0; x < x1; ++x) guessed = guessed || label[y * cols + x] != LABEL_CORRECT;
 #ifdef WMF_VECTOR
     const int reach = (WMF_TAPS / 2) * step;
-    if (any && x0 >= reach && x0 + PIX_VEC - 1 + reach < cols)
+    if (guessed && x0 >= reach && x0 + PIX_VEC - 1 + reach < cols)
     {
         wmf_vector(disp, label, image, img_step, weights, out, step, lowest, x0, y, rows, cols);
         return;
@@ -732,7 +732,7 @@ __kernel void weighted_median_fill(__global const float* disp, __global const uc
     for (int x = x0; x < x1; ++x)
     {
         int idx = y * cols + x;
-        out[idx] = !any || label[idx] == LABEL_CORRECT
+        out[idx] = !guessed || label[idx] == LABEL_CORRECT
                        ? disp[idx]
                        : wmf_pixel(disp, image, img_step, weights, wstride, step, lowest, x, y,
                                    rows, cols);

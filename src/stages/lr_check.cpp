@@ -451,7 +451,7 @@ namespace {
 // weighted_median_fill of cl/lr_check.cl: its window, histogram size and weights.
 constexpr int kWmfTaps = 9;      // WMF_TAPS: the window's rows and columns of samples
 constexpr int kWmfRadius2 = 16;  // WMF_RADIUS2: the samples kept, kx^2 + ky^2 <= it (49)
-constexpr int kWmfStep = 5;      // pixels between two samples: the window spans 41x41 pixels
+constexpr int kWmfStep = 5;      // pixels between two samples: the disc reaches 20 px out
 constexpr int kWmfBins = 64;     // WMF_BINS
 constexpr float kWmfSigmaSpace = 60.0f, kWmfSigmaColour = 10.0f;
 
