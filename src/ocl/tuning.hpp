@@ -44,14 +44,14 @@ bool hostHasBitalg();
 - CPUs: a whole SIMD register of disparities per work-item (16 floats with AVX-512, else 8) and
   one work-item per column (lwsK 1: the WTA stays in private memory, no barriers), because PoCL
   vectorizes explicit vectors only: as many pixels per grayscale / census / edge-weight /
-  median / weighted-median / pack_view work-item; dt_vertical_wta's column in local memory (PoCL's is cached host
-  memory, so the top-bottom pass is not written back), as float cells; the vertical passes
-  prefetch 16 rows ahead into L2 (a column walk jumps a whole image row per step, which the
-  hardware prefetchers do not follow); the cost kernel's 16-bit lanes (wideCost), whole-vector
-  half conversions (halfConvert: PoCL splits vstore_half16 in two) and vpopcntw where the CPU
-  has it, because the cost kernel is bound by its instruction count; LOCAL_WIDTH-wide
-  work-groups for the kernels launched without a size, because PoCL vectorizes across a group's
-  work-items and its own choice for odd sizes vectorizes badly.
+  median / weighted-median / pack_view work-item; dt_vertical_wta's column in local memory
+  (PoCL's is cached host memory, so the top-bottom pass is not written back), as float cells;
+  the vertical passes prefetch 16 rows ahead into L2 (a column walk jumps a whole image row per
+  step, which the hardware prefetchers do not follow); the cost kernel's 16-bit lanes
+  (wideCost), whole-vector half conversions (halfConvert: PoCL splits vstore_half16 in two) and
+  vpopcntw where the CPU has it, because the cost kernel is bound by its instruction count;
+  LOCAL_WIDTH-wide work-groups for the kernels launched without a size, because PoCL vectorizes
+  across a group's work-items and its own choice for odd sizes vectorizes badly.
 - Half storage everywhere: it halves the volume traffic that bounds the DT stage, and moves the
   bundled scenes' error rates by far less than their budget (the disparities then differ from
   the reference's by rounding).

@@ -137,10 +137,10 @@ void fillInvalid(const UMat& disp, const UMat& labels, const DisparityRange& ran
                  StageScratch<UMat>* scratch = nullptr);
 
 /** The pixels not labelled correct (after fillInvalid) replaced by the weighted median of the
-disparities of the samples 5 pixels apart in a disc of radius 20 pixels (49 samples), each weighted by its distance and
-its colour difference to the pixel in `image` (8UC1 or 8UC3, the disparity's size), as Rhemann
-et al. 2011 smooth their filled pixels: the fill's streaks take the disparity of the surface of
-the pixel's colour. */
+disparities of the samples 5 pixels apart in a disc of radius 20 pixels (49 samples), each
+weighted by its distance and its colour difference to the pixel in `image` (8UC1 or 8UC3, the
+disparity's size), as Rhemann et al. 2011 smooth their filled pixels: the fill's streaks take
+the disparity of the surface of the pixel's colour. */
 void weightedMedianFill(const Mat& filled, const Mat& labels, const Mat& image,
                         const DisparityRange& range, Mat& out,
                         StageScratch<Mat>* scratch = nullptr);
