@@ -27,6 +27,7 @@ from opencv_dt_train import data as ds  # noqa: E402
 from opencv_dt_train import oracle  # noqa: E402
 from opencv_dt_train import pipeline as pl  # noqa: E402
 from opencv_dt_train import selfsup  # noqa: E402
+from opencv_dt_train import synthetic  # noqa: E402
 from opencv_dt_train.edge_cnn import CnnConfig, EdgeCnn, classical_weights  # noqa: E402
 from opencv_dt_train.export import export_model  # noqa: E402
 
@@ -95,6 +96,15 @@ def parse_args(argv=None):
                         "out (occlusions)")
     p.add_argument("--photo-smooth", type=float, default=0.02,
                    help="weight of the edge-aware smoothness of the soft disparity")
+    p.add_argument("--synthetic-batch", type=int, default=0,
+                   help="synthetic scenes (opencv_dt_train/synthetic.py: layered slanted planes "
+                        "with occlusions, exact GT) made per end-to-end step, each giving both of "
+                        "its views to the GT loss (--loss); 0: off")
+    p.add_argument("--synthetic-ndisp", type=int, default=64,
+                   help="disparity range of the synthetic scenes (crop-sized)")
+    p.add_argument("--synthetic-textures", type=int, default=512,
+                   help="texture patches cut (once, seeded) from the training views' left images "
+                        "and the --unlabeled pairs' left images")
     p.add_argument("--lr", type=float, default=1e-4)
     p.add_argument("--warmup-steps", type=int, default=400,
                    help="steps that first fit W to the classical weights (a start better than "
@@ -130,7 +140,13 @@ def parse_args(argv=None):
               (args.photo_max_width >= 16,
                f"--photo-max-width {args.photo_max_width}: expected >= 16"),
               (0 <= args.photo_trim < 1, f"--photo-trim {args.photo_trim}: expected in [0, 1)"),
-              (args.photo_smooth >= 0, f"--photo-smooth {args.photo_smooth}: expected >= 0")]
+              (args.photo_smooth >= 0, f"--photo-smooth {args.photo_smooth}: expected >= 0"),
+              (args.synthetic_batch >= 0,
+               f"--synthetic-batch {args.synthetic_batch}: expected >= 0"),
+              (8 <= args.synthetic_ndisp <= 256,
+               f"--synthetic-ndisp {args.synthetic_ndisp}: expected in [8, 256]"),
+              (args.synthetic_textures >= 1,
+               f"--synthetic-textures {args.synthetic_textures}: expected >= 1")]
     for ok, message in checks:
         if not ok:
             p.error(message)
@@ -190,6 +206,7 @@ class Trainer:
         for v in self.train_views + self.val_views:
             v.volume = pl.volume_for(v, a.alpha, a.census)
         self.photo_pairs = self.load_photo_pairs()
+        self.texture_bank = self.load_texture_bank()
         for v in self.val_views:
             v.classical = self.evaluate_view(v, classical_weights(v.left))
         print(f"device: {self.device}", flush=True)
@@ -222,6 +239,41 @@ class Trainer:
             raise SystemExit("--photo-weight > 0 needs pairs: --unlabeled or --photo-gt-images")
         print(f"photometric loss: {len(pairs)} pairs", flush=True)
         return pairs
+
+    def load_texture_bank(self):
+        """The synthetic scenes' textures: patches of the training views' left images and of the
+        --unlabeled pairs' left images (never of a validation scene)."""
+        a = self.args
+        if a.synthetic_batch <= 0:
+            return []
+        images = [v.left for v in self.train_views]
+        if a.unlabeled:
+            pairs = [p for f in a.unlabeled for p in selfsup.load_unlabeled(f, a.photo_max_width)]
+            known = [ds.read_image(s.left, 3) for f in a.data for s in ds.load_scenes(f)]
+            pairs, _ = selfsup.drop_overlaps(pairs, known)
+            images += [p.left for p in pairs]
+        bank = synthetic.texture_bank(images, random.Random(a.seed - 3), a.synthetic_textures)
+        print(f"synthetic scenes: {len(bank)} textures from {len(images)} images", flush=True)
+        return bank
+
+    def synthetic_views(self, rng):
+        """Both views of a new synthetic scene of the crop's size, each as (image, volume, GT)."""
+        a = self.args
+        cw, ch = (int(t) for t in a.crop.split("x"))
+        out = []
+        for v in synthetic.make_scene(rng, self.texture_bank, cw, ch, a.synthetic_ndisp):
+            vol = pl.volume_for(v, a.alpha, a.census)
+            out.append((pl.to_tensor(photometric(v.left, rng)).to(self.device), vol.to(self.device),
+                        pl.to_tensor(v.gt).to(self.device)))
+        return out
+
+    def gt_loss(self, img, vol, gt):
+        """The end-to-end GT loss (--loss) of one crop: (loss tensor, pixels)."""
+        a = self.args
+        agg, _, _ = pl.aggregate(self.model, img, vol)
+        if a.loss == "ce":
+            return pl.loss(agg, gt, a.temperature)
+        return pl.soft_error_loss(agg, gt, a.tau)
 
     def photo_crop_loss(self, rng):
         """The photometric loss of one random crop of a pair without GT."""
@@ -367,15 +419,17 @@ class Trainer:
                 self.opt.zero_grad()
                 total = 0.0
                 for _ in range(a.batch if a.gt_weight > 0 else 0):
-                    img, vol, gt = self.crop(rng)
-                    agg, _, _ = pl.aggregate(self.model, img, vol)
-                    if a.loss == "ce":
-                        l, npx = pl.loss(agg, gt, a.temperature)
-                    else:
-                        l, npx = pl.soft_error_loss(agg, gt, a.tau)
+                    l, npx = self.gt_loss(*self.crop(rng))
                     if npx:
                         (a.gt_weight * l / a.batch).backward()
                         total += a.gt_weight * float(l) / a.batch
+                for _ in range(a.synthetic_batch):
+                    views = self.synthetic_views(rng)
+                    for crop in views:
+                        l, npx = self.gt_loss(*crop)
+                        if npx:
+                            (l / (a.synthetic_batch * len(views))).backward()
+                            total += float(l) / (a.synthetic_batch * len(views))
                 for _ in range(a.photo_batch if a.photo_weight > 0 else 0):
                     l, photo = self.photo_crop_loss(rng)
                     (a.photo_weight * l / a.photo_batch).backward()
@@ -487,6 +541,10 @@ def loss_description(a, steps):
     end_to_end = a.get("loss", "ce") + ("" if a.get("loss", "ce") == "ce" else f" (tau {a.get('tau')})")
     if not a.get("gt_weight", 1.0):
         end_to_end = ""
+    if a.get("synthetic_batch", 0) > 0:
+        synth = (f"{a.get('loss', 'ce')} on {a['synthetic_batch']} synthetic scene(s) a step "
+                 f"(both views)")
+        end_to_end = f"{end_to_end} + {synth}" if end_to_end else synth
     if a.get("photo_weight", 0.0) > 0:
         photo = (f"photometric x {a['photo_weight']:g} (trim {a.get('photo_trim')}, smoothness "
                  f"{a.get('photo_smooth')})")
