@@ -10,10 +10,10 @@ views keep, per pixel, the layer with the largest disparity (a z-buffer, so slan
 cross). Scenes are rendered at twice the size and box-downscaled (anti-aliased edges); the GT is
 the disparity at each output pixel's top-left sample, halved, as data.downscale_disparity does.
 
-What the edge weights must learn to tell apart is built in on purpose: some layers are decals
-(coplanar with the layer below, a colour edge without a depth edge), some reuse the texture of
-the layer below at another depth (a depth edge without a colour edge), and some textures are
-flattened to low contrast (textureless surfaces, where smoothing far is right)."""
+What the edge weights must learn to tell apart is built in on purpose: a tenth of the layers are
+decals (coplanar with the layer below, a colour edge without a depth edge), a tenth reuse the
+texture of the layer below at another depth (a depth edge without a colour edge), and a tenth of
+the textures are flattened to low contrast (textureless surfaces, where smoothing far is right)."""
 
 import math
 import random
@@ -78,7 +78,7 @@ def _plane(rng, w, h, ndisp, near=None):
 def _shape(rng, w, h):
     kind = rng.choice(["ellipse", "rect", "polygon"])
     cx, cy = rng.uniform(-0.1, 1.1) * w, rng.uniform(-0.1, 1.1) * h
-    rx, ry = rng.uniform(0.08, 0.45) * w, rng.uniform(0.08, 0.45) * h
+    rx, ry = rng.uniform(0.04, 0.35) * w, rng.uniform(0.04, 0.35) * h
     if kind == "polygon":
         n = rng.randrange(3, 8)
         angles = sorted(rng.uniform(0, 2 * math.pi) for _ in range(n))
@@ -151,26 +151,26 @@ def _render(layers, bank, w, h, view):
 
 
 def random_layers(rng, bank, w, h, ndisp):
-    """A background plane covering everything and 1-6 layers in front of or on it (in image
+    """A background plane covering everything and 2-12 layers in front of or on it (in image
     coordinates of the supersampled size)."""
     def texture():
-        return (rng.randrange(len(bank)), rng.uniform(0.6, 3.0) * SUPERSAMPLE,
+        return (rng.randrange(len(bank)), rng.uniform(0.5, 1.5) * SUPERSAMPLE,
                 (rng.uniform(0, 200), rng.uniform(0, 200)),
-                rng.uniform(0.05, 0.3) if rng.random() < 0.2 else 1.0)
+                rng.uniform(0.05, 0.3) if rng.random() < 0.1 else 1.0)
 
     d0, gx, gy = _plane(rng, w, h, ndisp * SUPERSAMPLE * 0.5)
     t, s, o, c = texture()
     layers = [Layer(d0, gx, gy, t, s, o, "all", (), c)]
-    for _ in range(rng.randrange(1, 7)):
+    for _ in range(rng.randrange(2, 13)):
         below = rng.choice(layers)
         kind = rng.random()
         shape, params = _shape(rng, w, h)
         t, s, o, c = texture()
-        if kind < 0.2:  # a decal: coplanar with a layer below, a colour edge only
+        if kind < 0.1:  # a decal: coplanar with a layer below, a colour edge only
             layers.append(Layer(below.d0, below.gx, below.gy, t, s, o, shape, params, c))
             continue
         d0, gx, gy = _plane(rng, w, h, ndisp * SUPERSAMPLE, near=below.d0)
-        if kind < 0.35:  # the texture of the layer below: a depth edge only
+        if kind < 0.2:  # the texture of the layer below: a depth edge only
             t, s, o, c = below.texture, below.tex_scale, below.tex_offset, below.contrast
         layers.append(Layer(d0, gx, gy, t, s, o, shape, params, c))
     return layers
