@@ -210,20 +210,25 @@ void deviceCounters(benchmark::State& st, cv::dt::StereoDTMatcher& m, const A& l
     if (total > 0) st.counters["ms:device"] = total;
 }
 
-cv::Ptr<cv::dt::StereoDTMatcher> dtMatcher(int ndisp, bool learned, bool fillSmoothing = true)
+cv::Ptr<cv::dt::StereoDTMatcher> dtMatcher(int ndisp, bool learned, bool fillSmoothing = true,
+                                           double smoothingConfidence = 0.0)
 {
     cv::Ptr<cv::dt::StereoDTMatcher> m = cv::dt::StereoDTMatcher::create(ndisp);
     m->setWeights(learned ? learnedWeights() : std::string());  // "": the classical weights
     m->setFillSmoothing(fillSmoothing);
+    m->setFillSmoothingConfidence(smoothingConfidence);
     return m;
 }
 
 // `fillSmoothing` false: the "_NoFillSmoothing" row, DT_Mat without the fill's weighted median,
-// whose ratio to DT_Mat is that step's cost.
-void BM_DT_Mat(benchmark::State& st, cv::Size sz, int ndisp, bool learned, bool fillSmoothing)
+// whose ratio to DT_Mat is that step's cost; `smoothingConfidence` > 0: the
+// "_SmoothLowConfidence" row, the median also on the pixels below that peak ratio.
+void BM_DT_Mat(benchmark::State& st, cv::Size sz, int ndisp, bool learned, bool fillSmoothing,
+               double smoothingConfidence)
 {
     const Pair p = makePair(sz, ndisp);
-    cv::Ptr<cv::dt::StereoDTMatcher> m = dtMatcher(ndisp, learned, fillSmoothing);
+    cv::Ptr<cv::dt::StereoDTMatcher> m =
+        dtMatcher(ndisp, learned, fillSmoothing, smoothingConfidence);
     cv::Mat disp;
     m->compute(p.l, p.r, disp);  // warm-up: program build, buffers
     for (auto _ : st)
@@ -381,17 +386,22 @@ int main(int argc, char** argv)
             benchmark::RegisterBenchmark(("DT_UMat" + suffix).c_str(), BM_DT_UMat, sz, c.ndisp,
                                          false),
             benchmark::RegisterBenchmark(("DT_Mat" + suffix).c_str(), BM_DT_Mat, sz, c.ndisp, false,
-                                         true)
+                                         true, 0.0)
         };
         if (&c == &cases.front())  // the weighted median's cost, at KITTI's size (issue #20)
+        {
             b.push_back(benchmark::RegisterBenchmark(("DT_Mat_NoFillSmoothing" + suffix).c_str(),
-                                                     BM_DT_Mat, sz, c.ndisp, false, false));
+                                                     BM_DT_Mat, sz, c.ndisp, false, false, 0.0));
+            b.push_back(
+                benchmark::RegisterBenchmark(("DT_Mat_SmoothLowConfidence" + suffix).c_str(),
+                                             BM_DT_Mat, sz, c.ndisp, false, true, 0.1));
+        }
         if (!tiny || &c == &cases.front())  // the smoke run: the CNN at one size is enough
         {
             b.push_back(benchmark::RegisterBenchmark(("DT_UMat_CNN" + suffix).c_str(), BM_DT_UMat,
                                                      sz, c.ndisp, true));
             b.push_back(benchmark::RegisterBenchmark(("DT_Mat_CNN" + suffix).c_str(), BM_DT_Mat, sz,
-                                                     c.ndisp, true, true));
+                                                     c.ndisp, true, true, 0.0));
         }
         b.push_back(
             benchmark::RegisterBenchmark(("SGBM3Way" + suffix).c_str(), BM_SGBM3Way, sz, c.ndisp));

@@ -357,6 +357,20 @@ public:
         Lock lock(mutex_);
         fillSmoothing_ = v;
     }
+    double getFillSmoothingConfidence() const CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        return fillSmoothingConfidence_;
+    }
+    void setFillSmoothingConfidence(double v) CV_OVERRIDE
+    {
+        Lock lock(mutex_);
+        rejectIf(!(v >= 0.0 && v <= 1.0),
+                 cv::format("StereoDTMatcher: fillSmoothingConfidence = %g; expected a peak ratio "
+                            "in [0, 1] (0: off)",
+                            v));
+        fillSmoothingConfidence_ = v;
+    }
     int getExecutionMode() const CV_OVERRIDE
     {
         Lock lock(mutex_);
@@ -455,8 +469,9 @@ public:
            << disp12MaxDiff_ << "alpha" << alpha_ << "sigmaSpatial" << sigmaSpatial_ << "sigmaColor"
            << sigmaColor_ << "dtIterations" << dtIterations_ << "medianSize" << medianSize_
            << "subpixel" << int(subpixel_) << "fillSmoothing" << int(fillSmoothing_)
-           << "executionMode" << executionMode_ << "confidenceEnabled" << int(confidenceEnabled_)
-           << "weights" << weightsPath_;  // "" = classical, or weights given from memory
+           << "fillSmoothingConfidence" << fillSmoothingConfidence_ << "executionMode"
+           << executionMode_ << "confidenceEnabled" << int(confidenceEnabled_) << "weights"
+           << weightsPath_;  // "" = classical, or weights given from memory
     }
 
     void read(const FileNode& fn) CV_OVERRIDE
@@ -490,6 +505,7 @@ public:
         readInt(fn, "medianSize", [&](int v) { t.setMedianSize(v); });
         readInt(fn, "subpixel", [&](int v) { t.setSubpixel(v != 0); });
         readInt(fn, "fillSmoothing", [&](int v) { t.setFillSmoothing(v != 0); });
+        readReal(fn, "fillSmoothingConfidence", [&](double v) { t.setFillSmoothingConfidence(v); });
         readInt(fn, "executionMode", [&](int v) { t.setExecutionMode(v); });
         readInt(fn, "confidenceEnabled", [&](int v) { t.setConfidenceEnabled(v != 0); });
         copyParams(t);
@@ -513,6 +529,7 @@ private:
         medianSize_ = o.medianSize_;
         subpixel_ = o.subpixel_;
         fillSmoothing_ = o.fillSmoothing_;
+        fillSmoothingConfidence_ = o.fillSmoothingConfidence_;
         executionMode_ = o.executionMode_;
         profiling_ = o.profiling_;
         confidenceEnabled_ = o.confidenceEnabled_;
@@ -661,6 +678,7 @@ private:
         p.subpixel = subpixel_;
         p.lrCheck = disp12MaxDiff_ >= 0;
         p.fillSmoothing = fillSmoothing_;
+        p.fillSmoothingConfidence = float(fillSmoothingConfidence_);
         p.maxDiff = float(std::max(disp12MaxDiff_, 0));
         p.medianSize = medianSize_ >= 3 ? medianSize_ : 0;
         p.confidence = confidenceEnabled_;
@@ -801,6 +819,7 @@ private:
     int dtIterations_ = 1, medianSize_ = 5;
     bool subpixel_ = true;
     bool fillSmoothing_ = true;
+    double fillSmoothingConfidence_ = 0.0;
     int executionMode_ = EXEC_AUTO;
     bool profiling_ = false;
     bool confidenceEnabled_ = false;

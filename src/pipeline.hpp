@@ -28,6 +28,9 @@ struct PipelineParams
     bool subpixel;
     bool lrCheck;               // check + fill
     bool fillSmoothing = true;  // the fill's weighted median (with lrCheck)
+    // With fillSmoothing: the pixels that pass the check with a peak ratio below this are
+    // smoothed by the weighted median too (stages::lowConfidenceLabels); 0: off.
+    float fillSmoothingConfidence = 0.0f;
     float maxDiff;
     int medianSize;  // 0 = off, 3 or 5
     // Cost volume, DT and WTA in the fused kernels (stages/fused.hpp); false: the simple ones,
@@ -94,7 +97,8 @@ template <class M> struct Buffers
                  &scratch.fillLineSteps,
                  &scratch.fillDist,
                  &scratch.occlusionLabels,
-                 &scratch.wmfWeights };
+                 &scratch.wmfWeights,
+                 &scratch.smoothLabels };
     }
 };
 
@@ -117,13 +121,24 @@ template <class M> bool reusesPackedViews(const PipelineParams& p)
 /** Disparity of reference image `a` against `b` (stages 1-4). `mirrored`: (a, b) is the
 mirrored pair of the previous call's (b, a), whose census (and, see reusesPackedViews, packed
 views) are still in `buf`; `b` is then not read when reusesPackedViews. */
+/** Whether the left view's WTA keeps its peak ratio: for the confidence map, or for the fill's
+weighted median of the low-confidence pixels. */
+inline bool smoothsLowConfidence(const PipelineParams& p)
+{
+    return p.lrCheck && p.fillSmoothing && p.fillSmoothingConfidence > 0.0f;
+}
+inline bool keepsPeakRatio(const PipelineParams& p)
+{
+    return p.confidence || smoothsLowConfidence(p);
+}
+
 template <class M>
 void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& buf, M& disp,
                    bool mirrored = false, ViewWeights weights = ViewWeights::COMPUTE,
                    const M* pairImage = nullptr)
 {
     const bool reusePacked = mirrored && reusesPackedViews<M>(p);
-    M* peakRatio = p.confidence && !mirrored ? &buf.peakRatio : nullptr;  // the left view's
+    M* peakRatio = keepsPeakRatio(p) && !mirrored ? &buf.peakRatio : nullptr;  // the left view's
     if (mirrored && !reusePacked)
     {
         // Mirroring an image permutes the bits of every census descriptor alike (dx -> -dx), and
@@ -215,8 +230,15 @@ const M& frameDisparity(const M& left, const M& right, const PipelineParams& p, 
         markStage(p, "left-right check + fill", false);
         if (p.fillSmoothing)
         {
-            stages::weightedMedianFill(buf.filled, buf.scratch.occlusionLabels, left, p.range,
-                                       buf.smoothed, &buf.scratch);
+            const M* smoothLabels = &buf.scratch.occlusionLabels;
+            if (smoothsLowConfidence(p))
+            {
+                stages::lowConfidenceLabels(buf.scratch.occlusionLabels, buf.peakRatio,
+                                            p.fillSmoothingConfidence, buf.scratch.smoothLabels);
+                smoothLabels = &buf.scratch.smoothLabels;
+            }
+            stages::weightedMedianFill(buf.filled, *smoothLabels, left, p.range, buf.smoothed,
+                                       &buf.scratch);
             result = &buf.smoothed;
             markStage(p, "weighted median of the fill", false);
         }

@@ -89,6 +89,30 @@ TEST_P(ConfidenceStage, OpenCLMatchesReferenceExactly)
     }
 }
 
+// lowConfidenceLabels: the correct pixels below the threshold become mismatches, every other
+// label stays; the device's labels equal the reference's.
+TEST_P(ConfidenceStage, LowConfidenceLabelsOpenCLMatchesReference)
+{
+    const StageCase c = GetParam();
+    Mat ratio(c.size, CV_32F), labels(c.size, CV_8UC1);
+    RNG rng(53);
+    rng.fill(ratio, RNG::UNIFORM, 0.0f, 0.3f);
+    rng.fill(labels, RNG::UNIFORM, 0, 3);
+    for (float threshold : { 0.0f, 0.1f, 0.31f })
+    {
+        Mat out;
+        stages::lowConfidenceLabels(labels, ratio, threshold, out);
+        UMat uout;
+        stages::lowConfidenceLabels(labels.getUMat(ACCESS_READ), ratio.getUMat(ACCESS_READ),
+                                    threshold, uout);
+        ASSERT_EQ(out.type(), CV_8UC1);
+        EXPECT_EQ(dttest::maxAbsDiff(out, uout.getMat(ACCESS_READ)), 0) << c << threshold;
+        const Mat low = (labels == stages::LABEL_CORRECT) & (ratio < threshold);
+        EXPECT_EQ(countNonZero(low & (out != stages::LABEL_MISMATCH)), 0) << c << threshold;
+        EXPECT_EQ(countNonZero(~low & (out != labels)), 0) << c << threshold;
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(AwkwardSizes, ConfidenceStage, ::testing::ValuesIn(dttest::stageCases()));
 
 // The whole frame with float storage (the documented override): the device's map equals the C++

@@ -509,7 +509,8 @@ TEST(EvalTool, DTParamsAreParsedCheckedAndApplied)
     EXPECT_EQ(formatDTParams(p), "alpha=0.25,medianSize=3,subpixel=0");
     const std::pair<const char*, const char*> bad[] = {
         { "foo=2", "'foo=2': expected name=value, name one of alpha, blockSize, disp12MaxDiff, "
-                   "dtIterations, executionMode, fillSmoothing, medianSize" },
+                   "dtIterations, executionMode, fillSmoothing, fillSmoothingConfidence, "
+                   "medianSize" },
         { "alpha", "'alpha': expected name=value" },
         { "alpha=", "'alpha=': expected a finite number" },
         { "alpha=0.5x", "'alpha=0.5x': expected a finite number" },

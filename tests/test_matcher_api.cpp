@@ -26,6 +26,7 @@ Ptr<StereoDTMatcher> customized()
     m->setMedianSize(5);
     m->setSubpixel(false);
     m->setFillSmoothing(false);
+    m->setFillSmoothingConfidence(0.15);
     m->setExecutionMode(StereoDTMatcher::EXEC_REFERENCE);
     return m;
 }
@@ -45,6 +46,7 @@ void expectSameParams(const Ptr<StereoDTMatcher>& a, const Ptr<StereoDTMatcher>&
     EXPECT_EQ(a->getMedianSize(), b->getMedianSize());
     EXPECT_EQ(a->getSubpixel(), b->getSubpixel());
     EXPECT_EQ(a->getFillSmoothing(), b->getFillSmoothing());
+    EXPECT_DOUBLE_EQ(a->getFillSmoothingConfidence(), b->getFillSmoothingConfidence());
     EXPECT_EQ(a->getExecutionMode(), b->getExecutionMode());
 }
 
@@ -65,6 +67,7 @@ TEST(ApiParameters, DefaultsAndName)
     EXPECT_EQ(m->getMedianSize(), 5);
     EXPECT_TRUE(m->getSubpixel());
     EXPECT_TRUE(m->getFillSmoothing());
+    EXPECT_EQ(m->getFillSmoothingConfidence(), 0.0);
     EXPECT_EQ(m->getExecutionMode(), StereoDTMatcher::EXEC_AUTO);
     EXPECT_EQ(m->getDefaultName(), "StereoDTMatcher");
     EXPECT_EQ(m->getDefaultName().find('.'), std::string::npos);
@@ -87,6 +90,10 @@ TEST(ApiParameters, SettersRejectBadValuesWithMessages)
     expectError([&] { m->setDTIterations(0); }, "DT iterations = 0");
     expectError([&] { m->setMedianSize(4); }, "median size = 4");
     expectError([&] { m->setExecutionMode(7); }, "execution mode = 7");
+    expectError([&] { m->setFillSmoothingConfidence(1.5); },
+                "fillSmoothingConfidence = 1.5; expected a peak ratio in [0, 1]");
+    expectError([&] { m->setFillSmoothingConfidence(-0.1); }, "fillSmoothingConfidence = -0.1");
+    expectError([&] { m->setFillSmoothingConfidence(std::nan("")); }, "fillSmoothingConfidence");
     // nothing was changed by the failed calls
     expectSameParams(m, StereoDTMatcher::create());
     EXPECT_THROW(StereoDTMatcher::create(0), cv::Exception);

@@ -143,6 +143,37 @@ TEST(EndToEnd, SpeckleFilterRemovesSmallBlobs)
     EXPECT_GE(identicalFraction(d, dRef), 0.995);
 }
 
+// setFillSmoothingConfidence(0.1) also sends the pixels that passed the check with a peak ratio
+// below 0.1 to the fill's weighted median: on venus (bundled, Middlebury 2001) bad-2 falls by more
+// than 15 % (measured 0.48 -> 0.37 % with invalid pixels as errors), on both paths alike (their
+// maps within 1 px at 99.5 % of the pixels: the device's half-precision costs, see above); 0 is
+// the default's output exactly.
+TEST(EndToEnd, FillSmoothingConfidenceSmoothsLowConfidencePixels)
+{
+    const dttest::Scene s = dttest::loadScene("middlebury2001", "venus");
+    Mat_<float> byMode[2];
+    for (int mode : { int(StereoDTMatcher::EXEC_OPENCL), int(StereoDTMatcher::EXEC_REFERENCE) })
+    {
+        Ptr<StereoDTMatcher> m = matcher(s.ndisp, mode);
+        Mat_<float> plain, off, on;
+        m->compute(s.left, s.right, plain);
+        m->setFillSmoothingConfidence(0.0);
+        m->compute(s.left, s.right, off);
+        EXPECT_EQ(countNonZero(plain != off), 0) << mode;
+        m->setFillSmoothingConfidence(0.1);
+        m->compute(s.left, s.right, on);
+        const double bOff = dttest::badPercent(off, s.gt, 2.0f),
+                     bOn = dttest::badPercent(on, s.gt, 2.0f);
+        std::printf("[          ] venus bad-2: below confidence 0.1 smoothed %.2f%%, not %.2f%%\n",
+                    bOn, bOff);
+        EXPECT_LT(bOn, 0.85 * bOff) << mode;
+        byMode[mode == int(StereoDTMatcher::EXEC_REFERENCE)] = on;
+    }
+    Mat diff;
+    absdiff(byMode[0], byMode[1], diff);
+    EXPECT_GE(double(countNonZero(diff <= 1.0f)) / double(diff.total()), 0.995);
+}
+
 // setFillSmoothing(false) skips the weighted median of the filled pixels (its profiling stage is
 // gone, more than 1 % of the disparities change); on teddy the smoothing lowers bad-2.
 TEST(EndToEnd, FillSmoothingOffSkipsTheWeightedMedian)

@@ -214,6 +214,22 @@ public:
     */
     CV_WRAP virtual void setFillSmoothing(bool smoothing) = 0;
 
+    /** @brief The peak ratio below which a pixel that passed the left-right check is smoothed by
+    the fill's colour-weighted median too.
+    @return the threshold; default 0 (off)
+    */
+    CV_WRAP virtual double getFillSmoothingConfidence() const = 0;
+    /** @brief Sends the low-confidence pixels to the fill's colour-weighted median as well: a
+    pixel whose left-view peak ratio (the confidence map's measure, 1 - C1/C2) is below
+    `minConfidence` takes the weighted median of its neighbourhood even though it passed the
+    left-right check. Fewer errors on indoor scenes (0.1: Middlebury 2001 -4 to -41 %, teddy
+    -3 %), about the same on driving scenes, and the median's time grows with the share of such
+    pixels (a fifth of a KITTI frame at 0.1; docs/pipeline.md stage 5, docs/results.md). Needs
+    fill smoothing and the left-right check.
+    @param minConfidence the peak ratio in [0, 1]; 0 turns it off
+    */
+    CV_WRAP virtual void setFillSmoothingConfidence(double minConfidence) = 0;
+
     /** @brief Where compute() runs.
     @return one of ExecutionMode; default EXEC_AUTO
     */

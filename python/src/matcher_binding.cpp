@@ -161,6 +161,9 @@ void defParameters(MatcherClass& cls)
            &StereoDTMatcher::setSubpixel);
     defOwn(cls, "FillSmoothing", "smoothing", &StereoDTMatcher::getFillSmoothing,
            &StereoDTMatcher::setFillSmoothing);
+    defOwn(cls, "FillSmoothingConfidence", "minConfidence",
+           &StereoDTMatcher::getFillSmoothingConfidence,
+           &StereoDTMatcher::setFillSmoothingConfidence);
     defOwn(cls, "ExecutionMode", "mode", &StereoDTMatcher::getExecutionMode,
            &StereoDTMatcher::setExecutionMode);
     defOwn(cls, "Profiling", "profiling", &StereoDTMatcher::getProfiling,

@@ -19,7 +19,7 @@ PARAMETERS = [
     ("SpeckleWindowSize", 0, 50), ("SpeckleRange", 0, 2), ("Disp12MaxDiff", 1, -1),
     ("Alpha", 0.43, 0.25), ("SigmaSpatial", 60.0, 12.5), ("SigmaColor", 60.0, 7.0),
     ("DTIterations", 1, 3), ("MedianSize", 5, 3), ("Subpixel", True, False),
-    ("FillSmoothing", True, False),
+    ("FillSmoothing", True, False), ("FillSmoothingConfidence", 0.0, 0.1),
     ("ExecutionMode", opencv_dt.StereoDTMatcher.EXEC_AUTO, opencv_dt.StereoDTMatcher.EXEC_REFERENCE),
     ("Profiling", False, True),
 ]

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The confidence map from the winner-takes-all's peak ratio, the left-right check's labels and
-// the final disparity (cl/confidence.cl).
+// the final disparity, and the labels that send the low-confidence pixels to the fill's weighted
+// median (cl/confidence.cl).
 #include "stages/stages.hpp"
 
 #include "ocl/program.hpp"
@@ -16,7 +17,42 @@ template <class M> void checkConfidenceInputs(const M& peakRatio, const M* label
     CV_Assert(!labels || (labels->type() == CV_8UC1 && labels->size() == disp.size()));
 }
 
+template <class M> void checkLowConfidenceInputs(const M& labels, const M& peakRatio)
+{
+    CV_Assert(labels.type() == CV_8UC1 && peakRatio.type() == CV_32F &&
+              labels.size() == peakRatio.size());
+}
+
 }  // namespace
+
+void lowConfidenceLabels(const Mat& labels, const Mat& peakRatio, float minConfidence, Mat& out)
+{
+    checkLowConfidenceInputs(labels, peakRatio);
+    out.create(labels.size(), CV_8UC1);
+    for (int y = 0; y < labels.rows; ++y)
+        for (int x = 0; x < labels.cols; ++x)
+        {
+            const uchar label = labels.at<uchar>(y, x);
+            const bool low = label == LABEL_CORRECT && peakRatio.at<float>(y, x) < minConfidence;
+            out.at<uchar>(y, x) = low ? uchar(LABEL_MISMATCH) : label;
+        }
+}
+
+void lowConfidenceLabels(const UMat& labels, const UMat& peakRatio, float minConfidence, UMat& out)
+{
+    checkLowConfidenceInputs(labels, peakRatio);
+    out.create(labels.size(), CV_8UC1);
+    cv::ocl::Kernel k = ocl::getKernel("confidence", "low_confidence_labels", "");
+    using cv::ocl::KernelArg;
+    int i = k.set(0, KernelArg::PtrReadOnly(labels));
+    i = k.set(i, KernelArg::PtrReadOnly(peakRatio));
+    i = k.set(i, KernelArg::PtrWriteOnly(out));
+    i = k.set(i, labels.rows);
+    i = k.set(i, labels.cols);
+    k.set(i, minConfidence);
+    const size_t g[2] = { size_t(labels.cols), size_t(labels.rows) };
+    ocl::launch(k, "low_confidence_labels", 2, g);
+}
 
 void confidence(const Mat& peakRatio, const Mat* labels, const Mat& disp,
                 const DisparityRange& range, Mat& conf)

@@ -37,6 +37,7 @@ template <class M> struct StageScratch
                                                        //!< labels, fill_steps, the scans' steps
     M occlusionLabels;  //!< the pipeline's labels after refineOcclusions, for the fill
     M wmfWeights;       //!< weightedMedianFill on UMats: its weight tables, uploaded once
+    M smoothLabels;     //!< occlusionLabels with the low-confidence pixels (lowConfidenceLabels)
 };
 
 // ---- stage 1: grayscale, census, cost volume (cl/cost_volume.cl) --------------------------
@@ -164,6 +165,12 @@ right matchers (ximgproc::createRightMatcher: range [-(min + num - 1), -min]): -
 -(minDisparity + numDisparities) (* 16). */
 void toOutput(const Mat& disp, const DisparityRange& range, Mat& out, bool negate = false);
 void toOutput(const UMat& disp, const DisparityRange& range, UMat& out, bool negate = false);
+
+/** `labels` (8UC1, lrCheck's values) with the pixels labelled correct whose `peakRatio` (CV_32F,
+wta()'s) is below `minConfidence` relabelled LABEL_MISMATCH (cl/confidence.cl): what the fill's
+weighted median reads when it also smooths the low-confidence pixels that passed the check. */
+void lowConfidenceLabels(const Mat& labels, const Mat& peakRatio, float minConfidence, Mat& out);
+void lowConfidenceLabels(const UMat& labels, const UMat& peakRatio, float minConfidence, UMat& out);
 
 /** The confidence map (CV_32F in [0, 1], cl/confidence.cl): `peakRatio` (wta()'s) where `disp`
 has a disparity and, with `labels` (lrCheck's), the pixel is LABEL_CORRECT; 0 elsewhere. */

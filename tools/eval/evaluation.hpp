@@ -75,6 +75,8 @@ inline const std::map<std::string, std::function<void(StereoDTMatcher&, double)>
         { "disp12MaxDiff", [](StereoDTMatcher& m, double v) { m.setDisp12MaxDiff(int(v)); } },
         { "subpixel", [](StereoDTMatcher& m, double v) { m.setSubpixel(v != 0); } },
         { "fillSmoothing", [](StereoDTMatcher& m, double v) { m.setFillSmoothing(v != 0); } },
+        { "fillSmoothingConfidence",
+          [](StereoDTMatcher& m, double v) { m.setFillSmoothingConfidence(v); } },
         { "executionMode", [](StereoDTMatcher& m, double v) { m.setExecutionMode(int(v)); } },
     };
     return setters;
@@ -99,7 +101,8 @@ inline DTParams parseDTParams(const std::string& spec)
         const std::string text = item.substr(eq + 1);
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
-        const bool isInt = name != "alpha" && name != "sigmaSpatial" && name != "sigmaColor";
+        const bool isInt = name != "alpha" && name != "sigmaSpatial" && name != "sigmaColor" &&
+                           name != "fillSmoothingConfidence";
         if (text.empty() || *end != '\0' || !std::isfinite(v) || (isInt && v != std::floor(v)) ||
             std::fabs(v) > 1e9)
             CV_Error(Error::StsBadArg, "--dt-params: '" + item + "': expected a finite " +
@@ -140,9 +143,9 @@ inline Method makeDTMethod(const std::string& id, const std::string& weights,
       << d->getWeightsInfo() << ": blockSize " << d->getBlockSize() << ", alpha " << d->getAlpha()
       << ", DT iterations " << d->getDTIterations() << ", median " << d->getMedianSize()
       << ", subpixel " << d->getSubpixel() << ", disp12MaxDiff " << d->getDisp12MaxDiff()
-      << " (LR check + fill, fill smoothing " << d->getFillSmoothing() << "), speckle "
-      << d->getSpeckleWindowSize() << "/" << d->getSpeckleRange()
-      << "; numDisparities = scene ndisp; BGR input";
+      << " (LR check + fill, fill smoothing " << d->getFillSmoothing() << ", below confidence "
+      << d->getFillSmoothingConfidence() << "), speckle " << d->getSpeckleWindowSize() << "/"
+      << d->getSpeckleRange() << "; numDisparities = scene ndisp; BGR input";
     m.params = p.str();
     m.run = [weights, params](const Mat& l, const Mat& r, int ndisp) {
         Ptr<StereoDTMatcher> s = StereoDTMatcher::create(ndisp, weights);
