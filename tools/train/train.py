@@ -105,6 +105,10 @@ def parse_args(argv=None):
     p.add_argument("--synthetic-textures", type=int, default=512,
                    help="texture patches cut (once, seeded) from the training views' left images "
                         "and the --unlabeled pairs' left images")
+    p.add_argument("--exponent-mean-weight", type=float, default=0.0,
+                   help="prior models: weight of (mean exponent - 1)^2 per crop and direction "
+                        "added to the GT loss, so that the network moves the exponents apart "
+                        "(smoother here, sharper there) rather than all together; 0: off")
     p.add_argument("--lr", type=float, default=1e-4)
     p.add_argument("--warmup-steps", type=int, default=400,
                    help="steps that first fit W to the classical weights (a start better than "
@@ -141,6 +145,8 @@ def parse_args(argv=None):
                f"--photo-max-width {args.photo_max_width}: expected >= 16"),
               (0 <= args.photo_trim < 1, f"--photo-trim {args.photo_trim}: expected in [0, 1)"),
               (args.photo_smooth >= 0, f"--photo-smooth {args.photo_smooth}: expected >= 0"),
+              (args.exponent_mean_weight >= 0,
+               f"--exponent-mean-weight {args.exponent_mean_weight}: expected >= 0"),
               (args.synthetic_batch >= 0,
                f"--synthetic-batch {args.synthetic_batch}: expected >= 0"),
               (8 <= args.synthetic_ndisp <= 256,
@@ -272,8 +278,13 @@ class Trainer:
         a = self.args
         agg, _, _ = pl.aggregate(self.model, img, vol)
         if a.loss == "ce":
-            return pl.loss(agg, gt, a.temperature)
-        return pl.soft_error_loss(agg, gt, a.tau)
+            l, n = pl.loss(agg, gt, a.temperature)
+        else:
+            l, n = pl.soft_error_loss(agg, gt, a.tau)
+        if a.exponent_mean_weight > 0 and self.cfg.prior:
+            s = self.model.exponents(img.unsqueeze(0))
+            l = l + a.exponent_mean_weight * ((s.mean(dim=(2, 3)) - 1.0) ** 2).sum()
+        return l, n
 
     def photo_crop_loss(self, rng):
         """The photometric loss of one random crop of a pair without GT."""

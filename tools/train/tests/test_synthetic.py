@@ -110,3 +110,29 @@ def test_training_on_synthetic_scenes_moves_the_model(tmp_path):
     assert moved > 0 and all(np.isfinite(losses))
     with pytest.raises(SystemExit):
         train.parse_args(["--out", "x", "--synthetic-batch", "-1"])
+
+
+def test_the_exponent_mean_penalty_pulls_the_mean_exponent_to_one(tmp_path):
+    import torch
+    import train
+    img, _, _ = tsukuba_crop()
+    base = ["--data", "x", "--out", str(tmp_path), "--synthetic-batch", "1", "--gt-weight", "0",
+            "--loss", "soft_error", "--crop", "48x32", "--synthetic-ndisp", "16"]
+    plain = train.Trainer(train.parse_args(base))
+    tied = train.Trainer(train.parse_args(base + ["--exponent-mean-weight", "10"]))
+    tied.model.load_state_dict(plain.model.state_dict())
+    with torch.no_grad():  # every exponent 2 sigmoid(1) = 1.46: the mean 0.46 above 1
+        for m in (plain.model, tied.model):
+            m.fuse.weight.zero_()
+            m.fuse.bias.fill_(1.0)
+    bank_ = syn.texture_bank([img], random.Random(0), count=8, size=32)
+    plain.texture_bank = tied.texture_bank = bank_
+    crop = plain.synthetic_views(random.Random(1))[0]
+    l0, _ = plain.gt_loss(*crop)
+    l1, _ = tied.gt_loss(*crop)
+    s = 2.0 * torch.sigmoid(torch.tensor(1.0))
+    assert abs(float(l1 - l0) - 10 * 2 * float(s - 1) ** 2) < 1e-4
+    l1.backward()
+    assert float(tied.model.fuse.bias.grad.sum()) > 0  # descent lowers the exponents
+    with pytest.raises(SystemExit):
+        train.parse_args(["--out", "x", "--exponent-mean-weight", "-1"])
