@@ -125,6 +125,11 @@ for b in rows:
         print("The fill's weighted median (setFillSmoothing) at %s: DT_Mat %.1f ms against %.1f ms without it "
               "(DT_Mat_NoFillSmoothing), %.1f %% of compute()." % (b["_c"], b["real_time"], off[0]["real_time"],
               100.0 * (b["real_time"] - off[0]["real_time"]) / b["real_time"]))
+        low = [o for o in rows if o["_m"] == "DT_Mat_SmoothLowConfidence" and o["_c"] == b["_c"]]
+        if low:
+            print("With setFillSmoothingConfidence(0.1) (DT_Mat_SmoothLowConfidence, the median also on the "
+                  "pixels below that peak ratio): %.1f ms, the median %.1f %% of compute()." % (
+                  low[0]["real_time"], 100.0 * (low[0]["real_time"] - off[0]["real_time"]) / low[0]["real_time"]))
 # Device time per stage (OpenCL profiling events, one profiled compute() per row) and memory.
 dev = [b for b in rows if "ms:device" in b]
 if dev:
