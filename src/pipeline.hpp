@@ -118,20 +118,23 @@ template <class M> bool reusesPackedViews(const PipelineParams& p)
     return p.fused && std::is_same<M, UMat>::value;
 }
 
-/** Disparity of reference image `a` against `b` (stages 1-4). `mirrored`: (a, b) is the
-mirrored pair of the previous call's (b, a), whose census (and, see reusesPackedViews, packed
-views) are still in `buf`; `b` is then not read when reusesPackedViews. */
-/** Whether the left view's WTA keeps its peak ratio: for the confidence map, or for the fill's
-weighted median of the low-confidence pixels. */
+/** Whether the fill's weighted median also smooths the pixels that passed the check with a low
+peak ratio (setFillSmoothingConfidence). */
 inline bool smoothsLowConfidence(const PipelineParams& p)
 {
     return p.lrCheck && p.fillSmoothing && p.fillSmoothingConfidence > 0.0f;
 }
+
+/** Whether the left view's WTA keeps its peak ratio: for the confidence map, or for the fill's
+weighted median of the low-confidence pixels. */
 inline bool keepsPeakRatio(const PipelineParams& p)
 {
     return p.confidence || smoothsLowConfidence(p);
 }
 
+/** Disparity of reference image `a` against `b` (stages 1-4). `mirrored`: (a, b) is the
+mirrored pair of the previous call's (b, a), whose census (and, see reusesPackedViews, packed
+views) are still in `buf`; `b` is then not read when reusesPackedViews. */
 template <class M>
 void viewDisparity(const M& a, const M& b, const PipelineParams& p, Buffers<M>& buf, M& disp,
                    bool mirrored = false, ViewWeights weights = ViewWeights::COMPUTE,
