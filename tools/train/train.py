@@ -196,6 +196,7 @@ class Trainer:
         self.step = 0
         self.best = math.inf
         self.history = []
+        self._unlabeled = None  # unlabeled_pairs(), loaded on first use
 
     # --- data -------------------------------------------------------------------------------
     def load_data(self):
@@ -226,18 +227,34 @@ class Trainer:
                 f"{k.split('/')[-1]} {v:.2f}" for k, v in lib.items()) +
                   f"  mean {float(np.mean(list(lib.values()))):.2f} %", flush=True)
 
+    def unlabeled_pairs(self):
+        """The --unlabeled folders' pairs that show no picture of any scene of the --data folders,
+        loaded once for both the photometric loss and the synthetic scenes' textures."""
+        if self._unlabeled is None:
+            a = self.args
+            if not a.unlabeled:
+                self._unlabeled = []
+                return self._unlabeled
+            pairs = [p for f in a.unlabeled for p in selfsup.load_unlabeled(f, a.photo_max_width)]
+            known = [ds.read_image(s.left, 3) for f in a.data for s in ds.load_scenes(f)]
+            self._unlabeled, dropped = selfsup.drop_overlaps(pairs, known)
+            if dropped:
+                print(f"unlabeled pairs left out (a picture of a GT scene): {', '.join(dropped)}",
+                      flush=True)
+        return self._unlabeled
+
+    def crop_size(self):
+        """--crop as (width, height)."""
+        cw, ch = (int(t) for t in self.args.crop.split("x"))
+        return cw, ch
+
     def load_photo_pairs(self):
         """The photometric loss's pairs: the --unlabeled folders' pairs that show no picture of
         any scene of the --data folders, and with --photo-gt-images the training views."""
         a = self.args
         if a.photo_weight <= 0:
             return []
-        pairs = [p for f in a.unlabeled for p in selfsup.load_unlabeled(f, a.photo_max_width)]
-        known = [ds.read_image(s.left, 3) for f in a.data for s in ds.load_scenes(f)]
-        pairs, dropped = selfsup.drop_overlaps(pairs, known)
-        if dropped:
-            print(f"unlabeled pairs left out (a picture of a GT scene): {', '.join(dropped)}",
-                  flush=True)
+        pairs = list(self.unlabeled_pairs())
         if a.photo_gt_images:
             pairs += [selfsup.Pair(v.name, v.left, v.right, v.ndisp, v.volume)
                       for v in self.train_views]
@@ -252,12 +269,7 @@ class Trainer:
         a = self.args
         if a.synthetic_batch <= 0:
             return []
-        images = [v.left for v in self.train_views]
-        if a.unlabeled:
-            pairs = [p for f in a.unlabeled for p in selfsup.load_unlabeled(f, a.photo_max_width)]
-            known = [ds.read_image(s.left, 3) for f in a.data for s in ds.load_scenes(f)]
-            pairs, _ = selfsup.drop_overlaps(pairs, known)
-            images += [p.left for p in pairs]
+        images = [v.left for v in self.train_views] + [p.left for p in self.unlabeled_pairs()]
         bank = synthetic.texture_bank(images, random.Random(a.seed - 3), a.synthetic_textures)
         print(f"synthetic scenes: {len(bank)} textures from {len(images)} images", flush=True)
         return bank
@@ -265,7 +277,7 @@ class Trainer:
     def synthetic_views(self, rng):
         """Both views of a new synthetic scene of the crop's size, each as (image, volume, GT)."""
         a = self.args
-        cw, ch = (int(t) for t in a.crop.split("x"))
+        cw, ch = self.crop_size()
         out = []
         for v in synthetic.make_scene(rng, self.texture_bank, cw, ch, a.synthetic_ndisp):
             vol = pl.volume_for(v, a.alpha, a.census)
@@ -289,7 +301,7 @@ class Trainer:
     def photo_crop_loss(self, rng):
         """The photometric loss of one random crop of a pair without GT."""
         a = self.args
-        cw, ch = (int(t) for t in a.crop.split("x"))
+        cw, ch = self.crop_size()
         pair = rng.choice(self.photo_pairs)
         img, vol, right_wide, margin = selfsup.crop(pair, cw, ch, rng, a.alpha, a.census)
         net_input = pl.to_tensor(photometric(img, rng)).to(self.device)
@@ -301,7 +313,7 @@ class Trainer:
         """A random training crop: (image, volume, GT), or with `target` (image, oracle exponents)
         without the vertical flip (a flipped map's vertical links would move by a row)."""
         v = rng.choices(self.train_views, weights=self.sample_weights)[0]
-        cw, ch = (int(t) for t in self.args.crop.split("x"))
+        cw, ch = self.crop_size()
         h, w = v.gt.shape
         cw, ch = min(cw, w), min(ch, h)
         x0, y0 = rng.randrange(0, w - cw + 1), rng.randrange(0, h - ch + 1)
