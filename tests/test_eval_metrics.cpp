@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
 
 using namespace cv::dt::eval;
 
@@ -29,6 +30,15 @@ std::string indexPath()
     const std::string bundled = std::string(OPENCV_DT_DATA_DIR) + "/index.json";
     if (std::filesystem::exists(bundled)) return bundled;
     return "/work/shared/data/stereo/index.json";
+}
+
+// The bundled scene `name`, loaded (fails the test when the index lacks it).
+SceneData loadNamedScene(const std::vector<SceneInfo>& scenes, const std::string& name)
+{
+    auto info = std::find_if(scenes.begin(), scenes.end(),
+                             [&](const SceneInfo& s) { return s.scene == name; });
+    if (info == scenes.end()) throw std::runtime_error("no scene " + name + " in " + indexPath());
+    return loadScene(*info);
 }
 
 }  // namespace
@@ -301,6 +311,24 @@ TEST(ErrorRegions, BorderSideMasksAreTheEdgesBands)
     EXPECT_STREQ(borderSideRegion(BORDER_BOTTOM), "border bottom");
 }
 
+// The cropped table's frame: the crop's 8 px frame less the pixels without GT and those whose
+// match x - d leaves the crop (x < d), and each side's band of it.
+TEST(ErrorRegions, CroppedFrameMaskKeepsTheMatchableFramePixels)
+{
+    cv::Mat gt(20, 30, CV_32F, cv::Scalar(5));
+    gt.at<float>(0, 10) = 0;  // no GT
+    const cv::Mat frame = croppedFrameMask(gt, 8);
+    EXPECT_EQ(cv::countNonZero(frame), 25 * 20 - 14 * 4 - 1);  // x >= 5, less the 14x4 centre
+    EXPECT_EQ(cv::countNonZero(frame.colRange(0, 5)), 0);
+    EXPECT_EQ(frame.at<uchar>(0, 10), 0);
+    EXPECT_EQ(frame.at<uchar>(10, 12), 0);  // the centre
+    EXPECT_EQ(cv::countNonZero(croppedFrameMask(gt, 8, BORDER_TOP)), 25 * 8 - 1);
+    EXPECT_EQ(cv::countNonZero(croppedFrameMask(gt, 8, BORDER_LEFT)), 3 * 20);
+    cv::Mat sides = croppedFrameMask(gt, 8, BORDER_TOP) | croppedFrameMask(gt, 8, BORDER_BOTTOM) |
+                    croppedFrameMask(gt, 8, BORDER_LEFT) | croppedFrameMask(gt, 8, BORDER_RIGHT);
+    EXPECT_EQ(cv::countNonZero(sides != frame), 0);
+}
+
 TEST(ErrorRegions, FrameAndUnmatchableColumnsPartitionThePixels)
 {
     const cv::Mat gt(20, 30, CV_32F, cv::Scalar(5));
@@ -455,10 +483,7 @@ TEST(EvalTool, BreakdownMatchesTheRegionMasks)
     const EvalResult res = evaluateDataset(scenes, methods, opt);
     ASSERT_EQ(res.scenes.size(), 1u);
     const SceneResult& r = res.scenes[0];
-    auto info = std::find_if(scenes.begin(), scenes.end(),
-                             [](const SceneInfo& s) { return s.scene == "venus"; });
-    ASSERT_NE(info, scenes.end());
-    const SceneData d = loadScene(*info);
+    const SceneData d = loadNamedScene(scenes, "venus");
     ASSERT_FALSE(d.gtRight.empty());  // venus has a right-view GT
     EXPECT_EQ(r.occlusionSource, "lr-gt");
     std::string source;
@@ -494,6 +519,46 @@ TEST(EvalTool, BreakdownMatchesTheRegionMasks)
                                     border.raw.d1 / interior.raw.d1)),
               std::string::npos)
         << table;
+}
+
+// The cropped table on venus (StereoSGBM): the crop's frame pixels scored on the full image's
+// map cut to the crop and on the method run on the cropped pair, the table prints both.
+TEST(EvalTool, CroppedFrameScoresTheSamePixelsInBothRuns)
+{
+    const std::vector<SceneInfo> scenes = listScenes(indexPath());
+    const Method sgbm = makeSGBMMethod(cv::StereoSGBM::MODE_SGBM_3WAY);
+    EvalOptions opt;
+    opt.sceneFilter = { "venus" };
+    opt.keepDisparities = true;
+    opt.cropMargin = 16;
+    const EvalResult res = evaluateDataset(scenes, { sgbm }, opt);
+    ASSERT_EQ(res.scenes.size(), 1u);
+    const SceneResult& r = res.scenes[0];
+    const SceneData d = loadNamedScene(scenes, "venus");
+    const cv::Rect crop(16, 16, d.gt.cols - 32, d.gt.rows - 32);
+    const cv::Mat gtCrop = d.gt(crop).clone(), mask = croppedFrameMask(gtCrop, 8);
+    const ErrorStats full = computeErrorStats(r.disparity(crop).clone(), gtCrop, mask);
+    const ErrorStats cropped = computeErrorStats(
+        sgbm.run(d.left(crop).clone(), d.right(crop).clone(), r.ndisp), gtCrop, mask);
+    const RegionResult* gotFull = breakdownRegion(r, "crop frame (full)");
+    const RegionResult* gotCrop = breakdownRegion(r, "crop frame (crop)");
+    ASSERT_TRUE(gotFull && gotCrop);
+    EXPECT_EQ(gotFull->raw.count, cv::countNonZero(mask));
+    EXPECT_EQ(gotCrop->raw.count, gotFull->raw.count);
+    EXPECT_DOUBLE_EQ(gotFull->raw.bad2, full.bad2);
+    EXPECT_DOUBLE_EQ(gotCrop->raw.bad2, cropped.bad2);
+    EXPECT_NE(gotFull->raw.bad2, gotCrop->raw.bad2);  // SGBM's edges differ from its interior
+    for (const char* side : { "crop top", "crop bottom", "crop left", "crop right" })
+        EXPECT_TRUE(breakdownRegion(r, std::string(side) + " (crop)")) << side;
+    const std::string table = croppedTable(res, 16);
+    EXPECT_NE(table.find("| middlebury2001 | venus | sgbm3way | " + fmt2(full.bad2) + " → " +
+                         fmt2(cropped.bad2) + " | "),
+              std::string::npos)
+        << table;
+    // Without the option the breakdown has no cropped regions.
+    opt.cropMargin = 0;
+    EXPECT_FALSE(
+        breakdownRegion(evaluateDataset(scenes, { sgbm }, opt).scenes[0], "crop frame (full)"));
 }
 
 // stereo_dt_eval --dt-params: names and values are parsed strictly (the message names the item

@@ -83,7 +83,7 @@ expect_fail "has no pixel with a disparity" "$EVAL" "$TMP/index.json" --methods=
 # A negative ndisp_suggested: an error naming the scene (it fell back to 64 silently).
 sed 's/"ndisp_suggested": 16/"ndisp_suggested": -16/' "$TMP/index.json" > "$TMP/neg.json"
 expect_fail "t/zero: ndisp_suggested -16: expected an integer in [1, 4094]" "$EVAL" "$TMP/neg.json" --methods=bm -q
-expect_fail "--tables=all: expected main and/or breakdown" "$EVAL" "$DATA" --tables=all
+expect_fail "--tables=all: expected main, breakdown and/or cropped" "$EVAL" "$DATA" --tables=all
 # --dt-params: an unknown name lists the known ones; a bad number says what is expected; a value
 # out of a setter's range gets the setter's message.
 expect_fail "--dt-params: 'foo=2': expected name=value, name one of alpha, blockSize" "$EVAL" "$DATA" --dt-params=foo=2

@@ -52,6 +52,20 @@ Mat unmatchableMask(const Mat& gt)
     return m;
 }
 
+Mat croppedFrameMask(const Mat& gtCrop, int frame, int side)
+{
+    CV_Assert(gtCrop.type() == CV_32FC1 && frame >= 0 && side >= -1 && side <= BORDER_RIGHT);
+    const Size size = gtCrop.size();
+    Mat m = side < 0 ? borderFrameMask(size, frame) : borderSideMask(size, frame, BorderSide(side));
+    for (int y = 0; y < gtCrop.rows; ++y)
+        for (int x = 0; x < gtCrop.cols; ++x)
+        {
+            const float g = gtCrop.at<float>(y, x);
+            if (!hasGT(g) || float(x) < g) m.at<uchar>(y, x) = 0;
+        }
+    return m;
+}
+
 Mat occlusionFromRightGT(const Mat& gt, const Mat& gtRight, float tolerance)
 {
     CV_Assert(gt.type() == CV_32FC1 && gtRight.type() == CV_32FC1 && gt.size() == gtRight.size());

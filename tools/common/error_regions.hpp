@@ -33,6 +33,14 @@ Mat borderSideMask(Size size, int width, BorderSide side);
 right". */
 const char* borderSideRegion(BorderSide side);
 
+/** The frame of a crop, for stereo_dt_eval's cropped table: the pixels of `gtCrop` (the GT of
+the pair cropped on every side, in the crop's coordinates) within `frame` px of the crop's edges
+whose true match x - gt lies inside the cropped right image, or of one `side` of them (`side` < 0:
+the whole frame). In the full image these pixels are interior when the crop is wider than the
+frame, so their errors in the two runs separate what the missing neighbours cost from what lies
+there. */
+Mat croppedFrameMask(const Mat& gtCrop, int frame, int side = -1);
+
 /** The left-view pixels whose true match x - gt lies left of the right image (x < gt): no
 matcher can find them, only the fill can extrapolate them. Pixels without GT are 0. */
 Mat unmatchableMask(const Mat& gt);

@@ -287,6 +287,7 @@ struct EvalOptions
     std::vector<std::string> sceneFilter;  //!< non-empty: only these scene names
     std::string outDir;                    //!< non-empty: write colourized disparity + error images
     bool keepDisparities = false;
+    int cropMargin = 0;  //!< > 0: each method also runs on the pair cropped by this on every side
     std::ostream* log = nullptr;  //!< progress messages
 };
 
@@ -402,6 +403,38 @@ inline std::vector<RegionResult> evaluatePrediction(const Mat& pred, const Scene
     return regionStats(pred, d.gt, regions);
 }
 
+/** The regions of the cropped table: the frame (kCropFrame px) of `d`'s pair cropped by
+`margin` px on every side, and its four sides, each scored on the full image's prediction `pred`
+(where those pixels are interior) as "<region> (full)" and on `m` run on the crop as
+"<region> (crop)" (croppedFrameMask); empty when the crop would have no interior. */
+constexpr int kCropFrame = 8;
+inline const char* croppedRegion(int side)
+{
+    static const char* names[] = { "crop frame", "crop top", "crop bottom", "crop left",
+                                   "crop right" };
+    return names[side + 1];
+}
+
+inline std::vector<RegionResult> croppedFrameRegions(const Method& m, const SceneData& d,
+                                                     const Mat& pred, int ndisp, int margin)
+{
+    const Rect crop(margin, margin, d.gt.cols - 2 * margin, d.gt.rows - 2 * margin);
+    if (crop.width <= 2 * kCropFrame || crop.height <= 2 * kCropFrame) return {};
+    const Mat gtCrop = d.gt(crop).clone();
+    const Mat predCrop = m.run(d.left(crop).clone(), d.right(crop).clone(), ndisp);
+    const Mat predFull = pred(crop).clone();
+    std::vector<ErrorRegion> full, cropped;
+    for (int side = -1; side <= BORDER_RIGHT; ++side)
+    {
+        const Mat mask = croppedFrameMask(gtCrop, kCropFrame, side);
+        full.push_back({ std::string(croppedRegion(side)) + " (full)", mask });
+        cropped.push_back({ std::string(croppedRegion(side)) + " (crop)", mask });
+    }
+    std::vector<RegionResult> out = regionStats(predFull, gtCrop, full);
+    for (RegionResult& r : regionStats(predCrop, gtCrop, cropped)) out.push_back(std::move(r));
+    return out;
+}
+
 inline EvalResult evaluateDataset(const std::vector<SceneInfo>& scenes,
                                   const std::vector<Method>& methods, const EvalOptions& opt)
 {
@@ -443,6 +476,9 @@ inline EvalResult evaluateDataset(const std::vector<SceneInfo>& scenes,
             r.regions = evaluatePrediction(pred, d);
             r.breakdown = regionStats(pred, d.gt, breakdown);
             r.occlusionSource = occSource;
+            if (opt.cropMargin > 0)
+                for (RegionResult& c : croppedFrameRegions(m, d, pred, ndisp, opt.cropMargin))
+                    r.breakdown.push_back(std::move(c));
             if (opt.keepDisparities) r.disparity = pred;
             if (opt.log) *opt.log << r.timeMs << " ms\n";
             if (!opt.outDir.empty())
@@ -573,6 +609,44 @@ inline std::string breakdownTable(const EvalResult& res)
          "gradient ((I(x+1) - I(x-1)) / 2)^2 of the gray left image is below 4 (Scharstein & "
          "Szeliski 2002). occluded and textureless overlap interior and border.\n";
     o << borderSideTable(res);
+    return o.str();
+}
+
+/** A cropped-table cell: the bad-2 of `region`'s pixels in the full image's prediction and in
+the crop's, "full -> crop"; "-" when the scene lacks the region. */
+inline std::string croppedCell(const SceneResult& s, const std::string& region)
+{
+    const RegionResult* full = breakdownRegion(s, region + " (full)");
+    const RegionResult* crop = breakdownRegion(s, region + " (crop)");
+    if (!full || !crop) return "-";
+    return fmt2(full->raw.bad2) + " → " + fmt2(crop->raw.bad2);
+}
+
+/** What the image edges themselves cost (issue 20): the pixels that become the 8 px frame when
+the pair is cropped by EvalOptions::cropMargin on every side, scored in the full image (where
+they are interior) and in the crop; the same pixels, so the ratio is what the missing neighbours
+cost, not what lies at the edge. */
+inline std::string croppedTable(const EvalResult& res, int margin)
+{
+    std::ostringstream o;
+    o << "\n### What the edges cost: the same pixels as interior and as frame\n\n"
+         "| dataset | scene | method | crop frame | crop / full | top | bottom | left | right |\n"
+         "|---|---|---|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto* rows : { &res.scenes, &res.means })
+        for (const auto& s : *rows)
+        {
+            const RegionResult* full = breakdownRegion(s, "crop frame (full)");
+            const RegionResult* crop = breakdownRegion(s, "crop frame (crop)");
+            o << breakdownRowStart(s) << " | " << croppedCell(s, "crop frame") << " | "
+              << (full && crop && full->raw.bad2 > 0 ? fmt2(crop->raw.bad2 / full->raw.bad2) : "-");
+            for (int side = BORDER_TOP; side <= BORDER_RIGHT; ++side)
+                o << " | " << croppedCell(s, croppedRegion(side));
+            o << " |\n";
+        }
+    o << "\nbad-2 % of the pixels within " << kCropFrame << " px of the edges of the pair cropped "
+      << "by " << margin << " px on every side (with GT, x - d inside the cropped right image): "
+      << "in the full image's result, where they are interior → in the crop's, where they are "
+         "the frame; `crop / full` divides the two.\n";
     return o.str();
 }
 

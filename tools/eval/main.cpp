@@ -11,6 +11,10 @@
 
 using namespace cv::dt::eval;
 
+// --tables=cropped: the pairs are cropped by this on every side (twice the 8 px frame, so that
+// the crop's frame pixels have a full frame of neighbours in the full image).
+static constexpr int kCropMargin = 16;
+
 // Writes `text` to `path`, or throws: a results file is never lost silently.
 static void writeText(const std::string& path, const std::string& text)
 {
@@ -57,7 +61,9 @@ int main(int argc, char** argv)
         "error image }"
         "{tables         | main,breakdown | markdown on stdout, comma-separated: main (density, "
         "bad-t, D1, EPE per region and policy), breakdown (where the errors are: interior, 8 px "
-        "border, x < d, occluded, textureless) }"
+        "border, x < d, occluded, textureless), cropped (each method also run on the pair cropped "
+        "by "
+        "16 px on every side: the crop's frame pixels scored as interior and as frame) }"
         "{quiet q        |      | no progress on stderr }";
     cv::CommandLineParser parser(argc, argv, keys);
     parser.about(
@@ -86,15 +92,16 @@ int main(int argc, char** argv)
     }
     try
     {
-        bool printMain = false, printBreakdown = false;
+        bool printMain = false, printBreakdown = false, printCropped = false;
         for (const std::string& t : splitList(parser.get<std::string>("tables")))
         {
-            if (t != "main" && t != "breakdown")
+            if (t != "main" && t != "breakdown" && t != "cropped")
                 CV_Error(cv::Error::StsBadArg,
                          "--tables=" + parser.get<std::string>("tables") +
-                             ": expected main and/or breakdown, comma-separated");
-            (t == "main" ? printMain : printBreakdown) = true;
+                             ": expected main, breakdown and/or cropped, comma-separated");
+            (t == "main" ? printMain : t == "breakdown" ? printBreakdown : printCropped) = true;
         }
+        if (printCropped) opt.cropMargin = kCropMargin;
         opt.ndispOverride = cv::dt::cli::intFlag(parser, "ndisp", 0, 4094);
         const int kittiNdisp = cv::dt::cli::intFlag(parser, "kitti-ndisp", 1, 4094);
         for (const char* flag : { "csv", "json" })
@@ -114,6 +121,7 @@ int main(int argc, char** argv)
         if (printMain) std::cout << markdownTables(res, methods);
         if (printMain && printBreakdown) std::cout << "\n";
         if (printBreakdown) std::cout << breakdownTable(res);
+        if (printCropped) std::cout << croppedTable(res, kCropMargin);
         if (parser.has("csv")) writeText(parser.get<std::string>("csv"), csvTable(res));
         if (parser.has("json"))
             writeText(parser.get<std::string>("json"), toJson(res, methods).dump(1) + "\n");
