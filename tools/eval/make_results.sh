@@ -27,7 +27,7 @@ cd "$ROOT"
 
 "$EVAL" data/index.json ${WEIGHTS:+--weights="$WEIGHTS"} --tables=main --csv="$TMP/accuracy.csv" --json="$TMP/accuracy.json" > "$TMP/accuracy.md" 2> "$TMP/eval.log"
 BREAKDOWN_DATA=${BREAKDOWN_DATA:-$( [ -f ../shared/data/stereo/index.json ] && echo ../shared/data/stereo/index.json || echo data/index.json )}
-"$EVAL" "$BREAKDOWN_DATA" --methods=dt --tables=breakdown -q > "$TMP/breakdown.md"
+"$EVAL" "$BREAKDOWN_DATA" --methods=dt --tables=breakdown,cropped -q > "$TMP/breakdown.md"
 LOAD_BEFORE=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo '?')
 if [ "${SKIP_PERF:-0}" != 1 ]; then
   export OPENCV_DT_PERF_WEIGHTS=${WEIGHTS:-${OPENCV_DT_PERF_WEIGHTS:-}}  # the _CNN rows' model
@@ -59,7 +59,7 @@ COMMIT="$(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 
   echo "cmake -S . -B build-eval && make -C build-eval -j2 stereo_dt_eval opencv_dt_perf"
   echo "tools/eval/make_results.sh build-eval        # this whole file; or separately:"
   echo "build-eval/tools/eval/stereo_dt_eval data/index.json --tables=main --csv=accuracy.csv --json=accuracy.json"
-  echo "build-eval/tools/eval/stereo_dt_eval $BREAKDOWN_DATA --methods=dt --tables=breakdown   # where the errors are"
+  echo "build-eval/tools/eval/stereo_dt_eval $BREAKDOWN_DATA --methods=dt --tables=breakdown,cropped   # where the errors are, what the edges cost"
   echo "build-eval/perf/opencv_dt_perf --benchmark_filter='$FILTER' --benchmark_min_time=$MINTIME --benchmark_repetitions=$REPS"
   echo "build-eval/perf/opencv_dt_perf --benchmark_filter='^(Conv3x3|EdgeCnn)_' --benchmark_min_time=$MINTIME   # the edge CNN alone"
   echo "build-eval/perf/opencv_dt_perf --benchmark_filter='/(1242x375/256|1920x1080/256)/' --benchmark_min_time=0   # one iteration"
@@ -75,7 +75,7 @@ COMMIT="$(git rev-parse --short HEAD 2>/dev/null || echo '?')$(git diff --quiet 
   echo
   echo "# Where the errors are"
   echo
-  echo "\`stereo_dt_eval $BREAKDOWN_DATA --methods=dt --tables=breakdown\` ($(python3 -c 'import json,sys; print(len(json.load(open(sys.argv[1]))))' "$BREAKDOWN_DATA") pairs; \`dt\` = StereoDTMatcher defaults, classical edge weights; invalid pixels counted as errors; the per-region numbers for every metric and both policies are in the tool's CSV/JSON)."
+  echo "\`stereo_dt_eval $BREAKDOWN_DATA --methods=dt --tables=breakdown,cropped\` ($(python3 -c 'import json,sys; print(len(json.load(open(sys.argv[1]))))' "$BREAKDOWN_DATA") pairs; \`dt\` = StereoDTMatcher defaults, classical edge weights; invalid pixels counted as errors; the per-region numbers for every metric and both policies are in the tool's CSV/JSON)."
   echo
   sed '/^## Where the errors are$/,+1d' "$TMP/breakdown.md"
   echo
