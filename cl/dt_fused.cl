@@ -91,6 +91,12 @@
 #define CONFIDENCE 0
 #endif
 
+// The runner-up from the WTA's own pass: a lane of a work-item holds disparities VEC * LWS_K
+// apart, so with VEC * LWS_K >= 3 at most one of them is the winner or a neighbour of it (the two
+// neighbours are 2 apart), and the two smallest costs per lane give the runner-up
+// (runner_up_lanes) without a second walk over the cells.
+#define RUNNER_UP_LANES (CONFIDENCE && VEC * LWS_K >= 3)
+
 #define NGROUPS      ((NUM_DISP + VEC - 1) / VEC)
 #define NUM_DISP_PAD (NGROUPS * VEC)
 #define NCHUNK       ((NGROUPS + LWS_K - 1) / LWS_K)
@@ -681,10 +687,14 @@ dt_vertical_stored(__global store_t* volume, __global const float* w_vert, int r
 // with the groups); `masked`: some lanes' matches leave the image (or are padding) and must
 // not compete.
 inline __attribute__((always_inline)) void wta_lanes(floatV cells, int g, bool masked, int k0,
-                                                     int k1, floatV* wta_cost, intV* wta_k)
+                                                     int k1, floatV* wta_cost, intV* wta_k,
+                                                     floatV* wta_second)
 {
     intV k = g * VEC + LANE_K;
     floatV cost = masked ? PICK(cells, (floatV)INFINITY, OUTSIDE(k, k0, k1)) : cells;
+#if RUNNER_UP_LANES
+    *wta_second = fmin(*wta_second, fmax(*wta_cost, cost));  // the lane's second smallest
+#endif
     intV better = LESS(cost, *wta_cost);
     *wta_cost = PICK(*wta_cost, cost, better);
     *wta_k = PICK(*wta_k, k, better);
@@ -717,6 +727,21 @@ inline __attribute__((always_inline)) float runner_up(const floatV* cells, int l
             PICK(cells[c], (floatV)INFINITY, OUTSIDE(k, k0, k1) | INSIDE(k, best - 1, best + 1));
         lane_min = PICK(lane_min, cost, LESS(cost, lane_min));
     }
+#if VEC == 1
+    return lane_min;
+#else
+    return HMIN(lane_min);
+#endif
+}
+
+// runner_up from the lane-wise WTA (RUNNER_UP_LANES): per lane its smallest cost, or its second
+// smallest where the smallest is the winner or a neighbour of it (at most one of the lane's
+// disparities is, and the winner is the first of its lane's minima: the same value as
+// runner_up's).
+inline __attribute__((always_inline)) float runner_up_lanes(floatV wta_cost, intV wta_k,
+                                                            floatV wta_second, int best)
+{
+    floatV lane_min = PICK(wta_cost, wta_second, INSIDE(wta_k, best - 1, best + 1));
 #if VEC == 1
     return lane_min;
 #else
@@ -814,16 +839,15 @@ inline floatV tb_cells(tb_row_t tb, int g)
 // The bottom-top step of row y's groups of this work-item (`step`: not on row rows - 1, which
 // keeps its top-bottom cells, as the simple pass) from row y + 1's cells in prev, kept for the
 // parabola and into the lane-wise WTA. `step` and `masked` are constants at every call.
-inline __attribute__((always_inline)) void bt_wta_groups(floatV* prev, tb_row_t tb, float wy,
-                                                         bool step, bool masked, int lid, int k0,
-                                                         int k1, WTA_SPACE wta_scratch* s,
-                                                         floatV* wta_cost, intV* wta_k)
+inline __attribute__((always_inline)) void
+bt_wta_groups(floatV* prev, tb_row_t tb, float wy, bool step, bool masked, int lid, int k0, int k1,
+              WTA_SPACE wta_scratch* s, floatV* wta_cost, intV* wta_k, floatV* wta_second)
 {
     FOR_GROUPS(c, g)
     {
         if (step) prev[c] = dt_step(tb_cells(tb, g), wy, prev[c]);
         store_row(s, prev[c], g);
-        wta_lanes(prev[c], g, masked, k0, k1, wta_cost, wta_k);
+        wta_lanes(prev[c], g, masked, k0, k1, wta_cost, wta_k, wta_second);
     }
 }
 
@@ -836,25 +860,30 @@ inline __attribute__((always_inline)) float bt_wta_row(floatV* prev, tb_row_t tb
                                                        int k1, int min_disp,
                                                        WTA_SPACE wta_scratch* s, float* ratio)
 {
-    floatV wta_cost = INFINITY;
+    floatV wta_cost = INFINITY, wta_second = INFINITY;
     intV wta_k = NUM_DISP;
     // uniform over the column: loops without the mask or the step where they are not needed
     if (interior && step)
-        bt_wta_groups(prev, tb, wy, 1, 0, lid, k0, k1, s, &wta_cost, &wta_k);
+        bt_wta_groups(prev, tb, wy, 1, 0, lid, k0, k1, s, &wta_cost, &wta_k, &wta_second);
     else if (interior)
-        bt_wta_groups(prev, tb, wy, 0, 0, lid, k0, k1, s, &wta_cost, &wta_k);
+        bt_wta_groups(prev, tb, wy, 0, 0, lid, k0, k1, s, &wta_cost, &wta_k, &wta_second);
     else if (step)
-        bt_wta_groups(prev, tb, wy, 1, 1, lid, k0, k1, s, &wta_cost, &wta_k);
+        bt_wta_groups(prev, tb, wy, 1, 1, lid, k0, k1, s, &wta_cost, &wta_k, &wta_second);
     else
-        bt_wta_groups(prev, tb, wy, 0, 1, lid, k0, k1, s, &wta_cost, &wta_k);
+        bt_wta_groups(prev, tb, wy, 0, 1, lid, k0, k1, s, &wta_cost, &wta_k, &wta_second);
     float best_cost;
     int best = lane_winner(wta_cost, wta_k, &best_cost);
+    (void)wta_second;
 #if LWS_K > 1
     best = group_winner(lid, best_cost, best, s, &best_cost);
 #endif
     *ratio = 0.0f;
 #if CONFIDENCE
+#if RUNNER_UP_LANES
+    float second = runner_up_lanes(wta_cost, wta_k, wta_second, best);
+#else
     float second = runner_up(prev, lid, k0, k1, best);
+#endif
 #if LWS_K > 1
     second = group_min(lid, second, s);
 #endif
