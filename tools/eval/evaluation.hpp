@@ -403,11 +403,11 @@ inline std::vector<RegionResult> evaluatePrediction(const Mat& pred, const Scene
     return regionStats(pred, d.gt, regions);
 }
 
-/** The regions of the cropped table: the frame (kCropFrame px) of `d`'s pair cropped by
-`margin` px on every side, and its four sides, each scored on the full image's prediction `pred`
-(where those pixels are interior) as "<region> (full)" and on `m` run on the crop as
-"<region> (crop)" (croppedFrameMask); empty when the crop would have no interior. */
+/** The width of the cropped table's frame, as the breakdown's border. */
 constexpr int kCropFrame = 8;
+
+/** The cropped table's region of a side (BorderSide; -1: the whole frame), before its " (full)"
+or " (crop)". */
 inline const char* croppedRegion(int side)
 {
     static const char* names[] = { "crop frame", "crop top", "crop bottom", "crop left",
@@ -415,6 +415,10 @@ inline const char* croppedRegion(int side)
     return names[side + 1];
 }
 
+/** The regions of the cropped table: the frame (kCropFrame px) of `d`'s pair cropped by
+`margin` px on every side, and its four sides, each scored on the full image's prediction `pred`
+(where those pixels are interior) as "<region> (full)" and on `m` run on the crop as
+"<region> (crop)" (croppedFrameMask); empty when the crop would have no interior. */
 inline std::vector<RegionResult> croppedFrameRegions(const Method& m, const SceneData& d,
                                                      const Mat& pred, int ndisp, int margin)
 {
