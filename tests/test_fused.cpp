@@ -100,20 +100,15 @@ dt::ocl::FusedTuning tuning(int vec, int lwsK, bool half = false, bool columnLoc
 // The device's own choice (where it counts the census bits with vpopcntw, also without it), the
 // GPU shape (one disparity per work-item, 64 per column), and shapes where groups do not divide
 // the range or a work-item owns several groups; two of them keep dt_vertical_wta's columns in
-// local memory and two prefetch rows ahead (as the CPU's own choice does); VEC 2 with one
-// work-item, where a lane's disparities are 2 apart and CONFIDENCE keeps the runner-up's second
-// walk (RUNNER_UP_LANES of cl/dt_fused.cl).
+// local memory and two prefetch rows ahead (as the CPU's own choice does).
 // (Float storage: the exact comparisons; half storage has its own tests.)
 std::vector<dt::ocl::FusedTuning> allTunings(int numDisparities)
 {
     dt::ocl::FusedTuning own = dt::ocl::fusedTuning(cv::ocl::Device::getDefault(), numDisparities);
     own.halfStorage = false;
-    std::vector<dt::ocl::FusedTuning> shapes = { own,
-                                                 tuning(1, 64),
-                                                 tuning(4, 4, false, true),
+    std::vector<dt::ocl::FusedTuning> shapes = { own, tuning(1, 64), tuning(4, 4, false, true),
                                                  tuning(16, 1, false, false, 3),
-                                                 tuning(8, 2, false, true, 5),
-                                                 tuning(2, 1, false, true) };
+                                                 tuning(8, 2, false, true, 5) };
     if (own.vpopcntw)
     {
         shapes.push_back(own);
@@ -181,7 +176,10 @@ TEST_P(FusedStage, PeakRatioIdenticalToReferenceInEveryShape)
     Mat refDisp, refRatio;
     stages::costAggregateWta(in.left, in.right, in.censusLeft, in.censusRight, in.wHor, in.wVert,
                              aggregateParams(range, 1, true), refScratch, refDisp, &refRatio);
-    const std::vector<dt::ocl::FusedTuning> shapes = allTunings(c.numDisparities);
+    std::vector<dt::ocl::FusedTuning> shapes = allTunings(c.numDisparities);
+    // VEC 2 with one work-item: a lane's disparities 2 apart, where the runner-up keeps its
+    // second walk over the cells (RUNNER_UP_LANES of cl/dt_fused.cl)
+    shapes.push_back(tuning(2, 1, false, true));
     for (size_t i = 0; i < shapes.size(); ++i)
     {
         Mat ratio;
