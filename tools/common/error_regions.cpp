@@ -56,14 +56,9 @@ Mat croppedFrameMask(const Mat& gtCrop, int frame, int side)
 {
     CV_Assert(gtCrop.type() == CV_32FC1 && frame >= 0 && side >= -1 && side <= BORDER_RIGHT);
     const Size size = gtCrop.size();
-    Mat m = side < 0 ? borderFrameMask(size, frame) : borderSideMask(size, frame, BorderSide(side));
-    for (int y = 0; y < gtCrop.rows; ++y)
-        for (int x = 0; x < gtCrop.cols; ++x)
-        {
-            const float g = gtCrop.at<float>(y, x);
-            if (!hasGT(g) || float(x) < g) m.at<uchar>(y, x) = 0;
-        }
-    return m;
+    const Mat band =
+        side < 0 ? borderFrameMask(size, frame) : borderSideMask(size, frame, BorderSide(side));
+    return band & gtMask(gtCrop) & (unmatchableMask(gtCrop) == 0);
 }
 
 Mat occlusionFromRightGT(const Mat& gt, const Mat& gtRight, float tolerance)
